@@ -33,3 +33,6 @@ if(PICKAHEAD_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# A developer's own throwaway targets (git-ignored).
+include(${PROJECT_SOURCE_DIR}/local.cmake OPTIONAL)

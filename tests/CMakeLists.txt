@@ -8,6 +8,7 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(image)
+add_subdirectory(robot)
 add_subdirectory(sim)
 add_subdirectory(agent)
 add_subdirectory(experiments)

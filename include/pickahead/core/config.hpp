@@ -1,0 +1,47 @@
+#pragma once
+// Configuration is data: every config struct has its defaults in its own definition and is read from
+// JSON through a ConfigReader, which validates types and ranges and names the offending field.
+
+#include <functional>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace pickahead {
+
+class ConfigError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+// Reads fields of one JSON object; `path` is the dotted name of the object for error messages
+// (e.g. "sim.camera"). Fields that are absent keep the value they already have (the default).
+class ConfigReader {
+ public:
+  ConfigReader(const nlohmann::json& object, std::string path);
+
+  void read(const char* field, double& value, double min, double max);
+  void read(const char* field, int& value, int min, int max);
+  void read(const char* field, bool& value);
+  void read(const char* field, std::string& value);
+  // A field that holds a nested object, read by `read_object`.
+  void read_object(const char* field, const std::function<void(ConfigReader&)>& read_object);
+  // Throws for any field in the object that was not read: catches typos such as "pixel_densty".
+  void reject_unknown_fields() const;
+
+  std::string field_path(const char* field) const;
+
+ private:
+  const nlohmann::json* find(const char* field);
+  const nlohmann::json& object_;
+  std::string path_;
+  std::set<std::string> read_fields_;
+};
+
+// Parses JSON text, throwing ConfigError with `source` (e.g. a file name) and the parser's message.
+nlohmann::json parse_json(const std::string& text, const std::string& source);
+nlohmann::json read_json_file(const std::string& path);
+
+}  // namespace pickahead

@@ -1,0 +1,33 @@
+#pragma once
+// Height of an action from the depth image, the rule of the original implementation (DESIGN §3).
+
+#include "pickahead/core/types.hpp"
+#include "pickahead/image/orthographic_image.hpp"
+
+namespace pickahead {
+
+// Geometry of the patches the rule looks at, in meters, in the gripper frame (x = closing direction).
+struct ActionHeightRule {
+  double center_patch_x_m = 0.01;   // between the fingers, along the closing direction
+  double center_patch_y_m = 0.03;
+  double jaw_patch_x_m = 0.012;     // under each finger at the pre-shaped opening
+  double jaw_patch_y_m = 0.03;
+  double grasp_below_center_m = 0.015;  // grasp: finger tips this far below the centre surface (median)
+  double grasp_above_jaw_m = 0.008;     // ... but no lower than this above the higher jaw patch's top
+  double shift_above_deepest_m = 0.007; // shift: finger tips this far above the deepest centre point
+  double min_height_m = 0.002;          // never below the floor
+};
+
+// Statistic of the depth (meters from the camera) over a rectangle of the gripper frame centred at
+// `offset_x_m` along the gripper x axis of pose (x, y, a); missing pixels are ignored.
+enum class PatchStatistic { median, min, max };
+double patch_depth(const OrthographicImage& image, double world_x, double world_y, double a, double offset_x_m,
+                   double size_x_m, double size_y_m, PatchStatistic statistic);
+
+// Finger tip height (m above the table) for an action at world (x, y), yaw a.
+//  grasp: depth = min(median(centre) + 0.015, max over jaws of (min(jaw) - 0.008))
+//  shift: depth = max(centre) - 0.007 (7 mm above the deepest point under the closed fingers)
+double action_height(const OrthographicImage& image, double world_x, double world_y, double a, Primitive primitive,
+                     const ActionHeightRule& rule = {});
+
+}  // namespace pickahead

@@ -1,0 +1,50 @@
+#pragma once
+// The seam between pickahead and a robot: a simulated one (sim::SimRobot) or, later, a real arm with a
+// wrist camera. Everything above this module sees only `Robot`.
+
+#include <string>
+
+#include "pickahead/core/config.hpp"
+#include "pickahead/core/types.hpp"
+#include "pickahead/image/orthographic_image.hpp"
+
+namespace pickahead {
+
+// A bin in the world frame: inner floor centre (x, y) at z = 0, inner size along x and y, wall height.
+struct BinGeometry {
+  double center_x_m = 0.0;
+  double center_y_m = 0.0;
+  double inner_size_x_m = 0.172;
+  double inner_size_y_m = 0.281;
+  double wall_height_m = 0.068;
+  double wall_thickness_m = 0.01;
+
+  bool contains_xy(double x, double y, double margin_m = 0.0) const;
+};
+
+// Robot time of the paper (IV-B): a grasp with placing costs t_G, an image with the motion to take it
+// t_I, a shift t_S. Picks per hour = picked objects / robot time * 3600.
+struct RobotTimeModel {
+  double grasp_s = 6.5;
+  double image_s = 2.5;
+  double shift_s = 4.0;
+
+  double cost_of(Primitive p) const { return is_grasp(p) ? grasp_s : shift_s; }
+  void read(ConfigReader& reader);
+};
+
+class Robot {
+ public:
+  virtual ~Robot() = default;
+  virtual int bin_count() const = 0;
+  virtual BinGeometry bin(int index) const = 0;
+  // Moves to the bin, takes a depth image of it; costs RobotTimeModel::image_s.
+  virtual OrthographicImage take_image(int bin) = 0;
+  // Executes an action (pose in the world frame, z = finger tip height). A refused action costs no time.
+  virtual Outcome execute(const Action& action) = 0;
+  // Robot time used since construction (or the last reset), in seconds.
+  virtual double robot_time_s() const = 0;
+  virtual const RobotTimeModel& time_model() const = 0;
+};
+
+}  // namespace pickahead

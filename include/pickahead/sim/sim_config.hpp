@@ -1,0 +1,74 @@
+#pragma once
+// Configuration of the simulated world. Defaults here are the defaults everywhere (DESIGN §3).
+
+#include <cstdint>
+#include <string>
+
+#include "pickahead/core/config.hpp"
+#include "pickahead/robot/robot.hpp"
+
+namespace pickahead::sim {
+
+enum class ObjectSet { blocks, mixed, novel };
+ObjectSet object_set_from_string(const std::string& name);  // throws naming the value
+std::string to_string(ObjectSet set);
+
+struct SceneConfig {
+  std::string object_set = "blocks";
+  int object_count = 40;      // dropped into bin 0 at reset
+  int bin_count = 2;
+  double bin_inner_size_x_m = 0.172;
+  double bin_inner_size_y_m = 0.281;
+  double bin_wall_height_m = 0.068;
+  double bin_wall_thickness_m = 0.01;
+  double bin_gap_m = 0.03;  // free space between the outer walls of neighbouring bins (along x)
+  // At most this fraction of a bin's inner volume may be taken by the objects' bounding boxes.
+  double max_fill_fraction = 0.5;
+};
+
+struct CameraConfig {
+  double height_above_floor_m = 0.35;
+  double depth_min_m = 0.22;
+  double depth_max_m = 0.41;
+  double pixel_density_px_per_m = 1000.0;
+  double margin_m = 0.012;  // beyond the bin's inner area on each side (shows the wall tops)
+  // Sensor model of a stereo camera: Gaussian depth noise and missing pixels at steep depth edges.
+  bool sensor_model = false;
+  double depth_noise_m = 0.0008;
+  double edge_threshold_m = 0.008;      // neighbour depth jump that counts as a steep edge
+  double edge_missing_probability = 0.5;
+  int render_threads = 2;
+};
+
+struct PhysicsConfig {
+  double timestep_s = 0.002;
+  double object_friction = 0.9;
+  double finger_friction = 1.2;
+  double max_object_speed_m_per_s = 20.0;  // above this the step counts as a blow-up
+  // Simulated motion speeds: shortened against the real robot to keep wall time low; the robot-time
+  // model, not the simulated time, gives the time a real robot would need.
+  double descend_speed_m_per_s = 0.6;
+  double lift_speed_m_per_s = 0.8;
+  double carry_speed_m_per_s = 1.5;
+  double shift_speed_m_per_s = 0.4;
+  double approach_clearance_m = 0.03;   // start the descent this far above the grasp height
+  double lift_height_m = 0.13;          // finger tip height after the lift (above the bin walls)
+  double grasp_detect_opening_m = 0.004;  // opening after the lift above which an object is held
+  double settle_speed_m_per_s = 0.01;   // piles count as settled below this object speed
+  double settle_max_s = 1.0;
+};
+
+struct SimConfig {
+  SceneConfig scene;
+  CameraConfig camera;
+  PhysicsConfig physics;
+  RobotTimeModel time;
+  std::uint64_t seed = 0;
+
+  // Reads a JSON object; absent fields keep their defaults, unknown or bad fields throw ConfigError
+  // naming the field.
+  static SimConfig from_json(const nlohmann::json& json);
+  void validate() const;
+};
+
+}  // namespace pickahead::sim

@@ -1,0 +1,82 @@
+#pragma once
+// A MuJoCo simulation of the bins, the objects, a parallel-jaw gripper like the Franka Hand and an
+// orthographic top-down depth camera, behind the Robot interface.
+
+#include <memory>
+#include <vector>
+
+#include "pickahead/image/png_io.hpp"
+#include "pickahead/robot/robot.hpp"
+#include "pickahead/sim/object_sets.hpp"
+#include "pickahead/sim/sim_config.hpp"
+
+namespace pickahead::sim {
+
+// Counters of things that go wrong in a simulation; they are reported, never hidden.
+struct SimStatistics {
+  int physics_resets = 0;   // blow-ups restored to the state before the action
+  int objects_lost = 0;     // objects that left the bins and were dropped back
+  int refused_actions = 0;  // actions refused because the fingers would hit a bin wall
+  long long physics_steps = 0;
+};
+
+// Where one object is, for tests and ground truth.
+struct ObjectState {
+  std::string family;
+  double x = 0, y = 0, z = 0;  // body origin, meters
+  double yaw = 0;              // rotation of the body x axis about world +z, radians
+  int bin = -1;                // the bin whose inner area contains (x, y), -1 for none
+};
+
+class SimRobot final : public Robot {
+ public:
+  // Builds the scene and drops scene.object_count objects of the set into bin 0. Throws
+  // std::invalid_argument when the scene cannot hold them, ConfigError for a bad config.
+  explicit SimRobot(const SimConfig& config);
+  ~SimRobot() override;
+  SimRobot(const SimRobot&) = delete;
+  SimRobot& operator=(const SimRobot&) = delete;
+
+  int bin_count() const override;
+  BinGeometry bin(int index) const override;
+  OrthographicImage take_image(int bin) override;
+  Outcome execute(const Action& action) override;
+  double robot_time_s() const override { return robot_time_s_; }
+  const RobotTimeModel& time_model() const override { return config_.time; }
+
+  // The same view as take_image, in colour, for people; costs no robot time.
+  RgbImage take_color_image(int bin);
+  // A depth image without robot time and without the sensor model (ground truth).
+  OrthographicImage render_depth(int bin, bool sensor_model);
+
+  // Test and experiment hooks (not on a real robot).
+  // Replaces all objects by the given ones, placed at (x, y, yaw) on the floor of `bin` and settled.
+  struct Placement {
+    ObjectSpec object;
+    double x = 0, y = 0, yaw = 0;
+  };
+  void place_objects(int bin, const std::vector<Placement>& placements);
+  // Drops `count` random objects of the set into `bin` (other objects are removed).
+  void drop_objects(int bin, ObjectSet set, int count);
+  std::vector<ObjectState> objects() const;
+  int objects_in_bin(int bin) const;
+  const SimStatistics& statistics() const { return statistics_; }
+  const SimConfig& config() const { return config_; }
+
+ private:
+  struct World;  // MuJoCo model and data, kept out of the header
+  void rebuild(const std::vector<ObjectSpec>& objects);
+  Outcome execute_grasp(const Action& action);
+  Outcome execute_shift(const Action& action);
+  bool fingers_hit_wall(const Action& action) const;
+  void settle();
+  int reset_lost_objects(int bin);
+
+  SimConfig config_;
+  std::unique_ptr<World> world_;
+  std::mt19937_64 rng_;
+  double robot_time_s_ = 0.0;
+  SimStatistics statistics_;
+};
+
+}  // namespace pickahead::sim

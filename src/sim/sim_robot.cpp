@@ -1,0 +1,663 @@
+#include "pickahead/sim/sim_robot.hpp"
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include "depth_renderer.hpp"
+#include "scene_xml.hpp"
+
+namespace pickahead::sim {
+
+namespace {
+
+constexpr double gravity_m_per_s2 = 9.81;
+constexpr double park_x_m = 0.0, park_y_m = 0.6, park_z_m = 0.3;  // out of every camera view
+constexpr double finger_squeeze_m = -0.005;  // commanded past closed so the fingers keep squeezing
+constexpr double position_tolerance_m = 0.002;
+
+// MuJoCo reports errors through a global callback; turn them into exceptions on this thread and keep
+// warnings out of MUJOCO_LOG.TXT (blow-ups are detected from mjData's warning counters instead).
+void install_mujoco_handlers() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mju_user_error = [](const char* message) { throw std::runtime_error(std::string("MuJoCo error: ") + message); };
+    mju_user_warning = [](const char*) {};
+  });
+}
+
+mjModel* load_model_from_string(const std::string& xml) {
+  install_mujoco_handlers();
+  // MuJoCo 2.2.2 has no mj_loadXMLString: load through a virtual file system (about 2 MB, so on the heap).
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  const char* name = "scene.xml";
+  if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(xml.size())) != 0) {
+    throw std::runtime_error("MuJoCo: cannot allocate the virtual scene file");
+  }
+  const int index = mj_findFileVFS(vfs.get(), name);
+  std::memcpy(vfs->filedata[index], xml.data(), xml.size());
+  char error[1000] = "";
+  mjModel* model = mj_loadXML(name, vfs.get(), error, sizeof error);
+  mj_deleteVFS(vfs.get());
+  if (model == nullptr) throw std::runtime_error(std::string("MuJoCo cannot load the generated scene: ") + error);
+  return model;
+}
+
+double yaw_of_quat(const double* q) {
+  return std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
+}
+
+}  // namespace
+
+struct SimRobot::World {
+  mjModel* model = nullptr;
+  mjData* data = nullptr;
+  std::vector<ObjectSpec> objects;
+  std::vector<int> object_body, object_qpos, object_dof;
+  int gripper_body = -1;
+  int gripper_qpos[4] = {}, gripper_dof[4] = {}, finger_qpos[2] = {}, finger_dof[2] = {};
+  int act_xyz_a[4] = {}, act_finger[2] = {};
+  double gripper_mass_kg = 0.0;
+  std::vector<bool> camera_groups;
+
+  // State at the start of an action, for recovery from a blow-up.
+  std::vector<double> saved_qpos, saved_qvel, saved_ctrl;
+  double saved_time = 0.0;
+
+  ~World() {
+    if (data != nullptr) mj_deleteData(data);
+    if (model != nullptr) mj_deleteModel(model);
+  }
+
+  int joint(const char* name) const {
+    const int id = mj_name2id(model, mjOBJ_JOINT, name);
+    if (id < 0) throw std::logic_error(std::string("scene has no joint ") + name);
+    return id;
+  }
+  int actuator(const char* name) const {
+    const int id = mj_name2id(model, mjOBJ_ACTUATOR, name);
+    if (id < 0) throw std::logic_error(std::string("scene has no actuator ") + name);
+    return id;
+  }
+
+  void save() {
+    saved_qpos.assign(data->qpos, data->qpos + model->nq);
+    saved_qvel.assign(data->qvel, data->qvel + model->nv);
+    saved_ctrl.assign(data->ctrl, data->ctrl + model->nu);
+    saved_time = data->time;
+  }
+  void restore() {
+    std::copy(saved_qpos.begin(), saved_qpos.end(), data->qpos);
+    std::copy(saved_qvel.begin(), saved_qvel.end(), data->qvel);
+    std::copy(saved_ctrl.begin(), saved_ctrl.end(), data->ctrl);
+    data->time = saved_time;
+    for (auto& w : data->warning) w.number = 0;
+    mj_forward(model, data);
+  }
+
+  double gripper_q(int k) const { return data->qpos[gripper_qpos[k]]; }
+  double opening() const { return data->qpos[finger_qpos[0]] + data->qpos[finger_qpos[1]]; }
+
+  // Kinematic placement of the empty gripper (never used while it holds an object).
+  void teleport_gripper(double x, double y, double z, double a, double finger_q) {
+    const double q[4] = {x, y, z, a};
+    for (int k = 0; k < 4; ++k) {
+      data->qpos[gripper_qpos[k]] = q[k];
+      data->qvel[gripper_dof[k]] = 0;
+      data->ctrl[act_xyz_a[k]] = q[k];
+    }
+    for (int k = 0; k < 2; ++k) {
+      data->qpos[finger_qpos[k]] = finger_q;
+      data->qvel[finger_dof[k]] = 0;
+      data->ctrl[act_finger[k]] = finger_q;
+    }
+    mj_forward(model, data);
+  }
+
+  bool gripper_touches_anything() const {
+    for (int i = 0; i < data->ncon; ++i) {
+      const auto& c = data->contact[i];
+      const bool g1 = model->geom_group[c.geom1] == group_gripper, g2 = model->geom_group[c.geom2] == group_gripper;
+      if ((g1 != g2) && c.dist < 0.0) return true;
+    }
+    return false;
+  }
+
+  bool object_outside_bins(int i, const std::vector<BinGeometry>& bins) const {
+    const double* p = data->xpos + 3 * object_body[static_cast<std::size_t>(i)];
+    if (p[2] < -0.05 || p[2] > 1.0 || !std::isfinite(p[0] + p[1] + p[2])) return true;
+    for (const auto& b : bins) {
+      if (b.contains_xy(p[0], p[1], -b.wall_thickness_m)) return false;
+    }
+    return true;
+  }
+};
+
+SimRobot::SimRobot(const SimConfig& config) : config_(config), rng_(config.seed) {
+  config_.validate();
+  drop_objects(0, object_set_from_string(config_.scene.object_set), config_.scene.object_count);
+  statistics_ = {};
+}
+
+SimRobot::~SimRobot() = default;
+
+int SimRobot::bin_count() const { return config_.scene.bin_count; }
+
+BinGeometry SimRobot::bin(int index) const {
+  if (index < 0 || index >= bin_count()) {
+    throw std::out_of_range("bin " + std::to_string(index) + " does not exist (bins 0.." +
+                            std::to_string(bin_count() - 1) + ")");
+  }
+  return bin_layout(config_.scene)[static_cast<std::size_t>(index)];
+}
+
+void SimRobot::rebuild(const std::vector<ObjectSpec>& objects) {
+  auto world = std::make_unique<World>();
+  world->model = load_model_from_string(scene_xml(config_, objects));
+  world->data = mj_makeData(world->model);
+  world->objects = objects;
+  auto& w = *world;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const int body = mj_name2id(w.model, mjOBJ_BODY, ("object" + std::to_string(i)).c_str());
+    const int joint = w.model->body_jntadr[body];
+    w.object_body.push_back(body);
+    w.object_qpos.push_back(w.model->jnt_qposadr[joint]);
+    w.object_dof.push_back(w.model->jnt_dofadr[joint]);
+  }
+  const char* gripper_joints[4] = {"gx", "gy", "gz", "ga"};
+  const char* gripper_actuators[4] = {"ax", "ay", "az", "aa"};
+  for (int k = 0; k < 4; ++k) {
+    const int j = w.joint(gripper_joints[k]);
+    w.gripper_qpos[k] = w.model->jnt_qposadr[j];
+    w.gripper_dof[k] = w.model->jnt_dofadr[j];
+    w.act_xyz_a[k] = w.actuator(gripper_actuators[k]);
+  }
+  const char* finger_joints[2] = {"fl", "fr"};
+  const char* finger_actuators[2] = {"afl", "afr"};
+  for (int k = 0; k < 2; ++k) {
+    const int j = w.joint(finger_joints[k]);
+    w.finger_qpos[k] = w.model->jnt_qposadr[j];
+    w.finger_dof[k] = w.model->jnt_dofadr[j];
+    w.act_finger[k] = w.actuator(finger_actuators[k]);
+  }
+  w.gripper_body = mj_name2id(w.model, mjOBJ_BODY, "gripper");
+  w.gripper_mass_kg = w.model->body_subtreemass[w.gripper_body];
+  w.camera_groups = {true, true, false, false, false, false};
+  world_ = std::move(world);
+  world_->teleport_gripper(park_x_m, park_y_m, park_z_m, 0.0, GripperGeometry::max_opening_m / 2);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Stepping
+
+namespace {
+
+// One physics step with the gripper's gravity compensated by hand (MuJoCo 2.2.2 has no gravcomp).
+// Returns false on a blow-up.
+bool step(const mjModel* m, mjData* d, int gz_dof, double gripper_mass_kg, double max_speed, long long& steps) {
+  d->qfrc_applied[gz_dof] = gripper_mass_kg * gravity_m_per_s2;
+  mj_step(m, d);
+  ++steps;
+  if (d->warning[mjWARN_BADQACC].number > 0 || d->warning[mjWARN_BADQPOS].number > 0 ||
+      d->warning[mjWARN_BADQVEL].number > 0) {
+    return false;
+  }
+  for (int i = 0; i < m->nv; ++i) {
+    if (!(std::abs(d->qvel[i]) < max_speed * 10)) return false;  // angular too: 10x the linear bound
+  }
+  return true;
+}
+
+}  // namespace
+
+namespace {
+
+// Thrown by the stepper when the physics blows up; the action is then undone.
+struct BlowUp {};
+
+class Stepper {
+ public:
+  Stepper(const mjModel* m, mjData* d, int gz_dof, double mass, const PhysicsConfig& physics, long long& steps)
+      : m_(m), d_(d), gz_dof_(gz_dof), mass_(mass), physics_(physics), steps_(steps) {}
+
+  void run(double seconds) {
+    const int n = std::max(1, static_cast<int>(std::lround(seconds / m_->opt.timestep)));
+    for (int i = 0; i < n; ++i) once();
+  }
+  void once() {
+    if (!step(m_, d_, gz_dof_, mass_, physics_.max_object_speed_m_per_s, steps_)) throw BlowUp{};
+  }
+
+  // Moves the position targets of actuators `act` (with joint qpos addresses `qpos`) linearly to `goal`
+  // at `speed`, then waits until the joints are within tolerance (bounded).
+  void move(const int* act, const int* qpos, const double* goal, int n, double speed) {
+    double start[4], distance = 0.0;
+    for (int k = 0; k < n; ++k) {
+      start[k] = d_->ctrl[act[k]];
+      distance = std::max(distance, std::abs(goal[k] - start[k]));
+    }
+    const int ramp = static_cast<int>(std::ceil(distance / speed / m_->opt.timestep));
+    for (int s = 1; s <= ramp; ++s) {
+      const double t = static_cast<double>(s) / ramp;
+      for (int k = 0; k < n; ++k) d_->ctrl[act[k]] = start[k] + t * (goal[k] - start[k]);
+      once();
+    }
+    for (int k = 0; k < n; ++k) d_->ctrl[act[k]] = goal[k];
+    const int max_wait = static_cast<int>(0.1 / m_->opt.timestep);
+    for (int s = 0; s < max_wait; ++s) {
+      double error = 0.0;
+      for (int k = 0; k < n; ++k) error = std::max(error, std::abs(d_->qpos[qpos[k]] - goal[k]));
+      if (error < position_tolerance_m) break;
+      once();
+    }
+  }
+
+ private:
+  const mjModel* m_;
+  mjData* d_;
+  int gz_dof_;
+  double mass_;
+  const PhysicsConfig& physics_;
+  long long& steps_;
+};
+
+}  // namespace
+
+void SimRobot::settle() {
+  auto& w = *world_;
+  Stepper stepper(w.model, w.data, w.gripper_dof[2], w.gripper_mass_kg, config_.physics, statistics_.physics_steps);
+  const int check_every = 10;
+  const int max_steps = static_cast<int>(config_.physics.settle_max_s / w.model->opt.timestep);
+  w.save();
+  try {
+    for (int s = 0; s < max_steps; s += check_every) {
+      double fastest = 0.0;
+      for (const int dof : w.object_dof) {
+        for (int k = 0; k < 3; ++k) fastest = std::max(fastest, std::abs(w.data->qvel[dof + k]));
+        // Rotation counts by the speed of a point 2 cm from the centre.
+        for (int k = 3; k < 6; ++k) fastest = std::max(fastest, 0.02 * std::abs(w.data->qvel[dof + k]));
+      }
+      if (fastest < config_.physics.settle_speed_m_per_s) return;
+      for (int i = 0; i < check_every; ++i) stepper.once();
+    }
+  } catch (const BlowUp&) {
+    w.restore();
+    ++statistics_.physics_resets;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Objects
+
+void SimRobot::drop_objects(int bin_index, ObjectSet set, int count) {
+  const BinGeometry b = bin(bin_index);
+  std::vector<ObjectSpec> objects;
+  double volume = 0.0;
+  for (int i = 0; i < count; ++i) {
+    objects.push_back(random_object(set, rng_));
+    volume += objects.back().bounding_box_volume_m3;
+  }
+  const double capacity = config_.scene.max_fill_fraction * b.inner_size_x_m * b.inner_size_y_m * b.wall_height_m;
+  if (volume > capacity) {
+    throw std::invalid_argument("the bin cannot hold " + std::to_string(count) + " objects of set '" + to_string(set) +
+                                "': their bounding boxes take " + std::to_string(volume * 1e6) + " cm^3, more than " +
+                                std::to_string(config_.scene.max_fill_fraction) + " of the bin's inner volume (" +
+                                std::to_string(capacity * 1e6) + " cm^3 allowed)");
+  }
+  for (const auto& o : objects) {
+    if (2 * o.bounding_radius_m > std::min(b.inner_size_x_m, b.inner_size_y_m)) {
+      throw std::invalid_argument("object of family '" + o.family + "' does not fit into the bin");
+    }
+  }
+  rebuild(objects);
+  auto& w = *world_;
+
+  // Non-overlapping bounding spheres in a column above the bin, lowest first; then they fall and settle.
+  struct Sphere {
+    double x, y, z, r;
+  };
+  std::vector<Sphere> placed;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  double layer_z = 0.0;
+  for (int i = 0; i < count; ++i) {
+    const double r = objects[static_cast<std::size_t>(i)].bounding_radius_m;
+    bool done = false;
+    for (int attempt = 0; !done; ++attempt) {
+      if (attempt > 0 && attempt % 60 == 0) layer_z += 0.01;
+      if (layer_z > 2.0) throw std::invalid_argument("cannot place " + std::to_string(count) + " objects above the bin");
+      const double x = b.center_x_m + (unit(rng_) - 0.5) * (b.inner_size_x_m - 2 * r);
+      const double y = b.center_y_m + (unit(rng_) - 0.5) * (b.inner_size_y_m - 2 * r);
+      const double z = std::max(layer_z, 0.0) + r + 0.003;
+      done = std::all_of(placed.begin(), placed.end(), [&](const Sphere& s) {
+        return std::hypot(x - s.x, y - s.y, z - s.z) > r + s.r + 0.002;
+      });
+      if (done) placed.push_back({x, y, z, r});
+    }
+    double* q = w.data->qpos + w.object_qpos[static_cast<std::size_t>(i)];
+    q[0] = placed.back().x;
+    q[1] = placed.back().y;
+    q[2] = placed.back().z;
+    double quat[4] = {normal(rng_), normal(rng_), normal(rng_), normal(rng_)};
+    mju_normalize4(quat);
+    std::copy(quat, quat + 4, q + 3);
+  }
+  mj_forward(w.model, w.data);
+  settle();
+  settle();
+  for (int round = 0; round < 3 && reset_lost_objects(bin_index) > 0; ++round) settle();
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const double* p = w.data->xpos + 3 * w.object_body[i];
+    if (!b.contains_xy(p[0], p[1], -b.wall_thickness_m)) {
+      throw std::runtime_error("objects do not settle inside bin " + std::to_string(bin_index));
+    }
+  }
+}
+
+void SimRobot::place_objects(int bin_index, const std::vector<Placement>& placements) {
+  const BinGeometry b = bin(bin_index);
+  std::vector<ObjectSpec> objects;
+  for (const auto& p : placements) objects.push_back(p.object);
+  rebuild(objects);
+  auto& w = *world_;
+  for (std::size_t i = 0; i < placements.size(); ++i) {
+    const auto& p = placements[i];
+    if (!b.contains_xy(p.x, p.y)) {
+      throw std::invalid_argument("placement (" + std::to_string(p.x) + ", " + std::to_string(p.y) +
+                                  ") is outside bin " + std::to_string(bin_index));
+    }
+    double* q = w.data->qpos + w.object_qpos[i];
+    q[0] = p.x;
+    q[1] = p.y;
+    q[2] = 1.0;  // measured below
+    q[3] = std::cos(p.yaw / 2);
+    q[4] = q[5] = 0;
+    q[6] = std::sin(p.yaw / 2);
+  }
+  mj_forward(w.model, w.data);
+  // Rest each object on the floor: lift it by the distance from its origin to its lowest point.
+  for (std::size_t i = 0; i < placements.size(); ++i) {
+    double lowest = 1e9;
+    for (int g = 0; g < w.model->ngeom; ++g) {
+      if (w.model->geom_bodyid[g] != w.object_body[i]) continue;
+      const double* mat = w.data->geom_xmat + 9 * g;
+      double bottom = w.data->geom_xpos[3 * g + 2] - geom_half_extent(w.model, g, mat, 2);
+      if (w.model->geom_type[g] == mjGEOM_MESH) {
+        const int mesh = w.model->geom_dataid[g];
+        const float* vert = w.model->mesh_vert + 3 * w.model->mesh_vertadr[mesh];
+        bottom = 1e9;
+        for (int v = 0; v < w.model->mesh_vertnum[mesh]; ++v) {
+          const double z = w.data->geom_xpos[3 * g + 2] + mat[6] * vert[3 * v] + mat[7] * vert[3 * v + 1] +
+                           mat[8] * vert[3 * v + 2];
+          bottom = std::min(bottom, z);
+        }
+      }
+      lowest = std::min(lowest, bottom);
+    }
+    w.data->qpos[w.object_qpos[i] + 2] += -lowest + 0.0005;
+  }
+  mj_forward(w.model, w.data);
+  settle();
+}
+
+int SimRobot::reset_lost_objects(int bin_index) {
+  auto& w = *world_;
+  const auto bins = bin_layout(config_.scene);
+  const BinGeometry& b = bins[static_cast<std::size_t>(bin_index)];
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int lost = 0;
+  for (std::size_t i = 0; i < w.objects.size(); ++i) {
+    if (!w.object_outside_bins(static_cast<int>(i), bins)) continue;
+    ++lost;
+    const double r = w.objects[i].bounding_radius_m;
+    double* q = w.data->qpos + w.object_qpos[i];
+    q[0] = b.center_x_m + (unit(rng_) - 0.5) * (b.inner_size_x_m - 2 * r);
+    q[1] = b.center_y_m + (unit(rng_) - 0.5) * (b.inner_size_y_m - 2 * r);
+    q[2] = b.wall_height_m + r + 0.05;  // dropped back from above the walls
+    for (int k = 0; k < 6; ++k) w.data->qvel[w.object_dof[i] + k] = 0;
+  }
+  if (lost > 0) mj_forward(w.model, w.data);
+  statistics_.objects_lost += lost;
+  return lost;
+}
+
+std::vector<ObjectState> SimRobot::objects() const {
+  const auto& w = *world_;
+  const auto bins = bin_layout(config_.scene);
+  std::vector<ObjectState> states;
+  for (std::size_t i = 0; i < w.objects.size(); ++i) {
+    const double* p = w.data->xpos + 3 * w.object_body[i];
+    ObjectState s{w.objects[i].family, p[0], p[1], p[2], yaw_of_quat(w.data->qpos + w.object_qpos[i] + 3), -1};
+    for (std::size_t b = 0; b < bins.size(); ++b) {
+      if (bins[b].contains_xy(p[0], p[1])) s.bin = static_cast<int>(b);
+    }
+    states.push_back(s);
+  }
+  return states;
+}
+
+int SimRobot::objects_in_bin(int bin_index) const {
+  const auto states = objects();
+  return static_cast<int>(std::count_if(states.begin(), states.end(), [&](const auto& s) { return s.bin == bin_index; }));
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Camera
+
+OrthographicImage SimRobot::render_depth(int bin_index, bool sensor_model) {
+  const BinGeometry b = bin(bin_index);
+  const auto& c = config_.camera;
+  const int width = static_cast<int>(std::lround((b.inner_size_x_m + 2 * c.margin_m) * c.pixel_density_px_per_m));
+  const int height = static_cast<int>(std::lround((b.inner_size_y_m + 2 * c.margin_m) * c.pixel_density_px_per_m));
+  const OrthographicImage geometry(width, height, c.pixel_density_px_per_m, c.depth_min_m, c.depth_max_m,
+                                   {b.center_x_m, b.center_y_m, c.height_above_floor_m, 0.0});
+  auto& w = *world_;
+  OrthographicImage image = render_view(w.model, w.data, geometry, w.camera_groups).depth;
+  if (sensor_model) {
+    // Stereo cameras lose pixels at steep depth edges and add noise elsewhere.
+    std::normal_distribution<float> noise(0.0f, static_cast<float>(c.depth_noise_m));
+    std::bernoulli_distribution missing(c.edge_missing_probability);
+    const auto clean = image.data();
+    for (int v = 0; v < height; ++v) {
+      for (int u = 0; u < width; ++u) {
+        const float d = clean[static_cast<std::size_t>(v) * width + u];
+        float jump = 0.0f;
+        if (u > 0) jump = std::max(jump, std::abs(d - clean[static_cast<std::size_t>(v) * width + u - 1]));
+        if (u + 1 < width) jump = std::max(jump, std::abs(d - clean[static_cast<std::size_t>(v) * width + u + 1]));
+        if (v > 0) jump = std::max(jump, std::abs(d - clean[static_cast<std::size_t>(v - 1) * width + u]));
+        if (v + 1 < height) jump = std::max(jump, std::abs(d - clean[static_cast<std::size_t>(v + 1) * width + u]));
+        float& out = image.at(u, v);
+        out = (jump > c.edge_threshold_m && missing(rng_)) ? 0.0f : d + noise(rng_);
+      }
+    }
+  }
+  // Outside the camera's range there is no measurement.
+  for (float& d : image.data()) {
+    if (d != 0.0f && (d < c.depth_min_m || d > c.depth_max_m)) d = 0.0f;
+  }
+  return image;
+}
+
+OrthographicImage SimRobot::take_image(int bin_index) {
+  settle();
+  robot_time_s_ += config_.time.image_s;
+  return render_depth(bin_index, config_.camera.sensor_model);
+}
+
+RgbImage SimRobot::take_color_image(int bin_index) {
+  const OrthographicImage geometry = render_depth(bin_index, false);
+  auto& w = *world_;
+  return shade(w.model, render_view(w.model, w.data, geometry, w.camera_groups));
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Actions
+
+bool SimRobot::fingers_hit_wall(const Action& action) const {
+  const BinGeometry b = bin(action.bin);
+  using G = GripperGeometry;
+  const bool grasp = is_grasp(action.primitive);
+  const double half_opening = grasp ? pre_shaped_opening_m(action.primitive) / 2 : 0.0;
+  // Finger outlines in the gripper frame (x = closing direction), swept along a shift's motion.
+  std::vector<std::array<double, 2>> corners;
+  for (const double side : {-1.0, 1.0}) {
+    for (const double dx : {0.0, 2 * G::finger_half_thickness_m}) {
+      for (const double dy : {-G::finger_half_width_m, G::finger_half_width_m}) {
+        corners.push_back({side * (half_opening + dx), dy});
+      }
+    }
+  }
+  if (!grasp) {
+    const double sx = action.primitive == Primitive::shift_x ? shift_distance_m : 0.0;
+    const double sy = action.primitive == Primitive::shift_y ? shift_distance_m : 0.0;
+    const std::size_t n = corners.size();
+    for (std::size_t i = 0; i < n; ++i) corners.push_back({corners[i][0] + sx, corners[i][1] + sy});
+  }
+  const double c = std::cos(action.pose.a), s = std::sin(action.pose.a);
+  for (const auto& p : corners) {
+    const double x = action.pose.x + c * p[0] - s * p[1];
+    const double y = action.pose.y + s * p[0] + c * p[1];
+    if (!b.contains_xy(x, y, 0.001) && action.pose.z < b.wall_height_m + 0.005) return true;
+  }
+  return false;
+}
+
+Outcome SimRobot::execute(const Action& action) {
+  if (action.bin < 0 || action.bin >= bin_count()) {
+    throw std::invalid_argument("action for bin " + std::to_string(action.bin) + " at " + describe(action.pose) +
+                                ": no such bin");
+  }
+  if (!std::isfinite(action.pose.x + action.pose.y + action.pose.z + action.pose.a)) {
+    throw std::invalid_argument("action pose is not finite: " + describe(action.pose));
+  }
+  Outcome outcome;
+  if (fingers_hit_wall(action)) {
+    ++statistics_.refused_actions;
+    outcome.refused_collision = true;
+    return outcome;
+  }
+  auto& w = *world_;
+  w.save();
+  const int lost_before = statistics_.objects_lost;
+  try {
+    outcome = is_grasp(action.primitive) ? execute_grasp(action) : execute_shift(action);
+  } catch (const BlowUp&) {
+    w.restore();
+    ++statistics_.physics_resets;
+    outcome = Outcome{};
+    outcome.physics_reset = true;
+  }
+  w.teleport_gripper(park_x_m, park_y_m, park_z_m, 0.0, GripperGeometry::max_opening_m / 2);
+  reset_lost_objects(action.bin);
+  outcome.objects_lost = statistics_.objects_lost - lost_before;
+  outcome.robot_time_s = config_.time.cost_of(action.primitive);
+  robot_time_s_ += outcome.robot_time_s;
+  return outcome;
+}
+
+
+Outcome SimRobot::execute_grasp(const Action& action) {
+  auto& w = *world_;
+  const auto& physics = config_.physics;
+  Stepper stepper(w.model, w.data, w.gripper_dof[2], w.gripper_mass_kg, physics, statistics_.physics_steps);
+  const double half_opening = pre_shaped_opening_m(action.primitive) / 2;
+  const auto& pose = action.pose;
+
+  double z = pose.z + physics.approach_clearance_m;
+  for (;; z += 0.01) {
+    w.teleport_gripper(pose.x, pose.y, z, pose.a, half_opening);
+    if (!w.gripper_touches_anything() || z > physics.lift_height_m) break;
+  }
+  const int xyz_act[3] = {w.act_xyz_a[0], w.act_xyz_a[1], w.act_xyz_a[2]};
+  const int xyz_qpos[3] = {w.gripper_qpos[0], w.gripper_qpos[1], w.gripper_qpos[2]};
+  const double down[3] = {pose.x, pose.y, pose.z};
+  stepper.move(xyz_act, xyz_qpos, down, 3, physics.descend_speed_m_per_s);
+
+  if (std::getenv("PICKAHEAD_DEBUG")) {
+    std::fprintf(stderr, "after descent: gripper %.4f %.4f %.4f opening %.4f ncon %d\n", w.gripper_q(0), w.gripper_q(1),
+                 w.gripper_q(2), w.opening(), w.data->ncon);
+    for (int i = 0; i < w.data->ncon; ++i)
+      std::fprintf(stderr, "  contact %d-%d dist %.4f\n", w.data->contact[i].geom1, w.data->contact[i].geom2, w.data->contact[i].dist);
+  }
+  // Close until the fingers stop.
+  for (int k = 0; k < 2; ++k) w.data->ctrl[w.act_finger[k]] = finger_squeeze_m;
+  stepper.run(0.03);
+  for (int s = 0; s < static_cast<int>(0.2 / w.model->opt.timestep); ++s) {
+    if (std::abs(w.data->qvel[w.finger_dof[0]]) + std::abs(w.data->qvel[w.finger_dof[1]]) < 0.005) break;
+    stepper.once();
+    if (std::getenv("PICKAHEAD_DEBUG") && s % 5 == 0) {
+      std::fprintf(stderr, "close %d opening %.4f ncon %d:", s, w.opening(), w.data->ncon);
+      for (int i = 0; i < w.data->ncon; ++i) std::fprintf(stderr, " %d-%d(%.4f)", w.data->contact[i].geom1, w.data->contact[i].geom2, w.data->contact[i].dist);
+      std::fprintf(stderr, "\n");
+    }
+  }
+
+  const double up[3] = {pose.x, pose.y, physics.lift_height_m};
+  stepper.move(xyz_act, xyz_qpos, up, 3, physics.lift_speed_m_per_s);
+  stepper.run(0.02);
+  if (std::getenv("PICKAHEAD_DEBUG")) {
+    const auto o = objects();
+    std::fprintf(stderr, "after lift: gripper %.4f %.4f %.4f %.3f opening %.4f; object0 %.4f %.4f %.4f; ncon %d\n",
+                 w.gripper_q(0), w.gripper_q(1), w.gripper_q(2), w.gripper_q(3), w.opening(),
+                 o.empty() ? 0 : o[0].x, o.empty() ? 0 : o[0].y, o.empty() ? 0 : o[0].z, w.data->ncon);
+  }
+
+  Outcome outcome;
+  outcome.final_opening_m = w.opening();
+  // The robot decides by the finger opening, as the real one does.
+  const bool held = outcome.final_opening_m > physics.grasp_detect_opening_m;
+  outcome.reward = held ? 1.0 : 0.0;
+  if (!held) return outcome;
+
+  // Carry to the same place relative to the other bin, and release.
+  const int target_bin = (action.bin + 1) % bin_count();
+  const BinGeometry from = bin(action.bin), to = bin(target_bin);
+  const std::vector<ObjectState> before = objects();
+  const double carry[3] = {pose.x - from.center_x_m + to.center_x_m, pose.y - from.center_y_m + to.center_y_m,
+                           physics.lift_height_m};
+  stepper.move(xyz_act, xyz_qpos, carry, 3, physics.carry_speed_m_per_s);
+  for (int k = 0; k < 2; ++k) w.data->ctrl[w.act_finger[k]] = GripperGeometry::max_opening_m / 2;
+  stepper.run(0.06);
+  const std::vector<ObjectState> after = objects();
+  for (std::size_t i = 0; i < after.size(); ++i) {
+    if (before[i].bin == action.bin && after[i].bin == target_bin) ++outcome.objects_moved_to_other_bin;
+  }
+  return outcome;
+}
+
+Outcome SimRobot::execute_shift(const Action& action) {
+  auto& w = *world_;
+  const auto& physics = config_.physics;
+  Stepper stepper(w.model, w.data, w.gripper_dof[2], w.gripper_mass_kg, physics, statistics_.physics_steps);
+  const auto& pose = action.pose;
+  double z = pose.z + physics.approach_clearance_m;
+  for (;; z += 0.01) {
+    w.teleport_gripper(pose.x, pose.y, z, pose.a, 0.0);
+    if (!w.gripper_touches_anything() || z > physics.lift_height_m) break;
+  }
+  for (int k = 0; k < 2; ++k) w.data->ctrl[w.act_finger[k]] = finger_squeeze_m;
+  const int xyz_act[3] = {w.act_xyz_a[0], w.act_xyz_a[1], w.act_xyz_a[2]};
+  const int xyz_qpos[3] = {w.gripper_qpos[0], w.gripper_qpos[1], w.gripper_qpos[2]};
+  const double down[3] = {pose.x, pose.y, pose.z};
+  stepper.move(xyz_act, xyz_qpos, down, 3, physics.descend_speed_m_per_s);
+  const double c = std::cos(pose.a), s = std::sin(pose.a);
+  const double dx = action.primitive == Primitive::shift_x ? c : -s;
+  const double dy = action.primitive == Primitive::shift_x ? s : c;
+  const double end[3] = {pose.x + shift_distance_m * dx, pose.y + shift_distance_m * dy, pose.z};
+  stepper.move(xyz_act, xyz_qpos, end, 3, physics.shift_speed_m_per_s);
+  const double up[3] = {end[0], end[1], pose.z + 0.04};
+  stepper.move(xyz_act, xyz_qpos, up, 3, physics.lift_speed_m_per_s);
+  Outcome outcome;
+  outcome.final_opening_m = w.opening();
+  return outcome;
+}
+
+}  // namespace pickahead::sim

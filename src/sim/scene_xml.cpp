@@ -1,7 +1,6 @@
 #include "scene_xml.hpp"
 
 #include <cstdio>
-#include <cstdlib>
 #include <sstream>
 
 namespace pickahead::sim {
@@ -56,8 +55,9 @@ std::string scene_xml(const SimConfig& config, const std::vector<ObjectSpec>& ob
   x << "<mujoco model=\"pickahead\">\n"
     << "  <compiler angle=\"radian\" autolimits=\"true\"/>\n"
     // Elliptic cones with a high impratio keep friction grasps from slipping (STACK.md).
-    << "  <option timestep=\"" << fmt(physics.timestep_s)
-    << "\" cone=\"" << (std::getenv("PA_CONE") ? std::getenv("PA_CONE") : "elliptic") << "\" impratio=\"10\" solver=\"" << (std::getenv("PA_SOLVER") ? std::getenv("PA_SOLVER") : "Newton") << "\" iterations=\"" << (std::getenv("PA_IT") ? std::getenv("PA_IT") : "30") << "\" tolerance=\"1e-8\"/>\n"
+    << "  <option timestep=\"" << fmt(physics.timestep_s) << "\" cone=\"" << physics.cone << "\" impratio=\""
+    << fmt(physics.impratio) << "\" solver=\"" << physics.solver << "\" iterations=\"" << physics.solver_iterations
+    << "\" tolerance=\"" << fmt(physics.solver_tolerance) << "\"/>\n"
     << "  <size njmax=\"1500\" nconmax=\"400\"/>\n"
     << "  <default>\n"
     << "    <geom condim=\"4\" friction=\"" << fmt(physics.object_friction) << " 0.005 0.0001\"/>\n"

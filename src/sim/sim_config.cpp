@@ -51,6 +51,11 @@ SimConfig SimConfig::from_json(const nlohmann::json& json) {
   root.read_object("physics", [&](ConfigReader& r) {
     auto& p = c.physics;
     r.read("timestep_s", p.timestep_s, 1e-4, 0.01);
+    r.read("cone", p.cone);
+    r.read("impratio", p.impratio, 1.0, 100.0);
+    r.read("solver", p.solver);
+    r.read("solver_iterations", p.solver_iterations, 1, 1000);
+    r.read("solver_tolerance", p.solver_tolerance, 0.0, 1.0);
     r.read("object_friction", p.object_friction, 0.05, 3.0);
     r.read("finger_friction", p.finger_friction, 0.05, 3.0);
     r.read("max_object_speed_m_per_s", p.max_object_speed_m_per_s, 1.0, 1000.0);
@@ -63,6 +68,7 @@ SimConfig SimConfig::from_json(const nlohmann::json& json) {
     r.read("grasp_detect_opening_m", p.grasp_detect_opening_m, 0.0, 0.05);
     r.read("settle_speed_m_per_s", p.settle_speed_m_per_s, 1e-5, 1.0);
     r.read("settle_max_s", p.settle_max_s, 0.0, 10.0);
+    r.read("awake_radius_m", p.awake_radius_m, 0.0, 10.0);
   });
   root.read_object("time", [&](ConfigReader& r) { c.time.read(r); });
   int seed = 0;
@@ -86,6 +92,12 @@ void SimConfig::validate() const {
   if (physics.lift_height_m < scene.bin_wall_height_m + 0.03) {
     throw ConfigError("physics.lift_height_m (" + std::to_string(physics.lift_height_m) +
                       ") must clear the bin walls (scene.bin_wall_height_m + 0.03)");
+  }
+  if (physics.cone != "pyramidal" && physics.cone != "elliptic") {
+    throw ConfigError("physics.cone must be \"pyramidal\" or \"elliptic\", got \"" + physics.cone + "\"");
+  }
+  if (physics.solver != "Newton" && physics.solver != "CG" && physics.solver != "PGS") {
+    throw ConfigError("physics.solver must be \"Newton\", \"CG\" or \"PGS\", got \"" + physics.solver + "\"");
   }
   if (scene.object_count < 0) throw ConfigError("scene.object_count must not be negative");
 }

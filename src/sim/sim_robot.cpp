@@ -10,6 +10,7 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 #include "depth_renderer.hpp"
 #include "scene_xml.hpp"
@@ -68,6 +69,14 @@ struct SimRobot::World {
   double gripper_mass_kg = 0.0;
   std::vector<bool> camera_groups;
 
+  // Sleeping objects (like the islands of later MuJoCo versions): an object at rest away from the action
+  // is held in place and collides only with awake geoms, so a resting pile costs no constraint rows.
+  // It wakes as soon as the gripper or a moving object touches it.
+  std::vector<char> asleep;
+  std::vector<double> sleep_qpos;  // 7 per object
+  std::vector<int> geom_object;    // object index of each geom, -1 for others
+  std::vector<int> object_geom_begin, object_geom_end;
+
   // State at the start of an action, for recovery from a blow-up.
   std::vector<double> saved_qpos, saved_qvel, saved_ctrl;
   double saved_time = 0.0;
@@ -95,12 +104,77 @@ struct SimRobot::World {
     saved_time = data->time;
   }
   void restore() {
+    wake_all();
     std::copy(saved_qpos.begin(), saved_qpos.end(), data->qpos);
     std::copy(saved_qvel.begin(), saved_qvel.end(), data->qvel);
     std::copy(saved_ctrl.begin(), saved_ctrl.end(), data->ctrl);
     data->time = saved_time;
     for (auto& w : data->warning) w.number = 0;
     mj_forward(model, data);
+  }
+
+  static constexpr int awake_contype = 1, awake_conaffinity = 3, asleep_contype = 2, asleep_conaffinity = 0;
+
+  void set_asleep(std::size_t i, bool sleep) {
+    if (static_cast<bool>(asleep[i]) == sleep) return;
+    asleep[i] = sleep;
+    for (int g = object_geom_begin[i]; g < object_geom_end[i]; ++g) {
+      model->geom_contype[g] = sleep ? asleep_contype : awake_contype;
+      model->geom_conaffinity[g] = sleep ? asleep_conaffinity : awake_conaffinity;
+    }
+    if (sleep) {
+      std::copy(data->qpos + object_qpos[i], data->qpos + object_qpos[i] + 7, sleep_qpos.begin() + 7 * i);
+      std::fill(data->qvel + object_dof[i], data->qvel + object_dof[i] + 6, 0.0);
+    }
+  }
+  void wake_all() {
+    for (std::size_t i = 0; i < objects.size(); ++i) set_asleep(i, false);
+  }
+  double object_speed(std::size_t i) const {
+    const double* v = data->qvel + object_dof[i];
+    // Rotation counts by the speed of a point 2 cm from the centre.
+    return std::max({std::abs(v[0]), std::abs(v[1]), std::abs(v[2]), 0.02 * std::abs(v[3]), 0.02 * std::abs(v[4]),
+                     0.02 * std::abs(v[5])});
+  }
+  // Puts to sleep the objects at rest farther than `radius` from every point in `centers` (x, y pairs).
+  void sleep_far_from(const std::vector<std::array<double, 2>>& centers, double radius, double rest_speed) {
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      const double* p = data->xpos + 3 * object_body[i];
+      double nearest = 1e9;
+      for (const auto& c : centers) nearest = std::min(nearest, std::hypot(p[0] - c[0], p[1] - c[1]));
+      set_asleep(i, nearest > radius + objects[i].bounding_radius_m && object_speed(i) < rest_speed);
+    }
+  }
+
+  // One physics step with the gripper's gravity compensated by hand (MuJoCo 2.2.2 has no gravcomp).
+  // Returns false on a blow-up.
+  bool step(const PhysicsConfig& physics) {
+    data->qfrc_applied[gripper_dof[2]] = gripper_mass_kg * gravity_m_per_s2;
+    mj_step(model, data);
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      if (!asleep[i]) continue;
+      std::copy(sleep_qpos.begin() + 7 * i, sleep_qpos.begin() + 7 * i + 7, data->qpos + object_qpos[i]);
+      std::fill(data->qvel + object_dof[i], data->qvel + object_dof[i] + 6, 0.0);
+    }
+    // Wake sleepers touched by the gripper or by a moving object.
+    for (int c = 0; c < data->ncon; ++c) {
+      const int g1 = data->contact[c].geom1, g2 = data->contact[c].geom2;
+      const int o1 = geom_object[g1], o2 = geom_object[g2];
+      for (const auto& [sleeper, other_geom, other] : {std::tuple{o1, g2, o2}, std::tuple{o2, g1, o1}}) {
+        if (sleeper < 0 || !asleep[sleeper]) continue;
+        const bool gripper = model->geom_group[other_geom] == group_gripper;
+        const bool moving = other >= 0 && !asleep[other] && object_speed(other) > physics.settle_speed_m_per_s;
+        if (gripper || moving) set_asleep(sleeper, false);
+      }
+    }
+    if (data->warning[mjWARN_BADQACC].number > 0 || data->warning[mjWARN_BADQPOS].number > 0 ||
+        data->warning[mjWARN_BADQVEL].number > 0) {
+      return false;
+    }
+    for (int i = 0; i < model->nv; ++i) {
+      if (!(std::abs(data->qvel[i]) < physics.max_object_speed_m_per_s * 10)) return false;  // angular: 10x
+    }
+    return true;
   }
 
   double gripper_q(int k) const { return data->qpos[gripper_qpos[k]]; }
@@ -188,6 +262,21 @@ void SimRobot::rebuild(const std::vector<ObjectSpec>& objects) {
     w.finger_dof[k] = w.model->jnt_dofadr[j];
     w.act_finger[k] = w.actuator(finger_actuators[k]);
   }
+  w.asleep.assign(objects.size(), 0);
+  w.sleep_qpos.assign(7 * objects.size(), 0.0);
+  w.geom_object.assign(static_cast<std::size_t>(w.model->ngeom), -1);
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    w.object_geom_begin.push_back(w.model->body_geomadr[w.object_body[i]]);
+    w.object_geom_end.push_back(w.object_geom_begin.back() + w.model->body_geomnum[w.object_body[i]]);
+    for (int g = w.object_geom_begin[i]; g < w.object_geom_end[i]; ++g) {
+      w.geom_object[static_cast<std::size_t>(g)] = static_cast<int>(i);
+      w.model->geom_contype[g] = World::awake_contype;
+      w.model->geom_conaffinity[g] = World::awake_conaffinity;
+    }
+  }
+  for (int g = 0; g < w.model->ngeom; ++g) {
+    if (w.model->geom_group[g] == group_gripper) w.model->geom_conaffinity[g] = World::awake_conaffinity;
+  }
   w.gripper_body = mj_name2id(w.model, mjOBJ_BODY, "gripper");
   w.gripper_mass_kg = w.model->body_subtreemass[w.gripper_body];
   w.camera_groups = {true, true, false, false, false, false};
@@ -200,22 +289,6 @@ void SimRobot::rebuild(const std::vector<ObjectSpec>& objects) {
 
 namespace {
 
-// One physics step with the gripper's gravity compensated by hand (MuJoCo 2.2.2 has no gravcomp).
-// Returns false on a blow-up.
-bool step(const mjModel* m, mjData* d, int gz_dof, double gripper_mass_kg, double max_speed, long long& steps) {
-  d->qfrc_applied[gz_dof] = gripper_mass_kg * gravity_m_per_s2;
-  mj_step(m, d);
-  ++steps;
-  if (d->warning[mjWARN_BADQACC].number > 0 || d->warning[mjWARN_BADQPOS].number > 0 ||
-      d->warning[mjWARN_BADQVEL].number > 0) {
-    return false;
-  }
-  for (int i = 0; i < m->nv; ++i) {
-    if (!(std::abs(d->qvel[i]) < max_speed * 10)) return false;  // angular too: 10x the linear bound
-  }
-  return true;
-}
-
 }  // namespace
 
 namespace {
@@ -225,15 +298,16 @@ struct BlowUp {};
 
 class Stepper {
  public:
-  Stepper(const mjModel* m, mjData* d, int gz_dof, double mass, const PhysicsConfig& physics, long long& steps)
-      : m_(m), d_(d), gz_dof_(gz_dof), mass_(mass), physics_(physics), steps_(steps) {}
+  Stepper(SimRobot::World& world, const PhysicsConfig& physics, long long& steps)
+      : w_(world), m_(world.model), d_(world.data), physics_(physics), steps_(steps) {}
 
   void run(double seconds) {
     const int n = std::max(1, static_cast<int>(std::lround(seconds / m_->opt.timestep)));
     for (int i = 0; i < n; ++i) once();
   }
   void once() {
-    if (!step(m_, d_, gz_dof_, mass_, physics_.max_object_speed_m_per_s, steps_)) throw BlowUp{};
+    if (!w_.step(physics_)) throw BlowUp{};
+    ++steps_;
   }
 
   // Moves the position targets of actuators `act` (with joint qpos addresses `qpos`) linearly to `goal`
@@ -261,10 +335,9 @@ class Stepper {
   }
 
  private:
+  SimRobot::World& w_;
   const mjModel* m_;
   mjData* d_;
-  int gz_dof_;
-  double mass_;
   const PhysicsConfig& physics_;
   long long& steps_;
 };
@@ -273,19 +346,23 @@ class Stepper {
 
 void SimRobot::settle() {
   auto& w = *world_;
-  Stepper stepper(w.model, w.data, w.gripper_dof[2], w.gripper_mass_kg, config_.physics, statistics_.physics_steps);
+  Stepper stepper(w, config_.physics, statistics_.physics_steps);
   const int check_every = 10;
+  std::vector<char> slow_before(w.objects.size(), 0);
   const int max_steps = static_cast<int>(config_.physics.settle_max_s / w.model->opt.timestep);
   w.save();
   try {
     for (int s = 0; s < max_steps; s += check_every) {
+      // Objects slow at two checks in a row are at rest (not at the top of a bounce): they sleep.
       double fastest = 0.0;
-      for (const int dof : w.object_dof) {
-        for (int k = 0; k < 3; ++k) fastest = std::max(fastest, std::abs(w.data->qvel[dof + k]));
-        // Rotation counts by the speed of a point 2 cm from the centre.
-        for (int k = 3; k < 6; ++k) fastest = std::max(fastest, 0.02 * std::abs(w.data->qvel[dof + k]));
+      for (std::size_t i = 0; i < w.objects.size(); ++i) {
+        const double speed = w.object_speed(i);
+        const bool slow = speed < config_.physics.settle_speed_m_per_s;
+        if (slow && slow_before[i]) w.set_asleep(i, true);
+        slow_before[i] = slow;
+        if (!w.asleep[i]) fastest = std::max(fastest, speed);
       }
-      if (fastest < config_.physics.settle_speed_m_per_s) return;
+      if (fastest < config_.physics.settle_speed_m_per_s && s > 0) return;
       for (int i = 0; i < check_every; ++i) stepper.once();
     }
   } catch (const BlowUp&) {
@@ -546,6 +623,14 @@ Outcome SimRobot::execute(const Action& action) {
   }
   auto& w = *world_;
   w.save();
+  {
+    std::vector<std::array<double, 2>> centers = {{action.pose.x, action.pose.y}};
+    if (is_grasp(action.primitive)) {  // where a grasped object will be dropped
+      const BinGeometry from = bin(action.bin), to = bin((action.bin + 1) % bin_count());
+      centers.push_back({action.pose.x - from.center_x_m + to.center_x_m, action.pose.y - from.center_y_m + to.center_y_m});
+    }
+    w.sleep_far_from(centers, config_.physics.awake_radius_m, config_.physics.settle_speed_m_per_s);
+  }
   const int lost_before = statistics_.objects_lost;
   try {
     outcome = is_grasp(action.primitive) ? execute_grasp(action) : execute_shift(action);
@@ -567,7 +652,7 @@ Outcome SimRobot::execute(const Action& action) {
 Outcome SimRobot::execute_grasp(const Action& action) {
   auto& w = *world_;
   const auto& physics = config_.physics;
-  Stepper stepper(w.model, w.data, w.gripper_dof[2], w.gripper_mass_kg, physics, statistics_.physics_steps);
+  Stepper stepper(w, physics, statistics_.physics_steps);
   const double half_opening = pre_shaped_opening_m(action.primitive) / 2;
   const auto& pose = action.pose;
 
@@ -636,7 +721,7 @@ Outcome SimRobot::execute_grasp(const Action& action) {
 Outcome SimRobot::execute_shift(const Action& action) {
   auto& w = *world_;
   const auto& physics = config_.physics;
-  Stepper stepper(w.model, w.data, w.gripper_dof[2], w.gripper_mass_kg, physics, statistics_.physics_steps);
+  Stepper stepper(w, physics, statistics_.physics_steps);
   const auto& pose = action.pose;
   double z = pose.z + physics.approach_clearance_m;
   for (;; z += 0.01) {

@@ -42,20 +42,30 @@ struct CameraConfig {
 
 struct PhysicsConfig {
   double timestep_s = 0.002;
+  // Pyramidal cones with Newton: about half the cost of elliptic cones per step with 40 objects, and
+  // friction grasps still hold (tests/sim).
+  std::string cone = "pyramidal";
+  double impratio = 10.0;
+  std::string solver = "Newton";
+  int solver_iterations = 10;
+  double solver_tolerance = 1e-5;
   double object_friction = 0.9;
   double finger_friction = 1.2;
   double max_object_speed_m_per_s = 20.0;  // above this the step counts as a blow-up
   // Simulated motion speeds: shortened against the real robot to keep wall time low; the robot-time
   // model, not the simulated time, gives the time a real robot would need.
   double descend_speed_m_per_s = 0.6;
-  double lift_speed_m_per_s = 0.8;
-  double carry_speed_m_per_s = 1.5;
+  double lift_speed_m_per_s = 1.2;
+  double carry_speed_m_per_s = 2.0;
   double shift_speed_m_per_s = 0.4;
   double approach_clearance_m = 0.03;   // start the descent this far above the grasp height
   double lift_height_m = 0.13;          // finger tip height after the lift (above the bin walls)
   double grasp_detect_opening_m = 0.004;  // opening after the lift above which an object is held
   double settle_speed_m_per_s = 0.01;   // piles count as settled below this object speed
   double settle_max_s = 1.0;
+  // Objects at rest farther than this from the action (and from a grasp's drop point) sleep until
+  // something moving touches them: a pile far from the gripper costs no simulation time.
+  double awake_radius_m = 0.06;
 };
 
 struct SimConfig {

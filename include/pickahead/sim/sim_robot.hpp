@@ -63,8 +63,9 @@ class SimRobot final : public Robot {
   const SimStatistics& statistics() const { return statistics_; }
   const SimConfig& config() const { return config_; }
 
+  struct World;  // MuJoCo model and data, kept out of the header (opaque)
+
  private:
-  struct World;  // MuJoCo model and data, kept out of the header
   void rebuild(const std::vector<ObjectSpec>& objects);
   Outcome execute_grasp(const Action& action);
   Outcome execute_shift(const Action& action);

@@ -129,7 +129,7 @@ std::string scene_xml(const SimConfig& config, const std::vector<ObjectSpec>& ob
     << "      <joint name=\"gz\" type=\"slide\" axis=\"0 0 1\" damping=\"80\"/>\n"
     << "      <joint name=\"ga\" type=\"hinge\" axis=\"0 0 1\" damping=\"0.3\"/>\n"
     << "      <geom name=\"palm\" type=\"box\" size=\"0.06 0.015 0.02\" pos=\"0 0 " << fmt(palm_z) << "\" mass=\""
-    << fmt(G::palm_mass_kg) << "\" group=\"" << group_gripper << "\" rgba=\"0.9 0.9 0.9 1\"/>\n";
+    << fmt(palm_mass_kg) << "\" group=\"" << group_gripper << "\" rgba=\"0.9 0.9 0.9 1\"/>\n";
   for (const int side : {-1, 1}) {
     const char* name = side < 0 ? "fl" : "fr";
     x << "      <body name=\"finger_" << name << "\">\n"
@@ -138,7 +138,7 @@ std::string scene_xml(const SimConfig& config, const std::vector<ObjectSpec>& ob
       << "        <geom class=\"finger\" name=\"pad_" << name << "\" type=\"box\" size=\"" << fmt(G::finger_half_thickness_m)
       << " " << fmt(G::finger_half_width_m) << " " << fmt(G::finger_half_length_m) << "\" pos=\""
       << fmt(side * G::finger_half_thickness_m) << " 0 " << fmt(G::finger_half_length_m) << "\" mass=\""
-      << fmt(G::finger_mass_kg) << "\"/>\n"
+      << fmt(finger_mass_kg) << "\"/>\n"
       << "      </body>\n";
   }
   x << "    </body>\n"

@@ -13,6 +13,7 @@
 #include <tuple>
 
 #include "depth_renderer.hpp"
+#include "pickahead/robot/gripper.hpp"
 #include "scene_xml.hpp"
 
 namespace pickahead::sim {
@@ -578,35 +579,6 @@ RgbImage SimRobot::take_color_image(int bin_index) {
 // ---------------------------------------------------------------------------------------------------
 // Actions
 
-bool SimRobot::fingers_hit_wall(const Action& action) const {
-  const BinGeometry b = bin(action.bin);
-  using G = GripperGeometry;
-  const bool grasp = is_grasp(action.primitive);
-  const double half_opening = grasp ? pre_shaped_opening_m(action.primitive) / 2 : 0.0;
-  // Finger outlines in the gripper frame (x = closing direction), swept along a shift's motion.
-  std::vector<std::array<double, 2>> corners;
-  for (const double side : {-1.0, 1.0}) {
-    for (const double dx : {0.0, 2 * G::finger_half_thickness_m}) {
-      for (const double dy : {-G::finger_half_width_m, G::finger_half_width_m}) {
-        corners.push_back({side * (half_opening + dx), dy});
-      }
-    }
-  }
-  if (!grasp) {
-    const double sx = action.primitive == Primitive::shift_x ? shift_distance_m : 0.0;
-    const double sy = action.primitive == Primitive::shift_y ? shift_distance_m : 0.0;
-    const std::size_t n = corners.size();
-    for (std::size_t i = 0; i < n; ++i) corners.push_back({corners[i][0] + sx, corners[i][1] + sy});
-  }
-  const double c = std::cos(action.pose.a), s = std::sin(action.pose.a);
-  for (const auto& p : corners) {
-    const double x = action.pose.x + c * p[0] - s * p[1];
-    const double y = action.pose.y + s * p[0] + c * p[1];
-    if (!b.contains_xy(x, y, 0.001) && action.pose.z < b.wall_height_m + 0.005) return true;
-  }
-  return false;
-}
-
 Outcome SimRobot::execute(const Action& action) {
   if (action.bin < 0 || action.bin >= bin_count()) {
     throw std::invalid_argument("action for bin " + std::to_string(action.bin) + " at " + describe(action.pose) +
@@ -616,7 +588,7 @@ Outcome SimRobot::execute(const Action& action) {
     throw std::invalid_argument("action pose is not finite: " + describe(action.pose));
   }
   Outcome outcome;
-  if (fingers_hit_wall(action)) {
+  if (fingers_hit_wall(action, bin(action.bin))) {
     ++statistics_.refused_actions;
     outcome.refused_collision = true;
     return outcome;
@@ -666,34 +638,17 @@ Outcome SimRobot::execute_grasp(const Action& action) {
   const double down[3] = {pose.x, pose.y, pose.z};
   stepper.move(xyz_act, xyz_qpos, down, 3, physics.descend_speed_m_per_s);
 
-  if (std::getenv("PICKAHEAD_DEBUG")) {
-    std::fprintf(stderr, "after descent: gripper %.4f %.4f %.4f opening %.4f ncon %d\n", w.gripper_q(0), w.gripper_q(1),
-                 w.gripper_q(2), w.opening(), w.data->ncon);
-    for (int i = 0; i < w.data->ncon; ++i)
-      std::fprintf(stderr, "  contact %d-%d dist %.4f\n", w.data->contact[i].geom1, w.data->contact[i].geom2, w.data->contact[i].dist);
-  }
   // Close until the fingers stop.
   for (int k = 0; k < 2; ++k) w.data->ctrl[w.act_finger[k]] = finger_squeeze_m;
   stepper.run(0.03);
   for (int s = 0; s < static_cast<int>(0.2 / w.model->opt.timestep); ++s) {
     if (std::abs(w.data->qvel[w.finger_dof[0]]) + std::abs(w.data->qvel[w.finger_dof[1]]) < 0.005) break;
     stepper.once();
-    if (std::getenv("PICKAHEAD_DEBUG") && s % 5 == 0) {
-      std::fprintf(stderr, "close %d opening %.4f ncon %d:", s, w.opening(), w.data->ncon);
-      for (int i = 0; i < w.data->ncon; ++i) std::fprintf(stderr, " %d-%d(%.4f)", w.data->contact[i].geom1, w.data->contact[i].geom2, w.data->contact[i].dist);
-      std::fprintf(stderr, "\n");
-    }
   }
 
   const double up[3] = {pose.x, pose.y, physics.lift_height_m};
   stepper.move(xyz_act, xyz_qpos, up, 3, physics.lift_speed_m_per_s);
   stepper.run(0.02);
-  if (std::getenv("PICKAHEAD_DEBUG")) {
-    const auto o = objects();
-    std::fprintf(stderr, "after lift: gripper %.4f %.4f %.4f %.3f opening %.4f; object0 %.4f %.4f %.4f; ncon %d\n",
-                 w.gripper_q(0), w.gripper_q(1), w.gripper_q(2), w.gripper_q(3), w.opening(),
-                 o.empty() ? 0 : o[0].x, o.empty() ? 0 : o[0].y, o.empty() ? 0 : o[0].z, w.data->ncon);
-  }
 
   Outcome outcome;
   outcome.final_opening_m = w.opening();

@@ -69,7 +69,6 @@ class SimRobot final : public Robot {
   void rebuild(const std::vector<ObjectSpec>& objects);
   Outcome execute_grasp(const Action& action);
   Outcome execute_shift(const Action& action);
-  bool fingers_hit_wall(const Action& action) const;
   void settle();
   int reset_lost_objects(int bin);
 

@@ -1,1 +1,3 @@
-
+add_library(pickahead_experiments box_and_blocks.cpp)
+add_library(pickahead::experiments ALIAS pickahead_experiments)
+target_link_libraries(pickahead_experiments PUBLIC pickahead::agent nlohmann_json::nlohmann_json PRIVATE pickahead_warnings)

@@ -1,0 +1,62 @@
+#pragma once
+// The Box and Blocks loop of the paper (IV-B): image, action, image, ... for a fixed robot time,
+// moving objects from one bin to the other and switching bins when one is empty.
+
+#include <cstdint>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "pickahead/agent/policy.hpp"
+#include "pickahead/robot/robot.hpp"
+
+namespace pickahead {
+
+struct EpisodeResult {
+  std::string policy;
+  std::string objects;
+  int count = 0;
+  std::uint64_t seed = 0;
+  double duration_s = 0.0;
+  int picks = 0;            // objects that arrived in the other bin (ground truth)
+  int grasp_attempts = 0;   // executed grasps
+  int grasp_successes = 0;  // grasps the robot measured as holding an object
+  int shifts = 0;
+  int images = 0;
+  int refused = 0;          // actions refused for a wall collision (cost no robot time)
+  int bin_switches = 0;
+  int objects_lost = 0;
+  int physics_resets = 0;
+  double robot_time_s = 0.0;
+  double wall_time_s = 0.0;
+
+  double grasp_rate() const { return grasp_attempts ? static_cast<double>(grasp_successes) / grasp_attempts : 0.0; }
+  // Picks per hour over the test's duration (the paper: count / 120 s * 3600).
+  double pph() const { return duration_s > 0 ? picks * 3600.0 / duration_s : 0.0; }
+  nlohmann::json to_json() const;
+};
+
+struct EpisodeLimits {
+  double duration_s = 120.0;        // robot time
+  int max_refusals_per_image = 20;  // then a new image is taken
+};
+
+// Runs one episode on `robot` from its current state, starting in bin 0.
+EpisodeResult run_episode(Robot& robot, Policy& policy, const EpisodeLimits& limits, std::mt19937_64& rng);
+
+// Mean and standard error of the mean over episodes.
+struct MeanStderr {
+  double mean = 0.0;
+  double stderr_ = 0.0;
+};
+MeanStderr mean_stderr(const std::vector<double>& values);
+
+// A plain-text table of the episodes and their mean +- standard error, for people.
+std::string summary_table(const std::vector<EpisodeResult>& episodes);
+// One JSON object with the fields of a single episode (one episode) or their aggregates (several).
+nlohmann::json summary_json(const std::vector<EpisodeResult>& episodes);
+
+}  // namespace pickahead

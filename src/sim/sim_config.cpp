@@ -80,7 +80,11 @@ SimConfig SimConfig::from_json(const nlohmann::json& json) {
 }
 
 void SimConfig::validate() const {
-  object_set_from_string(scene.object_set);
+  try {
+    object_set_from_string(scene.object_set);
+  } catch (const ConfigError& error) {
+    throw ConfigError(std::string("scene.object_set: ") + error.what());
+  }
   if (!(camera.depth_min_m < camera.depth_max_m)) {
     throw ConfigError("camera.depth_min_m (" + std::to_string(camera.depth_min_m) +
                       ") must be less than camera.depth_max_m (" + std::to_string(camera.depth_max_m) + ")");

@@ -42,12 +42,12 @@ struct CameraConfig {
 
 struct PhysicsConfig {
   double timestep_s = 0.002;
-  // Pyramidal cones with Newton: about half the cost of elliptic cones per step with 40 objects, and
-  // friction grasps still hold (tests/sim).
-  std::string cone = "pyramidal";
+  // Elliptic cones: with pyramidal ones (about half the cost per step) the heuristic's grasps in a
+  // pile of 40 cubes slipped far more often (grasp rate 62 % vs 87 %, 10 seeds each).
+  std::string cone = "elliptic";
   double impratio = 10.0;
   std::string solver = "Newton";
-  int solver_iterations = 10;
+  int solver_iterations = 30;
   double solver_tolerance = 1e-5;
   double object_friction = 0.9;
   double finger_friction = 1.2;

@@ -1,0 +1,29 @@
+# The README's quick start: `make demo` runs the main job, `make test` runs the tests. Both install
+# what is missing (Debian packages via scripts/install-deps) and build in Release.
+BUILD_DIR ?= build
+JOBS ?= 2
+CMAKE_FLAGS ?=
+
+.PHONY: demo test build deps bench clean
+
+deps:
+	scripts/install-deps
+
+$(BUILD_DIR)/CMakeCache.txt: | deps
+	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
+
+build: deps $(BUILD_DIR)/CMakeCache.txt
+	cmake --build $(BUILD_DIR) -j$(JOBS)
+
+# Main job (for now): the heuristic policy on the Box and Blocks scene, 40 cubes, 120 s of robot time.
+demo: build
+	$(BUILD_DIR)/src/cli/pickahead run --policy heuristic --objects blocks --count 40 --seed 1 --duration 120
+
+test: build
+	ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
+
+bench: build
+	$(BUILD_DIR)/bench/pickahead_bench
+
+clean:
+	rm -rf $(BUILD_DIR)

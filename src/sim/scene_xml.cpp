@@ -15,7 +15,10 @@ std::string fmt(double v) {
 
 std::string vec(const double* v, int n) {
   std::string s;
-  for (int i = 0; i < n; ++i) s += (i ? " " : "") + fmt(v[i]);
+  for (int i = 0; i < n; ++i) {
+    if (i > 0) s += ' ';
+    s += fmt(v[i]);
+  }
   return s;
 }
 

@@ -1,1 +1,4 @@
-
+pickahead_test(test_cli test_cli.cpp)
+target_link_libraries(test_cli PRIVATE pickahead::image nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli PRIVATE PICKAHEAD_EXECUTABLE="$<TARGET_FILE:pickahead>")
+add_dependencies(test_cli pickahead)

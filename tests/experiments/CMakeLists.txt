@@ -1,1 +1,2 @@
-
+pickahead_test(test_experiments test_box_and_blocks.cpp)
+target_link_libraries(test_experiments PRIVATE pickahead::experiments)

@@ -1,0 +1,112 @@
+// Runs the real `pickahead` executable as a user would.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "pickahead/image/png_io.hpp"
+
+namespace {
+
+struct Result {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Result run(const std::string& arguments) {
+  const std::string command = std::string(PICKAHEAD_EXECUTABLE) + " " + arguments + " 2>&1";
+  Result r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buffer{};
+  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) r.output += buffer.data();
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string last_line(const std::string& text) {
+  std::string s = text;
+  while (!s.empty() && s.back() == '\n') s.pop_back();
+  return s.substr(s.find_last_of('\n') + 1);
+}
+
+std::filesystem::path temp_dir() {
+  auto dir = std::filesystem::temp_directory_path() / ("pickahead_cli_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+TEST(Cli, HelpOnEverySubcommand) {
+  for (const char* sub : {"", "render ", "run "}) {
+    const Result r = run(std::string(sub) + "--help");
+    EXPECT_EQ(r.exit_code, 0) << sub << r.output;
+    EXPECT_NE(r.output.find("Usage"), std::string::npos) << r.output;
+  }
+}
+
+TEST(Cli, BadArgumentsExitTwoNamingTheArgument) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"run --objects bananas", "--objects"},
+      {"run --count -3", "--count"},
+      {"run --policy greedy", "--policy"},
+      {"run --duration abc", "--duration"},
+      {"render --objects blocks", "--out"},
+      {"", "subcommand"},
+  };
+  for (const auto& [arguments, named] : cases) {
+    const Result r = run(arguments);
+    EXPECT_EQ(r.exit_code, 2) << arguments << "\n" << r.output;
+    EXPECT_NE(r.output.find(named), std::string::npos) << arguments << "\n" << r.output;
+  }
+}
+
+TEST(Cli, BadConfigFileNamesTheField) {
+  const auto path = temp_dir() / "bad.json";
+  std::ofstream(path) << R"({"camera": {"pixel_densty": 500}})";
+  const Result r = run("render --count 1 --out /dev/null --config " + path.string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("camera.pixel_densty"), std::string::npos) << r.output;
+}
+
+TEST(Cli, RunPrintsOneJsonObjectLastAndIsReproducible) {
+  const std::string arguments = "run --policy heuristic --objects blocks --count 6 --seed 3 --duration 40 --json";
+  const Result first = run(arguments);
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  auto json = nlohmann::json::parse(last_line(first.output));
+  for (const char* key : {"policy", "objects", "count", "seed", "picks", "grasp_attempts", "grasp_rate", "shifts",
+                          "images", "robot_time_s", "pph", "wall_time_s"}) {
+    EXPECT_TRUE(json.contains(key)) << key;
+  }
+  EXPECT_EQ(json["policy"], "heuristic");
+  EXPECT_EQ(json["count"], 6);
+  EXPECT_GT(json["grasp_attempts"].get<int>(), 0);
+  EXPECT_LE(json["robot_time_s"].get<double>(), 40.0);
+
+  auto second = nlohmann::json::parse(last_line(run(arguments).output));
+  json.erase("wall_time_s");
+  second.erase("wall_time_s");
+  EXPECT_EQ(json, second);
+}
+
+TEST(Cli, RenderWritesASixteenBitDepthImage) {
+  const auto dir = temp_dir();
+  const auto depth = dir / "depth.png", color = dir / "color.png";
+  const Result r = run("render --objects mixed --count 5 --seed 2 --out " + depth.string() + " --color " + color.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto image = pickahead::read_depth_png(depth.string());
+  EXPECT_EQ(image.width(), 196);
+  EXPECT_EQ(image.height(), 305);
+  EXPECT_DOUBLE_EQ(image.pixel_density(), 1000.0);
+  const auto picture = pickahead::read_rgb_png(color.string());
+  EXPECT_EQ(picture.width, image.width());
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace

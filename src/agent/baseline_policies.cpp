@@ -146,14 +146,8 @@ std::optional<Action> HeuristicPolicy::choose(const OrthographicImage& image, co
   }
   if (best) return best->action;
   if (bin_looks_empty(image, bin, c.min_object_height_m)) return std::nullopt;
-  // Objects are there but no clean grasp: try the highest point with the widest opening.
-  const int k = order.front();
-  Action fallback;
-  fallback.bin = bin_index;
-  fallback.primitive = Primitive::grasp_086;
-  fallback.pose = {cell_x(k % nx), cell_y(k / nx), 0.0, 0.0};
-  fallback.pose.z = action_height(image, fallback.pose.x, fallback.pose.y, 0.0, fallback.primitive);
-  return fallback;
+  // Objects are there but no clean grasp (e.g. only in corners): nothing; the caller moves on.
+  return std::nullopt;
 }
 
 std::unique_ptr<Policy> make_baseline_policy(const std::string& name) {

@@ -3,6 +3,7 @@
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -51,6 +52,14 @@ mjModel* load_model_from_string(const std::string& xml) {
   mj_deleteVFS(vfs.get());
   if (model == nullptr) throw std::runtime_error(std::string("MuJoCo cannot load the generated scene: ") + error);
   return model;
+}
+
+// Where a grasped object is released: the same place relative to the other bin, but well inside its walls,
+// so that an object hanging out of the fingers does not land on a wall.
+std::array<double, 2> drop_point(const BinGeometry& from, const BinGeometry& to, double x, double y) {
+  constexpr double inset_m = 0.04;
+  const double hx = to.inner_size_x_m / 2 - inset_m, hy = to.inner_size_y_m / 2 - inset_m;
+  return {to.center_x_m + std::clamp(x - from.center_x_m, -hx, hx), to.center_y_m + std::clamp(y - from.center_y_m, -hy, hy)};
 }
 
 double yaw_of_quat(const double* q) {
@@ -494,6 +503,7 @@ int SimRobot::reset_lost_objects(int bin_index) {
   int lost = 0;
   for (std::size_t i = 0; i < w.objects.size(); ++i) {
     if (!w.object_outside_bins(static_cast<int>(i), bins)) continue;
+    w.set_asleep(i, false);
     ++lost;
     const double r = w.objects[i].bounding_radius_m;
     double* q = w.data->qpos + w.object_qpos[i];
@@ -598,8 +608,7 @@ Outcome SimRobot::execute(const Action& action) {
   {
     std::vector<std::array<double, 2>> centers = {{action.pose.x, action.pose.y}};
     if (is_grasp(action.primitive)) {  // where a grasped object will be dropped
-      const BinGeometry from = bin(action.bin), to = bin((action.bin + 1) % bin_count());
-      centers.push_back({action.pose.x - from.center_x_m + to.center_x_m, action.pose.y - from.center_y_m + to.center_y_m});
+      centers.push_back(drop_point(bin(action.bin), bin((action.bin + 1) % bin_count()), action.pose.x, action.pose.y));
     }
     w.sleep_far_from(centers, config_.physics.awake_radius_m, config_.physics.settle_speed_m_per_s);
   }
@@ -661,7 +670,7 @@ Outcome SimRobot::execute_grasp(const Action& action) {
   const int target_bin = (action.bin + 1) % bin_count();
   const BinGeometry from = bin(action.bin), to = bin(target_bin);
   const std::vector<ObjectState> before = objects();
-  const double carry[3] = {pose.x - from.center_x_m + to.center_x_m, pose.y - from.center_y_m + to.center_y_m,
+  const double carry[3] = {drop_point(from, to, pose.x, pose.y)[0], drop_point(from, to, pose.x, pose.y)[1],
                            physics.lift_height_m};
   stepper.move(xyz_act, xyz_qpos, carry, 3, physics.carry_speed_m_per_s);
   for (int k = 0; k < 2; ++k) w.data->ctrl[w.act_finger[k]] = GripperGeometry::max_opening_m / 2;

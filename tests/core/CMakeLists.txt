@@ -1,1 +1,2 @@
-
+pickahead_test(test_core test_types.cpp test_config.cpp)
+target_link_libraries(test_core PRIVATE pickahead::core)

@@ -1,0 +1,135 @@
+// Grasps in controlled scenes: a lone cube, empty floor, two cubes at once.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "sim_test_util.hpp"
+
+namespace pickahead::sim {
+namespace {
+
+using namespace pickahead::sim::testing;
+constexpr double pi = std::numbers::pi;
+
+// Friction grasps must hold with either friction cone (the default has changed between them).
+class SimLoneCube : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SimLoneCube, GraspAtItsCentreIsPickedAndPlacedInTheOtherBin) {
+  SimConfig config = empty_scene_config();
+  config.physics.cone = GetParam();
+  SimRobot robot(config);
+  const BinGeometry b = robot.bin(0);
+  std::mt19937_64 rng(20240611);
+  // Cube centres at least 4.5 cm from the inner walls: grasp_050's fingers reach 0.025 + 0.01 from the
+  // centre along the closing direction and 0.01 across, 3.6 cm at any yaw.
+  std::uniform_real_distribution<double> x_of(b.center_x_m - b.inner_size_x_m / 2 + 0.045,
+                                              b.center_x_m + b.inner_size_x_m / 2 - 0.045);
+  std::uniform_real_distribution<double> y_of(b.center_y_m - b.inner_size_y_m / 2 + 0.045,
+                                              b.center_y_m + b.inner_size_y_m / 2 - 0.045);
+  std::uniform_real_distribution<double> yaw_of(-pi, pi);
+  constexpr int trials = 100;
+  int picked = 0;
+  std::ostringstream failures;
+  for (int trial = 0; trial < trials; ++trial) {
+    robot.place_objects(0, {{make_object("block", rng), x_of(rng), y_of(rng), yaw_of(rng)}});
+    const ObjectState cube = robot.objects().at(0);
+    ASSERT_EQ(cube.bin, 0) << describe(cube);
+    ASSERT_NEAR(cube.z, cube_size_m / 2, 0.001) << "the cube does not rest flat: " << describe(cube);
+    const Action action = action_at(robot, 0, cube.x, cube.y, cube.yaw, Primitive::grasp_050);
+    EXPECT_NEAR(action.pose.z, 0.01, 0.0015) << describe(action.pose);
+    const Outcome outcome = robot.execute(action);
+    ASSERT_FALSE(outcome.refused_collision) << describe(action.pose);
+    EXPECT_FALSE(outcome.physics_reset);
+    EXPECT_EQ(outcome.objects_lost, 0);
+    const ObjectState after = robot.objects().at(0);
+    if (outcome.reward == 1.0) {
+      ++picked;
+      // Held between the fingers: the opening is the cube's width.
+      EXPECT_NEAR(outcome.final_opening_m, cube_size_m, 0.003) << "trial " << trial;
+      EXPECT_EQ(after.bin, 1) << "trial " << trial << ": " << describe(after);
+      EXPECT_EQ(outcome.objects_moved_to_other_bin, 1) << "trial " << trial;
+    } else {
+      EXPECT_EQ(outcome.reward, 0.0);
+      EXPECT_EQ(outcome.objects_moved_to_other_bin, 0);
+      failures << "  trial " << trial << ": " << describe(cube) << " -> " << describe(after) << ", opening "
+               << outcome.final_opening_m << "\n";
+    }
+  }
+  RecordProperty("picked", picked);
+  EXPECT_GE(picked, 95) << "lone-cube grasps that failed:\n" << failures.str();
+  EXPECT_EQ(robot.statistics().refused_actions, 0);
+  EXPECT_EQ(robot.statistics().physics_resets, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Cones, SimLoneCube, ::testing::Values("pyramidal", "elliptic"),
+                         [](const auto& info) { return info.param; });
+
+TEST(SimGrasp, GraspOnEmptyFloorFails) {
+  SimRobot robot(empty_scene_config());
+  const BinGeometry b = robot.bin(0);
+  for (const Primitive p : {Primitive::grasp_025, Primitive::grasp_050, Primitive::grasp_086}) {
+    const Action action = action_at(robot, 0, b.center_x_m + 0.01, b.center_y_m - 0.02, 0.7, p);
+    EXPECT_NEAR(action.pose.z, 0.008, 1e-4);  // the floor rule: 8 mm above the jaw patches
+    const Outcome outcome = robot.execute(action);
+    EXPECT_FALSE(outcome.refused_collision);
+    EXPECT_EQ(outcome.reward, 0.0) << to_string(p);
+    EXPECT_LT(outcome.final_opening_m, 0.004) << to_string(p);
+    EXPECT_EQ(outcome.objects_moved_to_other_bin, 0);
+  }
+}
+
+TEST(SimGrasp, GraspBesideACubeLeavesItInPlace) {
+  // The same cube that is picked at its centre is not picked by a grasp 6 cm away.
+  SimRobot robot(empty_scene_config());
+  const BinGeometry b = robot.bin(0);
+  std::mt19937_64 rng(3);
+  robot.place_objects(0, {{make_object("block", rng), b.center_x_m, b.center_y_m, 0.3}});
+  const ObjectState before = robot.objects().at(0);
+  const Outcome miss = robot.execute(action_at(robot, 0, before.x, before.y + 0.06, 0.3, Primitive::grasp_050));
+  EXPECT_EQ(miss.reward, 0.0);
+  const ObjectState after = robot.objects().at(0);
+  EXPECT_LT(distance_xy(before, after), 0.001) << describe(after);
+  const Outcome hit = robot.execute(action_at(robot, 0, after.x, after.y, after.yaw, Primitive::grasp_050));
+  EXPECT_EQ(hit.reward, 1.0);
+  EXPECT_EQ(robot.objects().at(0).bin, 1);
+}
+
+// Two cubes touching along the closing direction of a gripper at yaw a, centred at (x, y).
+void place_cube_pair(SimRobot& robot, std::mt19937_64& rng, double x, double y, double a) {
+  const double half = cube_size_m / 2 + 0.0001;
+  robot.place_objects(0, {{make_object("block", rng), x - half * std::cos(a), y - half * std::sin(a), a},
+                          {make_object("block", rng), x + half * std::cos(a), y + half * std::sin(a), a}});
+}
+
+TEST(SimGrasp, TwoCubesSideBySideArePickedTogether) {
+  SimRobot robot(empty_scene_config());
+  const BinGeometry b = robot.bin(0);
+  std::mt19937_64 rng(11);
+  for (const double a : {0.0, 0.6, -1.2}) {
+    place_cube_pair(robot, rng, b.center_x_m + 0.01, b.center_y_m - 0.03, a);
+    const auto cubes = robot.objects();
+    ASSERT_EQ(cubes.size(), 2u);
+    ASSERT_NEAR(distance_xy(cubes[0], cubes[1]), cube_size_m, 0.002) << "the cubes do not touch";
+    const double x = (cubes[0].x + cubes[1].x) / 2, y = (cubes[0].y + cubes[1].y) / 2;
+    const double yaw = std::atan2(cubes[1].y - cubes[0].y, cubes[1].x - cubes[0].x);
+    const Action action = action_at(robot, 0, x, y, yaw, Primitive::grasp_086);
+    EXPECT_NEAR(action.pose.z, 0.01, 0.0015);
+    const Outcome outcome = robot.execute(action);
+    EXPECT_EQ(outcome.reward, 1.0) << "yaw " << a;
+    EXPECT_GT(outcome.final_opening_m, 0.035) << "yaw " << a;
+    // Not the full 5 cm: squeezed 1.5 cm below their tops, the held pair tilts (opening 4.0-4.2 cm).
+    EXPECT_LT(outcome.final_opening_m, 2 * cube_size_m + 0.003) << "yaw " << a;
+    EXPECT_EQ(outcome.objects_moved_to_other_bin, 2) << "yaw " << a;
+    for (const auto& cube : robot.objects()) EXPECT_EQ(cube.bin, 1) << "yaw " << a << ": " << describe(cube);
+    EXPECT_EQ(robot.objects_in_bin(0), 0);
+    EXPECT_EQ(robot.objects_in_bin(1), 2);
+  }
+}
+
+}  // namespace
+}  // namespace pickahead::sim

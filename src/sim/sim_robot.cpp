@@ -24,7 +24,6 @@ namespace {
 constexpr double gravity_m_per_s2 = 9.81;
 constexpr double park_x_m = 0.0, park_y_m = 0.6, park_z_m = 0.3;  // out of every camera view
 constexpr double finger_squeeze_m = -0.005;  // commanded past closed so the fingers keep squeezing
-constexpr double position_tolerance_m = 0.002;
 
 // MuJoCo reports errors through a global callback; turn them into exceptions on this thread and keep
 // warnings out of MUJOCO_LOG.TXT (blow-ups are detected from mjData's warning counters instead).
@@ -321,8 +320,10 @@ class Stepper {
   }
 
   // Moves the position targets of actuators `act` (with joint qpos addresses `qpos`) linearly to `goal`
-  // at `speed`, then waits until the joints are within tolerance (bounded).
-  void move(const int* act, const int* qpos, const double* goal, int n, double speed) {
+  // at `speed`, then waits until the joints are within `tolerance` of it, for at most `max_wait_s`
+  // (a gripper blocked by an object never gets there).
+  void move(const int* act, const int* qpos, const double* goal, int n, double speed, double tolerance = 0.002,
+            double max_wait_s = 0.04) {
     double start[4], distance = 0.0;
     for (int k = 0; k < n; ++k) {
       start[k] = d_->ctrl[act[k]];
@@ -335,11 +336,11 @@ class Stepper {
       once();
     }
     for (int k = 0; k < n; ++k) d_->ctrl[act[k]] = goal[k];
-    const int max_wait = static_cast<int>(0.1 / m_->opt.timestep);
+    const int max_wait = static_cast<int>(max_wait_s / m_->opt.timestep);
     for (int s = 0; s < max_wait; ++s) {
       double error = 0.0;
       for (int k = 0; k < n; ++k) error = std::max(error, std::abs(d_->qpos[qpos[k]] - goal[k]));
-      if (error < position_tolerance_m) break;
+      if (error < tolerance) break;
       once();
     }
   }
@@ -649,15 +650,16 @@ Outcome SimRobot::execute_grasp(const Action& action) {
 
   // Close until the fingers stop.
   for (int k = 0; k < 2; ++k) w.data->ctrl[w.act_finger[k]] = finger_squeeze_m;
-  stepper.run(0.03);
+  stepper.run(0.02);
   for (int s = 0; s < static_cast<int>(0.2 / w.model->opt.timestep); ++s) {
-    if (std::abs(w.data->qvel[w.finger_dof[0]]) + std::abs(w.data->qvel[w.finger_dof[1]]) < 0.005) break;
+    if (std::abs(w.data->qvel[w.finger_dof[0]]) + std::abs(w.data->qvel[w.finger_dof[1]]) < 0.01) break;
     stepper.once();
   }
 
+  // Lift; the opening is read once the arm has come to rest above the bin, as on the real robot.
   const double up[3] = {pose.x, pose.y, physics.lift_height_m};
-  stepper.move(xyz_act, xyz_qpos, up, 3, physics.lift_speed_m_per_s);
-  stepper.run(0.02);
+  stepper.move(xyz_act, xyz_qpos, up, 3, physics.lift_speed_m_per_s, 0.004);
+  stepper.run(0.01);
 
   Outcome outcome;
   outcome.final_opening_m = w.opening();
@@ -672,9 +674,15 @@ Outcome SimRobot::execute_grasp(const Action& action) {
   const std::vector<ObjectState> before = objects();
   const double carry[3] = {drop_point(from, to, pose.x, pose.y)[0], drop_point(from, to, pose.x, pose.y)[1],
                            physics.lift_height_m};
-  stepper.move(xyz_act, xyz_qpos, carry, 3, physics.carry_speed_m_per_s);
+  // Release only once the arm has stopped: an object let go at speed flies out of the bin.
+  stepper.move(xyz_act, xyz_qpos, carry, 3, physics.carry_speed_m_per_s, 0.002, 0.1);
   for (int k = 0; k < 2; ++k) w.data->ctrl[w.act_finger[k]] = GripperGeometry::max_opening_m / 2;
-  stepper.run(0.06);
+  stepper.run(0.02);
+  // The gripper is taken away kinematically afterwards: wait until the objects have fallen clear of it,
+  // or that jump would fling them.
+  for (int s = 0; s < static_cast<int>(0.15 / w.model->opt.timestep) && w.gripper_touches_anything(); ++s) {
+    stepper.once();
+  }
   const std::vector<ObjectState> after = objects();
   for (std::size_t i = 0; i < after.size(); ++i) {
     if (before[i].bin == action.bin && after[i].bin == target_bin) ++outcome.objects_moved_to_other_bin;

@@ -54,11 +54,11 @@ struct PhysicsConfig {
   double max_object_speed_m_per_s = 20.0;  // above this the step counts as a blow-up
   // Simulated motion speeds: shortened against the real robot to keep wall time low; the robot-time
   // model, not the simulated time, gives the time a real robot would need.
-  double descend_speed_m_per_s = 0.6;
-  double lift_speed_m_per_s = 1.2;
-  double carry_speed_m_per_s = 2.0;
+  double descend_speed_m_per_s = 0.8;
+  double lift_speed_m_per_s = 1.5;
+  double carry_speed_m_per_s = 2.5;
   double shift_speed_m_per_s = 0.4;
-  double approach_clearance_m = 0.03;   // start the descent this far above the grasp height
+  double approach_clearance_m = 0.02;   // start the descent this far above the grasp height
   double lift_height_m = 0.13;          // finger tip height after the lift (above the bin walls)
   double grasp_detect_opening_m = 0.004;  // opening after the lift above which an object is held
   double settle_speed_m_per_s = 0.01;   // piles count as settled below this object speed

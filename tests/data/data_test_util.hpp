@@ -43,7 +43,8 @@ inline constexpr int bin_image_height = 305;
 
 // A bin floor at 0.35 m depth with a few boxes on it, a strip of missing pixels (as a real camera has
 // near edges) and a little noise, so that the PNG sees realistic structure.
-inline OrthographicImage make_bin_image(std::uint32_t seed, int width = bin_image_width, int height = bin_image_height) {
+inline OrthographicImage make_bin_image(std::uint32_t seed, int width = bin_image_width,
+                                        int height = bin_image_height) {
   OrthographicImage image(width, height, 1000.0, 0.22, 0.41, CameraPose{0.1 * seed, -0.2, 0.35, 0.01 * seed});
   std::mt19937 rng(seed);
   std::normal_distribution<float> noise(0.0f, 0.0004f);

@@ -30,13 +30,11 @@ class CrashConsistency : public DataTest {};
 
 // The child: records actions as fast as it can until it is killed. It opens its own connection (SQLite
 // connections must not cross fork) and never returns into GoogleTest.
-[[noreturn]] void record_until_killed(const std::string& file) {
+// `images`: a few distinct images, made before fork so that the child starts writing at once.
+[[noreturn]] void record_until_killed(const std::string& file, const std::vector<OrthographicImage>& images) {
   try {
     Dataset dataset = Dataset::open(file, OpenMode::create_or_open);
     const std::int64_t episode = dataset.begin_episode(make_episode_info());
-    // A few distinct images, so that each action really encodes and inserts new PNG data.
-    std::vector<OrthographicImage> images;
-    for (std::uint32_t k = 0; k < 4; ++k) images.push_back(make_bin_image(k));
     std::int64_t previous_after = 0;
     for (int step = 0;; ++step) {
       const OrthographicImage& after = images[static_cast<std::size_t>(step) % images.size()];
@@ -60,6 +58,12 @@ void expect_killed(pid_t child) {
 
 // Reopens the file after a kill (which recovers the WAL) and checks what a torn record_action would
 // break. Returns the number of actions.
+std::vector<OrthographicImage> distinct_images() {
+  std::vector<OrthographicImage> images;
+  for (std::uint32_t k = 0; k < 4; ++k) images.push_back(make_bin_image(k));
+  return images;
+}
+
 std::int64_t check_consistent(const std::string& file) {
   // A reader sees the crashed file as it is (the WAL still there) ...
   const std::int64_t seen_read_only = Dataset::open(file, OpenMode::read_only).action_count();
@@ -92,13 +96,14 @@ std::int64_t check_consistent(const std::string& file) {
 TEST_F(CrashConsistency, KilledWriterNeverLeavesAnActionWithoutItsImages) {
   const std::string file = path("crash.db");
   { Dataset::open(file, OpenMode::create_or_open); }  // the schema exists before the first child starts
+  const std::vector<OrthographicImage> images = distinct_images();
 
   std::int64_t previous_actions = 0;
   constexpr int rounds = 3;
   for (int round = 0; round < rounds; ++round) {
     const pid_t child = fork();
     ASSERT_GE(child, 0) << "fork failed";
-    if (child == 0) record_until_killed(file);
+    if (child == 0) record_until_killed(file, images);
 
     // Different delays so that the kills land at different points of the write cycle.
     std::this_thread::sleep_for(std::chrono::milliseconds(300 + 41 * round));
@@ -153,7 +158,9 @@ int x_open(sqlite3_vfs* /*vfs*/, sqlite3_filename name, sqlite3_file* file, int 
 
 // The remaining methods forward unchanged.
 int x_close(sqlite3_file* f) { return real_of(f)->pMethods->xClose(real_of(f)); }
-int x_read(sqlite3_file* f, void* p, int n, sqlite3_int64 o) { return real_of(f)->pMethods->xRead(real_of(f), p, n, o); }
+int x_read(sqlite3_file* f, void* p, int n, sqlite3_int64 o) {
+  return real_of(f)->pMethods->xRead(real_of(f), p, n, o);
+}
 int x_truncate(sqlite3_file* f, sqlite3_int64 s) { return real_of(f)->pMethods->xTruncate(real_of(f), s); }
 int x_sync(sqlite3_file* f, int flags) { return real_of(f)->pMethods->xSync(real_of(f), flags); }
 int x_file_size(sqlite3_file* f, sqlite3_int64* s) { return real_of(f)->pMethods->xFileSize(real_of(f), s); }
@@ -171,7 +178,9 @@ int x_shm_lock(sqlite3_file* f, int offset, int n, int flags) {
 }
 void x_shm_barrier(sqlite3_file* f) { real_of(f)->pMethods->xShmBarrier(real_of(f)); }
 int x_shm_unmap(sqlite3_file* f, int del) { return real_of(f)->pMethods->xShmUnmap(real_of(f), del); }
-int x_fetch(sqlite3_file* f, sqlite3_int64 o, int n, void** p) { return real_of(f)->pMethods->xFetch(real_of(f), o, n, p); }
+int x_fetch(sqlite3_file* f, sqlite3_int64 o, int n, void** p) {
+  return real_of(f)->pMethods->xFetch(real_of(f), o, n, p);
+}
 int x_unfetch(sqlite3_file* f, sqlite3_int64 o, void* p) { return real_of(f)->pMethods->xUnfetch(real_of(f), o, p); }
 
 // Makes the shim the default VFS of this process (the child's), killing at the n-th counted write.
@@ -195,6 +204,7 @@ void install(long kill_at_write) {
 TEST_F(CrashConsistency, KillInsideAWriteLeavesAConsistentDataset) {
   const std::string file = path("torn.db");
   { Dataset::open(file, OpenMode::create_or_open); }
+  const std::vector<OrthographicImage> images = distinct_images();
   // An action writes some 50 times (its PNG blobs page by page, the row, index pages, the commit);
   // stepping by 7, coprime to that, moves the kill to a different point of the cycle every round.
   int kills = 0;
@@ -204,7 +214,7 @@ TEST_F(CrashConsistency, KillInsideAWriteLeavesAConsistentDataset) {
     ASSERT_GE(child, 0) << "fork failed";
     if (child == 0) {
       kill_vfs::install(kill_at);
-      record_until_killed(file);
+      record_until_killed(file, images);
     }
     expect_killed(child);
     check_consistent(file);

@@ -33,14 +33,6 @@ std::vector<std::uint8_t> read_bytes(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-// Sets the fields one by one: GCC warns about designated initializers that leave a member out.
-ActionFilter filter(std::optional<std::int64_t> episode_id, std::optional<Primitive> primitive) {
-  ActionFilter result;
-  result.episode_id = episode_id;
-  result.primitive = primitive;
-  return result;
-}
-
 void expect_same_geometry(const OrthographicImage& a, const OrthographicImage& b) {
   EXPECT_EQ(a.width(), b.width());
   EXPECT_EQ(a.height(), b.height());
@@ -278,10 +270,10 @@ TEST_F(DatasetFile, ActionsFilterByEpisodeAndPrimitive) {
   };
   using Steps = std::vector<std::pair<std::int64_t, int>>;
   EXPECT_EQ(steps(dataset.actions()), (Steps{{e1, 0}, {e2, 0}, {e1, 1}, {e2, 1}, {e2, 2}}));
-  EXPECT_EQ(steps(dataset.actions(filter(e2, std::nullopt))), (Steps{{e2, 0}, {e2, 1}, {e2, 2}}));
-  EXPECT_EQ(steps(dataset.actions(filter(std::nullopt, Primitive::shift_x))), (Steps{{e2, 0}, {e1, 1}, {e2, 2}}));
-  EXPECT_EQ(steps(dataset.actions(filter(e1, Primitive::shift_x))), (Steps{{e1, 1}}));
-  EXPECT_TRUE(dataset.actions(filter(std::nullopt, Primitive::grasp_086)).empty());
+  EXPECT_EQ(steps(dataset.actions({.episode_id = e2})), (Steps{{e2, 0}, {e2, 1}, {e2, 2}}));
+  EXPECT_EQ(steps(dataset.actions({.primitive = Primitive::shift_x})), (Steps{{e2, 0}, {e1, 1}, {e2, 2}}));
+  EXPECT_EQ(steps(dataset.actions({.episode_id = e1, .primitive = Primitive::shift_x})), (Steps{{e1, 1}}));
+  EXPECT_TRUE(dataset.actions({.primitive = Primitive::grasp_086}).empty());
   EXPECT_EQ(dataset.action_count(), 5);
 }
 
@@ -373,6 +365,13 @@ TEST_F(DatasetFile, ReadOnlyOnAMissingFileNamesThePath) {
   EXPECT_NE(message.find(file), std::string::npos) << message;
   EXPECT_NE(message.find("no such file"), std::string::npos) << message;
   EXPECT_FALSE(fs::exists(file)) << "read_only must not create the file";
+}
+
+TEST_F(DatasetFile, MissingDirectoryNamesThePath) {
+  const std::string file = path("no/such/directory/data.db");
+  const std::string message = runtime_error_message([&] { Dataset::open(file, OpenMode::create_or_open); });
+  EXPECT_NE(message.find(file), std::string::npos) << message;
+  EXPECT_NE(message.find("cannot open"), std::string::npos) << message;
 }
 
 TEST_F(DatasetFile, RandomBytesAreNotADatabaseAndStayUntouched) {

@@ -91,9 +91,7 @@ TEST_F(Export, FilterSelectsActionsAndOnlyTheirImages) {
   Dataset dataset = Dataset::open(path("filtered.db"), OpenMode::create_or_open);
   fill(dataset);
   const fs::path out = directory() / "shifts";
-  ExportOptions options;
-  options.filter.primitive = Primitive::shift_x;
-  const ExportSummary summary = export_dataset(dataset, out.string(), options);
+  const ExportSummary summary = export_dataset(dataset, out.string(), {.filter = {.primitive = Primitive::shift_x}});
   EXPECT_EQ(summary.actions, 2);
   EXPECT_EQ(summary.images, 4);
   EXPECT_EQ(read_csv((out / "index.csv").string()).size(), 3u);

@@ -622,6 +622,21 @@ Outcome SimRobot::execute(const Action& action) {
     outcome = Outcome{};
     outcome.physics_reset = true;
   }
+  if (!outcome.physics_reset) {
+    // The gripper is parked kinematically: first let whatever still touches it come free, or that jump
+    // would fling it.
+    Stepper stepper(w, config_.physics, statistics_.physics_steps);
+    try {
+      for (int s = 0; s < static_cast<int>(0.1 / w.model->opt.timestep) && w.gripper_touches_anything(); ++s) {
+        stepper.once();
+      }
+    } catch (const BlowUp&) {
+      w.restore();
+      ++statistics_.physics_resets;
+      outcome = Outcome{};
+      outcome.physics_reset = true;
+    }
+  }
   w.teleport_gripper(park_x_m, park_y_m, park_z_m, 0.0, GripperGeometry::max_opening_m / 2);
   reset_lost_objects(action.bin);
   outcome.objects_lost = statistics_.objects_lost - lost_before;
@@ -678,11 +693,6 @@ Outcome SimRobot::execute_grasp(const Action& action) {
   stepper.move(xyz_act, xyz_qpos, carry, 3, physics.carry_speed_m_per_s, 0.002, 0.1);
   for (int k = 0; k < 2; ++k) w.data->ctrl[w.act_finger[k]] = GripperGeometry::max_opening_m / 2;
   stepper.run(0.02);
-  // The gripper is taken away kinematically afterwards: wait until the objects have fallen clear of it,
-  // or that jump would fling them.
-  for (int s = 0; s < static_cast<int>(0.15 / w.model->opt.timestep) && w.gripper_touches_anything(); ++s) {
-    stepper.once();
-  }
   const std::vector<ObjectState> after = objects();
   for (std::size_t i = 0; i < after.size(); ++i) {
     if (before[i].bin == action.bin && after[i].bin == target_bin) ++outcome.objects_moved_to_other_bin;

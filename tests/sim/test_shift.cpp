@@ -42,6 +42,7 @@ ShiftResult shift_lone_cube(Primitive primitive, double a, double side_offset_m 
   const double y = r.before.y - start_offset_m * uy + side_offset_m * ux;
   r.action = action_at(robot, 0, x, y, a, primitive);
   r.outcome = robot.execute(r.action);
+  robot.take_image(0);  // the cube has come to rest when the robot looks again
   r.after = robot.objects().at(0);
   return r;
 }

@@ -3,14 +3,26 @@
 
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
+
+#include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <string>
 
+#include "pickahead/agent/learned_policy.hpp"
 #include "pickahead/core/config.hpp"
+#include "pickahead/data/dataset.hpp"
+#include "pickahead/data/export.hpp"
 #include "pickahead/experiments/box_and_blocks.hpp"
+#include "pickahead/experiments/grasp_rate.hpp"
+#include "pickahead/experiments/learning_curve.hpp"
 #include "pickahead/image/png_io.hpp"
+#include "pickahead/learning/collector.hpp"
+#include "pickahead/learning/manipulation_training.hpp"
+#include "pickahead/models/torch_runtime.hpp"
 #include "pickahead/sim/sim_robot.hpp"
 
 namespace {
@@ -61,14 +73,34 @@ int render(const SceneOptions& scene, const std::string& out, const std::string&
   return 0;
 }
 
-int run(const SceneOptions& scene, const std::string& policy_name, double duration_s, int repeat, bool json) {
+// Baselines by name; "single" and "multiple" are the learned policies on a model file.
+std::unique_ptr<Policy> make_policy(const std::string& name, const std::string& model_path) {
+  if (name == "single" || name == "multiple") {
+    if (model_path.empty()) throw ConfigError("--policy " + name + " needs --model FILE");
+    LearnedPolicyConfig config;
+    config.objective = grasp_objective_from_string(name);
+    return std::make_unique<LearnedPolicy>(ManipulationModelHandle::load(model_path), config);
+  }
+  return make_baseline_policy(name);
+}
+
+std::string format_duration(double seconds) {
+  char text[32];
+  const long s = static_cast<long>(seconds);
+  if (s >= 3600) std::snprintf(text, sizeof text, "%ldh%02ldm", s / 3600, (s % 3600) / 60);
+  else std::snprintf(text, sizeof text, "%ldm%02lds", s / 60, s % 60);
+  return text;
+}
+
+int run(const SceneOptions& scene, const std::string& policy_name, const std::string& model_path, double duration_s,
+        int repeat, bool json) {
   std::vector<EpisodeResult> episodes;
   for (int r = 0; r < repeat; ++r) {
     SceneOptions options = scene;
     options.seed = scene.seed + static_cast<std::uint64_t>(r);
     // Experiments run with the camera's sensor model on (noise, missing pixels at edges).
     sim::SimRobot robot(options.sim_config(!scene.no_sensor_model));
-    auto policy = make_baseline_policy(policy_name);
+    auto policy = make_policy(policy_name, model_path);
     std::mt19937_64 rng(options.seed ^ 0x9e3779b97f4a7c15ULL);
     EpisodeLimits limits;
     limits.duration_s = duration_s;
@@ -85,6 +117,116 @@ int run(const SceneOptions& scene, const std::string& policy_name, double durati
   }
   std::cout << summary_table(episodes);
   if (json) std::cout << summary_json(episodes).dump() << std::endl;
+  return 0;
+}
+
+int collect_command(CollectConfig config, const SceneOptions& scene, bool json) {
+  config.object_set = scene.objects;
+  config.object_count = scene.count;
+  config.seed = scene.seed;
+  config.sim = scene.sim_config(!scene.no_sensor_model);
+  std::fprintf(stderr, "collecting into %s: %d actions (%d random, epsilon 0 at %d), retraining every %d\n",
+               config.db_path.c_str(), config.actions, config.scaled_random_actions(), config.scaled_epsilon_zero_at(),
+               config.retrain_every);
+  const bool tty = isatty(fileno(stderr));
+  const CollectSummary summary = collect(config, [&](const CollectProgress& p) {
+    const int width = 30;
+    const int filled = p.target ? static_cast<int>(width * p.actions / p.target) : width;
+    if (!p.event.empty()) std::fprintf(stderr, "%s[%lld] %s\n", tty ? "\r\033[K" : "", static_cast<long long>(p.actions), p.event.c_str());
+    if (tty || p.actions % 100 == 0 || p.actions == p.target) {
+      std::fprintf(stderr, "%s[%s%s] %lld/%lld actions  %.1f actions/s  ETA %s  grasp rate (last 200) %.1f %%  eps %.2f%s",
+                   tty ? "\r\033[K" : "", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                   std::string(static_cast<std::size_t>(width - filled), '.').c_str(), static_cast<long long>(p.actions),
+                   static_cast<long long>(p.target), p.actions_per_s, format_duration(p.eta_s).c_str(),
+                   100 * p.recent_grasp_rate, p.epsilon, tty ? "" : "\n");
+    }
+  });
+  std::fprintf(stderr, "\n");
+  std::printf("collected %lld -> %lld actions in %.1f s, %d retrainings, grasp rate of this run %.1f %%\n",
+              static_cast<long long>(summary.actions_before), static_cast<long long>(summary.actions_after),
+              summary.wall_time_s, summary.retrainings, 100 * summary.grasp_rate);
+  if (json) std::cout << summary.to_json().dump() << std::endl;
+  return 0;
+}
+
+std::string command_line(int argc, char** argv) {
+  std::string s;
+  for (int i = 0; i < argc; ++i) s += (i ? " " : "") + std::string(argv[i]);
+  return s;
+}
+
+int train_manipulation_command(const std::string& db, const std::string& out, ManipulationTrainingConfig training,
+                               const std::string& init, const std::string& command, bool json) {
+  const Dataset dataset = Dataset::open(db, OpenMode::read_only);
+  ManipulationModelHandle model =
+      init.empty() ? ManipulationModelHandle::create(ManipulationModelConfig{}, training.seed) : ManipulationModelHandle::load(init);
+  std::fprintf(stderr, "loading training windows from %s ...\n", db.c_str());
+  const TrainingSet data = training_set_from_dataset(dataset, model.config());
+  std::fprintf(stderr, "%zu windows; training (batch %d, Adam %.0e, at most %d epochs)\n", data.size(),
+               training.batch_size, training.learning_rate, training.max_epochs);
+  const auto start = std::chrono::steady_clock::now();
+  const TrainingReport report = train_manipulation(model, data, training, [&](const EpochReport& e) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::fprintf(stderr, "epoch %3d/%d  train loss %.4f  validation loss %.4f  accuracy %.1f %%  %.1f s  ETA <= %s\n",
+                 e.epoch, training.max_epochs, e.train_loss, e.validation_loss, 100 * e.validation_accuracy, e.seconds,
+                 format_duration(elapsed / e.epoch * (training.max_epochs - e.epoch)).c_str());
+  });
+  ModelMetadata metadata;
+  metadata.config = model.config();
+  metadata.dataset_id = db;
+  metadata.training_command = command;
+  metadata.extra = {{"training", report.to_json()}, {"dataset_actions", dataset.action_count()}};
+  model.save(out, metadata);
+  std::printf("wrote %s: best epoch %d, validation loss %.4f, accuracy %.1f %% (%zu train / %zu validation windows)\n",
+              out.c_str(), report.best_epoch, report.best_validation_loss, 100 * report.best_validation_accuracy,
+              report.train_samples, report.validation_samples);
+  if (json) std::cout << report.to_json().dump() << std::endl;
+  return 0;
+}
+
+int dataset_info_command(const std::string& db, bool json) {
+  const Dataset dataset = Dataset::open(db, OpenMode::read_only);
+  const DatasetStats stats = dataset.stats();
+  std::printf("%s: %lld episodes, %lld actions, %lld images, %.1f MB on disk\n", db.c_str(),
+              static_cast<long long>(stats.episodes), static_cast<long long>(stats.actions),
+              static_cast<long long>(stats.images), stats.size_on_disk_bytes() / 1e6);
+  std::printf("%-10s %9s %8s %12s\n", "primitive", "attempts", "refused", "mean reward");
+  nlohmann::json per = nlohmann::json::object();
+  for (int i = 0; i < primitive_count; ++i) {
+    const auto& p = stats.per_primitive[static_cast<std::size_t>(i)];
+    const std::string name(to_string(primitive_from_index(i)));
+    std::printf("%-10s %9lld %8lld %12.3f\n", name.c_str(), static_cast<long long>(p.attempts),
+                static_cast<long long>(p.refused), p.mean_reward);
+    per[name] = {{"attempts", p.attempts}, {"refused", p.refused}, {"mean_reward", p.mean_reward}};
+  }
+  if (json) {
+    std::cout << nlohmann::json{{"episodes", stats.episodes}, {"actions", stats.actions}, {"images", stats.images},
+                                {"size_on_disk_bytes", stats.size_on_disk_bytes()}, {"per_primitive", per}}
+                     .dump()
+              << std::endl;
+  }
+  return 0;
+}
+
+int eval_grasp_rate_command(const SceneOptions& scene, const std::string& policy_name, const std::string& model_path,
+                            GraspRateConfig config, bool json) {
+  config.sim = scene.sim_config(!scene.no_sensor_model);
+  config.seed = scene.seed;
+  auto policy = make_policy(policy_name, model_path);
+  const GraspRateResult result = run_grasp_rate(*policy, config);
+  const nlohmann::json j = result.to_json();
+  std::printf("%s on %s (%d objects, %d grasps without replacement, %d episodes from seed %llu): grasp rate %.1f %% "
+              "(%d / %d), per episode %.1f +- %.1f %%\n",
+              result.policy.c_str(), scene.objects.c_str(), scene.count, config.grasps, config.episodes,
+              static_cast<unsigned long long>(config.seed), 100 * result.grasp_rate(), result.successes(),
+              result.attempts(), 100 * j["grasp_rate_episode_mean"].get<double>(), 100 * j["grasp_rate_stderr"].get<double>());
+  if (json) {
+    nlohmann::json out = j;
+    out["objects"] = scene.objects;
+    out["count"] = scene.count;
+    out["model"] = model_path;
+    std::cout << out.dump() << std::endl;
+  }
   return 0;
 }
 
@@ -110,13 +252,104 @@ int main(int argc, char** argv) {
   bool json = false;
   auto* run_cmd = app.add_subcommand("run", "Box and Blocks loop: image, action, ... for a fixed robot time");
   run_scene.add_to(*run_cmd, "blocks", 40);
-  run_cmd->add_option("--policy", policy, "policy")->check(CLI::IsMember({"random", "heuristic"}))->capture_default_str();
+  std::string run_model;
+  run_cmd->add_option("--policy", policy, "policy")
+      ->check(CLI::IsMember({"random", "heuristic", "single", "multiple"}))
+      ->capture_default_str();
+  run_cmd->add_option("--model", run_model, "manipulation model for --policy single|multiple")->check(CLI::ExistingFile);
   run_cmd->add_option("--duration", duration_s, "robot time in seconds")->check(CLI::Range(1.0, 1e7))->capture_default_str();
   run_cmd->add_option("--repeat", repeat, "episodes with seeds seed, seed+1, ...; prints mean +- standard error")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
   run_cmd->add_flag("--no-sensor-model", run_scene.no_sensor_model, "ideal depth images (no noise, no missing pixels)");
   run_cmd->add_flag("--json", json, "print the result as one JSON object on the last line");
+
+  // collect
+  SceneOptions collect_scene;
+  CollectConfig collect_config;
+  bool collect_json = false;
+  collect_config.training.max_epochs = 8;  // periodic retraining warm-starts: fewer epochs suffice
+  auto* collect_cmd = app.add_subcommand("collect", "self-supervised data collection with periodic retraining of M");
+  collect_scene.add_to(*collect_cmd, "mixed", 25);
+  collect_cmd->add_option("--actions", collect_config.actions, "actions in the dataset when done")
+      ->check(CLI::Range(1, 10000000))->capture_default_str();
+  collect_cmd->add_option("--db", collect_config.db_path, "SQLite dataset (created, or resumed)")->required();
+  collect_cmd->add_option("--model-out", collect_config.model_path, "checkpoint of M (default: DB.model.pt)");
+  collect_cmd->add_option("--retrain-every", collect_config.retrain_every, "actions between retrainings")
+      ->check(CLI::Range(1, 10000000))->capture_default_str();
+  collect_cmd->add_option("--random-actions", collect_config.random_actions, "random actions first (at 30000 actions; scaled)")
+      ->check(CLI::Range(0, 10000000))->capture_default_str();
+  collect_cmd->add_option("--epsilon-zero-at", collect_config.epsilon_zero_at, "epsilon reaches 0 here (at 30000 actions; scaled)")
+      ->check(CLI::Range(0, 10000000))->capture_default_str();
+  collect_cmd->add_option("--episode-actions", collect_config.episode_actions, "actions per scene")
+      ->check(CLI::Range(1, 10000000))->capture_default_str();
+  collect_cmd->add_option("--epochs", collect_config.training.max_epochs, "at most this many epochs per retraining")
+      ->check(CLI::Range(1, 100000))->capture_default_str();
+  collect_cmd->add_option("--lr", collect_config.training.learning_rate, "Adam learning rate of the retraining")
+      ->check(CLI::Range(1e-7, 1.0))->capture_default_str();
+  collect_cmd->add_option("--steps-per-epoch", collect_config.training.max_steps_per_epoch, "cap per epoch (0: full pass)")
+      ->check(CLI::Range(0, 100000000))->capture_default_str();
+  std::string collect_model_config;
+  collect_cmd->add_option("--model-config", collect_model_config, "JSON file with the architecture of M (widths)")
+      ->check(CLI::ExistingFile);
+  collect_cmd->add_option("--rotations", collect_config.policy.maps.rotations, "rotations of the reward maps")
+      ->check(CLI::Range(1, 64))->capture_default_str();
+  collect_cmd->add_flag("--no-sensor-model", collect_scene.no_sensor_model, "ideal depth images");
+  collect_cmd->add_flag("--json", collect_json, "print the summary as one JSON object on the last line");
+
+  // train manipulation
+  auto* train_cmd = app.add_subcommand("train", "train a model on a dataset");
+  train_cmd->require_subcommand(1);
+  auto* train_m = train_cmd->add_subcommand("manipulation", "train the manipulation model M");
+  std::string train_db, train_out, train_init;
+  ManipulationTrainingConfig train_config;
+  bool train_json = false;
+  train_m->add_option("--db", train_db, "SQLite dataset")->required()->check(CLI::ExistingFile);
+  train_m->add_option("--out", train_out, "model file to write")->required();
+  train_m->add_option("--init", train_init, "start from this model (warm start)")->check(CLI::ExistingFile);
+  train_m->add_option("--epochs", train_config.max_epochs, "at most this many epochs")->check(CLI::Range(1, 100000))->capture_default_str();
+  train_m->add_option("--patience", train_config.patience, "early stopping patience")->check(CLI::Range(1, 100000))->capture_default_str();
+  train_m->add_option("--batch", train_config.batch_size, "batch size")->check(CLI::Range(2, 4096))->capture_default_str();
+  train_m->add_option("--lr", train_config.learning_rate, "Adam learning rate")->check(CLI::Range(1e-7, 1.0))->capture_default_str();
+  train_m->add_option("--seed", train_config.seed, "seed")->capture_default_str();
+  train_m->add_flag("--json", train_json, "print the training report as one JSON object on the last line");
+
+  // dataset info / export
+  auto* dataset_cmd = app.add_subcommand("dataset", "inspect or export a dataset");
+  dataset_cmd->require_subcommand(1);
+  std::string info_db, export_db, export_out;
+  bool info_json = false;
+  auto* info_cmd = dataset_cmd->add_subcommand("info", "counts, reward rate per primitive, size on disk");
+  info_cmd->add_option("db", info_db, "SQLite dataset")->required()->check(CLI::ExistingFile);
+  info_cmd->add_flag("--json", info_json, "print one JSON object on the last line");
+  std::string curve_db, curve_out;
+  int curve_block = 500;
+  bool curve_json = false;
+  auto* curve_cmd = dataset_cmd->add_subcommand("curve", "learning curve of a collection: grasp rate per block (SVG)");
+  curve_cmd->add_option("db", curve_db, "SQLite dataset")->required()->check(CLI::ExistingFile);
+  curve_cmd->add_option("--out", curve_out, "SVG file to write");
+  curve_cmd->add_option("--block", curve_block, "actions per point")->check(CLI::Range(1, 10000000))->capture_default_str();
+  curve_cmd->add_flag("--json", curve_json, "print the points as one JSON object on the last line");
+  auto* export_cmd = dataset_cmd->add_subcommand("export", "images as 16-bit PNG and an index.csv");
+  export_cmd->add_option("db", export_db, "SQLite dataset")->required()->check(CLI::ExistingFile);
+  export_cmd->add_option("--out", export_out, "output folder")->required();
+
+  // eval grasp-rate
+  auto* eval_cmd = app.add_subcommand("eval", "evaluate a policy");
+  eval_cmd->require_subcommand(1);
+  auto* eval_gr = eval_cmd->add_subcommand("grasp-rate", "grasp N objects out of the bin without replacement");
+  SceneOptions eval_scene;
+  eval_scene.add_to(*eval_gr, "mixed", 25);
+  std::string eval_policy = "single", eval_model;
+  GraspRateConfig eval_config;
+  bool eval_json = false;
+  eval_gr->add_option("--policy", eval_policy, "policy")
+      ->check(CLI::IsMember({"random", "heuristic", "single", "multiple"}))->capture_default_str();
+  eval_gr->add_option("--model", eval_model, "manipulation model")->check(CLI::ExistingFile);
+  eval_gr->add_option("--grasps", eval_config.grasps, "objects to take out per episode")->check(CLI::Range(1, 500))->capture_default_str();
+  eval_gr->add_option("--episodes", eval_config.episodes, "episodes (seeds seed, seed+1, ...)")->check(CLI::Range(1, 100000))->capture_default_str();
+  eval_gr->add_flag("--no-sensor-model", eval_scene.no_sensor_model, "ideal depth images");
+  eval_gr->add_flag("--json", eval_json, "print one JSON object on the last line");
 
   try {
     app.parse(argc, argv);
@@ -130,7 +363,40 @@ int main(int argc, char** argv) {
   }
   try {
     if (render_cmd->parsed()) return render(render_scene, render_out, render_color, render_sensor);
-    if (run_cmd->parsed()) return run(run_scene, policy, duration_s, repeat, json);
+    if (run_cmd->parsed()) return run(run_scene, policy, run_model, duration_s, repeat, json);
+    if (collect_cmd->parsed()) {
+      if (!collect_model_config.empty()) {
+        collect_config.model = ManipulationModelConfig::from_json(read_json_file(collect_model_config));
+      }
+      return collect_command(collect_config, collect_scene, collect_json);
+    }
+    if (train_m->parsed()) {
+      return train_manipulation_command(train_db, train_out, train_config, train_init, command_line(argc, argv), train_json);
+    }
+    if (info_cmd->parsed()) return dataset_info_command(info_db, info_json);
+    if (curve_cmd->parsed()) {
+      const auto curve = learning_curve(Dataset::open(curve_db, OpenMode::read_only), curve_block);
+      std::printf("%9s %7s %10s %13s %17s %8s\n", "actions", "grasps", "grasp rate", "greedy grasps", "greedy grasp rate",
+                  "epsilon");
+      for (const auto& p : curve) {
+        std::printf("%9lld %7d %9.1f%% %13d %16.1f%% %8.2f\n", static_cast<long long>(p.actions_end), p.grasps,
+                    p.grasps ? 100.0 * p.successes / p.grasps : 0.0, p.greedy_grasps,
+                    p.greedy_grasps ? 100.0 * p.greedy_successes / p.greedy_grasps : 0.0, p.mean_epsilon);
+      }
+      if (!curve_out.empty()) {
+        std::ofstream(curve_out) << learning_curve_svg(curve, "Self-supervised collection: " + curve_db);
+        std::printf("wrote %s\n", curve_out.c_str());
+      }
+      if (curve_json) std::cout << nlohmann::json{{"points", learning_curve_json(curve)}}.dump() << std::endl;
+      return 0;
+    }
+    if (export_cmd->parsed()) {
+      const auto summary = export_dataset(Dataset::open(export_db, OpenMode::read_only), export_out);
+      std::printf("exported %lld actions and %lld images to %s\n", static_cast<long long>(summary.actions),
+                  static_cast<long long>(summary.images), export_out.c_str());
+      return 0;
+    }
+    if (eval_gr->parsed()) return eval_grasp_rate_command(eval_scene, eval_policy, eval_model, eval_config, eval_json);
   } catch (const ConfigError& e) {
     std::cerr << "pickahead: configuration error: " << e.what() << std::endl;
     return 2;

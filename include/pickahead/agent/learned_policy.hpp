@@ -1,0 +1,108 @@
+#pragma once
+// Learned policies over the reward maps of the manipulation model M (paper III-A and IV-B, Table I rows
+// "Single" and "Multiple"). LibTorch-free header.
+//
+// A decision, on the maps of one image:
+//  1. Valid actions: map cells whose centre lies in the bin's inner area, for a primitive whose fingers do
+//     not hit a wall (fingers_hit_wall at the action's height; the height is computed only when the
+//     finger outline leaves the inner area, where nothing but a height above the wall tops can save it).
+//  2. g* = best valid grasp reward over the four grasp channels, s* = best valid shift reward.
+//  3. g* >= shift_below_grasp_reward: grasp. Otherwise, with shifts enabled and s* >= empty_below_reward:
+//     shift. Otherwise g* >= empty_below_reward: grasp anyway (the best there is). Otherwise the bin is
+//     empty (no action).
+//  4. Which grasp: `single` scores a grasp by its reward. `multiple` scores a grasp by the expected
+//     number of objects it lifts, from the type head: E = p(one) + 2 p(two or more) (two or more counts
+//     as two, so E is a lower bound), only where the grasp is predicted to succeed, i.e. its reward is at
+//     least multiple_min_grasp_reward (ties by reward; with no such grasp it falls back to `single`).
+//     Shifts are scored by their reward.
+//  5. Selection among the valid actions of that kind: greedy (the best score), top_n (uniformly among the
+//     N best), epsilon_greedy (with probability epsilon a uniformly random valid action of any allowed
+//     primitive, else greedy; the empty decision of step 3 is made first).
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+
+#include "pickahead/agent/policy.hpp"
+#include "pickahead/agent/reward_maps.hpp"
+#include "pickahead/core/config.hpp"
+#include "pickahead/models/manipulation_model_handle.hpp"
+#include "pickahead/robot/action_height.hpp"
+#include "pickahead/robot/robot.hpp"
+
+namespace pickahead {
+
+enum class GraspObjective : std::uint8_t { single, multiple };
+enum class ActionSelection : std::uint8_t { greedy, top_n, epsilon_greedy };
+
+std::string to_string(GraspObjective objective);
+std::string to_string(ActionSelection selection);
+// Throw std::invalid_argument naming the value for unknown names.
+GraspObjective grasp_objective_from_string(const std::string& name);
+ActionSelection action_selection_from_string(const std::string& name);
+
+struct LearnedPolicyConfig {
+  GraspObjective objective = GraspObjective::single;
+  ActionSelection selection = ActionSelection::greedy;
+  int top_n = 5;            // top_n: choose uniformly among this many best actions (the original's Top5)
+  double epsilon = 0.1;     // epsilon_greedy: probability of a random action
+  bool shifts = true;       // consider the two shift primitives
+  double shift_below_grasp_reward = 0.6;   // shift when the best grasp reward is below this
+  double empty_below_reward = 0.3;         // empty when neither best grasp nor best shift reaches this
+  double multiple_min_grasp_reward = 0.6;  // `multiple`: a grasp counts as succeeding from this reward on
+  double wall_margin_m = 0.001;            // margin of fingers_hit_wall
+  // Bound on action_height evaluations per decision for candidates whose fingers reach over a wall;
+  // beyond it such candidates are treated as hitting the wall (keeps a decision cheap for any network).
+  int max_height_evaluations = 256;
+  int random_attempts = 1000;  // epsilon_greedy: draws to find a valid random action before going greedy
+  RewardMapConfig maps;
+  ActionHeightRule height;  // not read from JSON: the robot's rule
+
+  // Fields: objective ("single" | "multiple"), selection ("greedy" | "top_n" | "epsilon_greedy"), the
+  // numbers above by name, and "maps" (RewardMapConfig).
+  void read(ConfigReader& reader);
+};
+
+struct PolicyDecision {
+  MapIndex index;
+  Action action;            // world pose with z from action_height
+  double estimated_reward = 0.0;  // M's reward of the chosen primitive at the chosen cell
+  double score = 0.0;       // what was maximised (reward, or E for `multiple` grasps)
+  double best_grasp_reward = 0.0;  // g*
+  double best_shift_reward = 0.0;  // s* (0 without shifts)
+  bool explored = false;    // a random action of epsilon_greedy
+};
+
+// Expected number of objects of a grasp at a cell: p(one) + 2 p(two or more).
+double expected_objects(const RewardMaps& maps, int rotation, int v, int u);
+
+// The decision of the header comment on given maps; nothing when the bin looks empty (or no action is
+// valid).
+std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const OrthographicImage& image,
+                                               const BinGeometry& bin, int bin_index,
+                                               const LearnedPolicyConfig& config, std::mt19937_64& rng);
+
+class LearnedPolicy final : public Policy {
+ public:
+  LearnedPolicy(ManipulationModelHandle model, LearnedPolicyConfig config = {});
+  // "single" or "multiple", with "_top_n" or "_epsilon_greedy" appended for those selections.
+  std::string name() const override;
+  std::optional<Action> choose(const OrthographicImage& image, const BinGeometry& bin, int bin_index,
+                               std::mt19937_64& rng) override;
+
+  const LearnedPolicyConfig& config() const { return config_; }
+  LearnedPolicyConfig& config() { return config_; }  // e.g. to lower epsilon during collection
+  // The last decision (nothing if the last call found the bin empty) and the maps it was made on.
+  const std::optional<PolicyDecision>& last_decision() const { return last_decision_; }
+  const RewardMaps& last_maps() const { return last_maps_; }
+
+ private:
+  ManipulationModelHandle model_;
+  LearnedPolicyConfig config_;
+  std::optional<PolicyDecision> last_decision_;
+  RewardMaps last_maps_;
+};
+
+}  // namespace pickahead

@@ -1,0 +1,74 @@
+#pragma once
+// Self-supervised data collection in the simulation (paper IV-A): random actions first, then
+// epsilon-greedy with epsilon falling linearly to zero, M retrained periodically on all data so far (warm
+// start), every action stored with its before and after images. Resumable: the dataset and the last
+// checkpoint are the state; a killed run continues where it stopped, losing at most the action in flight.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "pickahead/agent/learned_policy.hpp"
+#include "pickahead/learning/manipulation_training.hpp"
+#include "pickahead/models/manipulation_config.hpp"
+#include "pickahead/sim/sim_config.hpp"
+
+namespace pickahead {
+
+struct CollectConfig {
+  std::string db_path;
+  std::string model_path;   // checkpoint of M, rewritten after every retraining (default: <db>.model.pt)
+  std::string object_set = "mixed";
+  int object_count = 25;
+  int actions = 30000;          // the dataset holds this many actions when collection ends
+  // Schedule at full scale (30000 actions); both scale down with `actions` below that.
+  int random_actions = 4000;    // purely random actions at the start
+  int epsilon_zero_at = 30000;  // epsilon falls linearly from 1 after the random phase to 0 here
+  int retrain_every = 500;      // actions between retrainings of M
+  int episode_actions = 300;    // a fresh scene (new objects) after this many actions
+  double random_shift_probability = 0.1;  // share of shifts among random actions (the paper: ~6 %)
+  double shift_reward_radius_m = 0.065;   // shift reward: best grasp reward within a 0.13 m square
+  std::uint64_t seed = 0;
+  ManipulationModelConfig model;
+  ManipulationTrainingConfig training;
+  LearnedPolicyConfig policy;   // the greedy part of epsilon-greedy
+  sim::SimConfig sim;           // scene/object fields are overwritten from the fields above
+
+  // The schedule actually used for `actions` (scaled down below 30000 actions).
+  int scaled_random_actions() const;
+  int scaled_epsilon_zero_at() const;
+  double epsilon_at(std::int64_t action_index) const;  // 1 during the random phase
+  nlohmann::json to_json() const;
+};
+
+struct CollectProgress {
+  std::int64_t actions = 0;      // in the dataset
+  std::int64_t target = 0;
+  double actions_per_s = 0.0;    // this run
+  double eta_s = 0.0;
+  double recent_grasp_rate = 0.0;  // over the last 200 grasps
+  double epsilon = 0.0;
+  int retrainings = 0;
+  std::string event;             // e.g. "retrained: validation loss 0.41" (empty for a plain action)
+};
+
+struct CollectSummary {
+  std::int64_t actions_before = 0;  // in the dataset when this run started (resume)
+  std::int64_t actions_after = 0;
+  int retrainings = 0;
+  double wall_time_s = 0.0;
+  double grasp_rate = 0.0;          // of this run's grasps
+  nlohmann::json to_json() const;
+};
+
+CollectSummary collect(const CollectConfig& config, const std::function<void(const CollectProgress&)>& on_progress = {});
+
+// Reward of a shift (DESIGN §3): change of the best grasp reward of M within a square of side
+// 2 * radius around the shift's position, before vs. after, clamped to [0, 1].
+double shift_reward(const ManipulationModelHandle& model, const OrthographicImage& before,
+                    const OrthographicImage& after, const Action& shift, double radius_m,
+                    const RewardMapConfig& maps = {});
+
+}  // namespace pickahead

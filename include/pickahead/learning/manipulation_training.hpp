@@ -1,0 +1,60 @@
+#pragma once
+// Supervised training of the manipulation model M on a TrainingSet (paper IV-A): Adam, batches of 32,
+// loss on the executed primitive's channel plus the type head, validation split by episode, early
+// stopping on the validation loss, the best epoch's weights kept. LibTorch-free header.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "pickahead/core/config.hpp"
+#include "pickahead/learning/training_set.hpp"
+#include "pickahead/models/manipulation_model_handle.hpp"
+
+namespace pickahead {
+
+struct ManipulationTrainingConfig {
+  int batch_size = 32;
+  double learning_rate = 1e-4;    // Adam
+  int max_epochs = 40;
+  int patience = 4;               // epochs without a better validation loss before stopping
+  double validation_fraction = 0.2;  // of the episodes (at least one episode when there are two or more)
+  bool augment_half_turn = true;  // a grasp turned by 180 degrees is the same grasp (not so for shifts)
+  double type_weight = 0.5;       // weight of the type head's cross-entropy
+  // Cap on optimizer steps per epoch (0 = a full pass): keeps periodic retraining during collection
+  // bounded while the data grows.
+  int max_steps_per_epoch = 0;
+  std::uint64_t seed = 0;
+
+  void read(ConfigReader& reader);
+  nlohmann::json to_json() const;
+};
+
+struct EpochReport {
+  int epoch = 0;
+  double train_loss = 0.0;
+  double validation_loss = 0.0;
+  double validation_accuracy = 0.0;  // reward > 0.5 vs. label > 0.5 on the executed channel
+  double seconds = 0.0;
+};
+
+struct TrainingReport {
+  std::vector<EpochReport> epochs;
+  int best_epoch = 0;
+  double best_validation_loss = 0.0;
+  double best_validation_accuracy = 0.0;
+  std::size_t train_samples = 0;
+  std::size_t validation_samples = 0;
+  nlohmann::json to_json() const;
+};
+
+// Trains `model` in place (warm start from its current weights); at the end it holds the weights of the
+// epoch with the lowest validation loss and is in eval mode. Throws std::invalid_argument for an empty set.
+TrainingReport train_manipulation(const ManipulationModelHandle& model, const TrainingSet& data,
+                                  const ManipulationTrainingConfig& config,
+                                  const std::function<void(const EpochReport&)>& on_epoch = {});
+
+}  // namespace pickahead

@@ -1,0 +1,31 @@
+#pragma once
+// Training windows of the manipulation model M from the dataset: for every executed action, the 32 x 32
+// window of its before image at the action's pose, with the primitive, the reward and the type label.
+// LibTorch-free.
+
+#include <cstdint>
+#include <vector>
+
+#include "pickahead/data/dataset.hpp"
+#include "pickahead/models/manipulation_config.hpp"
+#include "pickahead/models/model_input.hpp"
+
+namespace pickahead {
+
+struct TrainingSet {
+  std::vector<float> windows;          // [n, 32, 32] normalised (normalize_depths), row-major
+  std::vector<std::int64_t> primitive; // [n] index_of(Primitive)
+  std::vector<float> reward;           // [n] in [0, 1]
+  std::vector<std::int64_t> type;      // [n] grasp_type_label: -1 (shift), 0, 1, 2
+  std::vector<std::int64_t> episode;   // [n] episode id (for the validation split)
+
+  std::size_t size() const { return reward.size(); }
+  void append(const std::vector<float>& window, Primitive p, double reward_value, int type_label,
+              std::int64_t episode_id);
+};
+
+// Every action of the dataset that was executed (not refused). Decodes each before image once.
+TrainingSet training_set_from_dataset(const Dataset& dataset, const ManipulationModelConfig& config,
+                                      const TypeLabelRule& rule = {});
+
+}  // namespace pickahead

@@ -1,0 +1,319 @@
+#include "pickahead/agent/learned_policy.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <vector>
+
+#include "pickahead/robot/gripper.hpp"
+
+namespace pickahead {
+
+namespace {
+
+constexpr int max_top_n = 10000;
+constexpr int max_attempts = 1000000;
+constexpr int max_height_evaluations_limit = 1000000;
+
+struct Candidate {
+  float score = 0.0f;
+  float tie = 0.0f;       // secondary key
+  std::uint32_t flat = 0; // offset into maps.rewards: ((r * 6 + primitive) * rows + v) * cols + u
+};
+
+// Heap order: larger score first, then larger tie, then the smaller offset (deterministic).
+bool heap_less(const Candidate& a, const Candidate& b) {
+  if (a.score != b.score) return a.score < b.score;
+  if (a.tie != b.tie) return a.tie < b.tie;
+  return a.flat > b.flat;
+}
+
+MapIndex index_of_offset(const RewardMapGeometry& g, std::uint32_t flat) {
+  MapIndex index;
+  index.u = static_cast<int>(flat % static_cast<std::uint32_t>(g.cols));
+  flat /= static_cast<std::uint32_t>(g.cols);
+  index.v = static_cast<int>(flat % static_cast<std::uint32_t>(g.rows));
+  flat /= static_cast<std::uint32_t>(g.rows);
+  index.primitive = primitive_from_index(static_cast<int>(flat % primitive_count));
+  index.rotation = static_cast<int>(flat / primitive_count);
+  return index;
+}
+
+// Validity of map actions (header comment, step 1), with a bounded number of height evaluations.
+class Validator {
+ public:
+  Validator(const RewardMaps& maps, const OrthographicImage& image, const BinGeometry& bin, int bin_index,
+            const LearnedPolicyConfig& config)
+      : maps_(maps), image_(image), bin_(bin), bin_index_(bin_index), config_(config) {
+    const auto& g = maps.geometry;
+    inside_.resize(static_cast<std::size_t>(g.rotations()) * g.rows * g.cols);
+    for (int r = 0; r < g.rotations(); ++r) {
+      for (int v = 0; v < g.rows; ++v) {
+        for (int u = 0; u < g.cols; ++u) {
+          const Pose p = g.pose(image, r, v, u);
+          inside_[cell(r, v, u)] = bin.contains_xy(p.x, p.y) ? 1 : 0;
+        }
+      }
+    }
+  }
+
+  bool inside(int r, int v, int u) const { return inside_[cell(r, v, u)] != 0; }
+
+  // The action when valid, with z from action_height.
+  std::optional<Action> valid_action(const MapIndex& index) {
+    if (!inside(index.rotation, index.v, index.u)) return std::nullopt;
+    Action action;
+    action.pose = maps_.geometry.pose(image_, index.rotation, index.v, index.u);
+    action.primitive = index.primitive;
+    action.bin = bin_index_;
+    action.pose.z = 0.0;  // below the wall tops: the geometric check alone
+    if (fingers_hit_wall(action, bin_, config_.wall_margin_m)) {
+      if (height_evaluations_ >= config_.max_height_evaluations) return std::nullopt;
+      ++height_evaluations_;
+      action.pose.z = height_of(action);
+      if (fingers_hit_wall(action, bin_, config_.wall_margin_m)) return std::nullopt;
+      return action;
+    }
+    action.pose.z = height_of(action);
+    return action;
+  }
+
+ private:
+  std::size_t cell(int r, int v, int u) const {
+    const auto& g = maps_.geometry;
+    return (static_cast<std::size_t>(r) * g.rows + static_cast<std::size_t>(v)) * g.cols + static_cast<std::size_t>(u);
+  }
+  double height_of(const Action& action) const {
+    return action_height(image_, action.pose.x, action.pose.y, action.pose.a, action.primitive, config_.height);
+  }
+
+  const RewardMaps& maps_;
+  const OrthographicImage& image_;
+  const BinGeometry& bin_;
+  int bin_index_;
+  const LearnedPolicyConfig& config_;
+  std::vector<std::uint8_t> inside_;
+  int height_evaluations_ = 0;
+};
+
+struct Found {
+  MapIndex index;
+  Action action;
+  Candidate candidate;
+};
+
+// Candidates of the given primitives over the cells inside the bin; `score` maps (index, reward) to
+// (score, tie) or nothing to skip the candidate.
+template <typename Score>
+std::vector<Candidate> collect(const RewardMaps& maps, const Validator& validator, int first_primitive,
+                               int primitive_end, Score&& score) {
+  const auto& g = maps.geometry;
+  std::vector<Candidate> candidates;
+  for (int r = 0; r < g.rotations(); ++r) {
+    for (int v = 0; v < g.rows; ++v) {
+      for (int u = 0; u < g.cols; ++u) {
+        if (!validator.inside(r, v, u)) continue;
+        for (int p = first_primitive; p < primitive_end; ++p) {
+          const std::size_t flat = maps.offset(r, p, primitive_count, v, u);
+          Candidate c;
+          c.flat = static_cast<std::uint32_t>(flat);
+          if (!score(r, p, v, u, maps.rewards[flat], c)) continue;
+          candidates.push_back(c);
+        }
+      }
+    }
+  }
+  return candidates;
+}
+
+// Pops candidates best first until `wanted` valid ones are found.
+std::vector<Found> best_valid(std::vector<Candidate> candidates, const RewardMaps& maps, Validator& validator,
+                              int wanted) {
+  std::vector<Found> found;
+  std::make_heap(candidates.begin(), candidates.end(), heap_less);
+  auto end = candidates.end();
+  while (end != candidates.begin() && static_cast<int>(found.size()) < wanted) {
+    std::pop_heap(candidates.begin(), end, heap_less);
+    --end;
+    const Candidate& c = *end;
+    const MapIndex index = index_of_offset(maps.geometry, c.flat);
+    if (auto action = validator.valid_action(index)) found.push_back({index, *action, c});
+  }
+  return found;
+}
+
+bool single_score(int, int, int, int, float reward, Candidate& c) {
+  c.score = reward;
+  return true;
+}
+
+}  // namespace
+
+std::string to_string(GraspObjective objective) {
+  return objective == GraspObjective::single ? "single" : "multiple";
+}
+
+std::string to_string(ActionSelection selection) {
+  switch (selection) {
+    case ActionSelection::greedy:
+      return "greedy";
+    case ActionSelection::top_n:
+      return "top_n";
+    case ActionSelection::epsilon_greedy:
+    default:
+      return "epsilon_greedy";
+  }
+}
+
+GraspObjective grasp_objective_from_string(const std::string& name) {
+  if (name == "single") return GraspObjective::single;
+  if (name == "multiple") return GraspObjective::multiple;
+  throw std::invalid_argument("unknown grasp objective \"" + name + "\" (expected single or multiple)");
+}
+
+ActionSelection action_selection_from_string(const std::string& name) {
+  if (name == "greedy") return ActionSelection::greedy;
+  if (name == "top_n") return ActionSelection::top_n;
+  if (name == "epsilon_greedy") return ActionSelection::epsilon_greedy;
+  throw std::invalid_argument("unknown action selection \"" + name + "\" (expected greedy, top_n or epsilon_greedy)");
+}
+
+void LearnedPolicyConfig::read(ConfigReader& reader) {
+  std::string objective_name = to_string(objective);
+  reader.read("objective", objective_name);
+  try {
+    objective = grasp_objective_from_string(objective_name);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(reader.field_path("objective") + ": " + e.what());
+  }
+  std::string selection_name = to_string(selection);
+  reader.read("selection", selection_name);
+  try {
+    selection = action_selection_from_string(selection_name);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(reader.field_path("selection") + ": " + e.what());
+  }
+  reader.read("top_n", top_n, 1, max_top_n);
+  reader.read("epsilon", epsilon, 0.0, 1.0);
+  reader.read("shifts", shifts);
+  reader.read("shift_below_grasp_reward", shift_below_grasp_reward, 0.0, 1.0);
+  reader.read("empty_below_reward", empty_below_reward, 0.0, 1.0);
+  reader.read("multiple_min_grasp_reward", multiple_min_grasp_reward, 0.0, 1.0);
+  reader.read("wall_margin_m", wall_margin_m, 0.0, 0.05);
+  reader.read("max_height_evaluations", max_height_evaluations, 0, max_height_evaluations_limit);
+  reader.read("random_attempts", random_attempts, 1, max_attempts);
+  reader.read_object("maps", [&](ConfigReader& r) { maps.read(r); });
+}
+
+double expected_objects(const RewardMaps& maps, int rotation, int v, int u) {
+  return maps.type_probability(rotation, GraspType::one_object, v, u) +
+         2.0 * maps.type_probability(rotation, GraspType::two_or_more, v, u);
+}
+
+std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const OrthographicImage& image,
+                                               const BinGeometry& bin, int bin_index,
+                                               const LearnedPolicyConfig& config, std::mt19937_64& rng) {
+  const auto& g = maps.geometry;
+  if (g.rotations() == 0 || g.rows == 0 || g.cols == 0) return std::nullopt;
+  Validator validator(maps, image, bin, bin_index, config);
+  const int wanted = config.selection == ActionSelection::top_n ? std::max(1, config.top_n) : 1;
+
+  // Step 2: the best valid grasp (by reward) and shift.
+  const auto grasps = collect(maps, validator, 0, grasp_primitive_count, single_score);
+  const auto best_grasps = best_valid(grasps, maps, validator, config.objective == GraspObjective::single ? wanted : 1);
+  std::vector<Found> best_shifts;
+  if (config.shifts) best_shifts = best_valid(collect(maps, validator, grasp_primitive_count, primitive_count, single_score),
+                                              maps, validator, wanted);
+  const double g_best = best_grasps.empty() ? 0.0 : best_grasps.front().candidate.score;
+  const double s_best = best_shifts.empty() ? 0.0 : best_shifts.front().candidate.score;
+
+  // Step 3: grasp, shift or empty.
+  bool shift = false;
+  if (best_grasps.empty() && best_shifts.empty()) return std::nullopt;
+  if (best_grasps.empty() || g_best < config.shift_below_grasp_reward) {
+    if (!best_shifts.empty() && s_best >= config.empty_below_reward) {
+      shift = true;
+    } else if (best_grasps.empty() || g_best < config.empty_below_reward) {
+      return std::nullopt;
+    }
+  }
+
+  // Step 4: the candidates of the chosen kind, best first.
+  std::vector<Found> ranked;
+  if (shift) {
+    ranked = best_shifts;
+  } else if (config.objective == GraspObjective::multiple) {
+    const auto multiple_score = [&](int r, int, int v, int u, float reward, Candidate& c) {
+      if (reward < config.multiple_min_grasp_reward) return false;
+      c.score = static_cast<float>(expected_objects(maps, r, v, u));
+      c.tie = reward;
+      return true;
+    };
+    ranked = best_valid(collect(maps, validator, 0, grasp_primitive_count, multiple_score), maps, validator, wanted);
+    if (ranked.empty()) ranked = best_valid(grasps, maps, validator, wanted);
+  } else {
+    ranked = best_grasps;
+  }
+  if (ranked.empty()) return std::nullopt;
+
+  // Step 5: selection.
+  PolicyDecision decision;
+  decision.best_grasp_reward = g_best;
+  decision.best_shift_reward = s_best;
+  const Found* chosen = &ranked.front();
+  std::optional<Found> random_choice;
+  if (config.selection == ActionSelection::top_n) {
+    std::uniform_int_distribution<std::size_t> pick(0, ranked.size() - 1);
+    chosen = &ranked[pick(rng)];
+  } else if (config.selection == ActionSelection::epsilon_greedy) {
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    if (unit(rng) < config.epsilon) {
+      const int primitives = config.shifts ? primitive_count : grasp_primitive_count;
+      std::uniform_int_distribution<int> rotation(0, g.rotations() - 1), row(0, g.rows - 1), col(0, g.cols - 1),
+          primitive(0, primitives - 1);
+      for (int attempt = 0; attempt < config.random_attempts && !random_choice; ++attempt) {
+        MapIndex index;
+        index.rotation = rotation(rng);
+        index.v = row(rng);
+        index.u = col(rng);
+        index.primitive = primitive_from_index(primitive(rng));
+        if (!validator.inside(index.rotation, index.v, index.u)) continue;
+        if (auto action = validator.valid_action(index)) {
+          Candidate c;
+          c.score = maps.reward(index);
+          c.flat = static_cast<std::uint32_t>(
+              maps.offset(index.rotation, index_of(index.primitive), primitive_count, index.v, index.u));
+          random_choice = Found{index, *action, c};
+        }
+      }
+      if (random_choice) {
+        chosen = &*random_choice;
+        decision.explored = true;
+      }
+    }
+  }
+  decision.index = chosen->index;
+  decision.action = chosen->action;
+  decision.estimated_reward = maps.reward(chosen->index);
+  decision.score = chosen->candidate.score;
+  return decision;
+}
+
+LearnedPolicy::LearnedPolicy(ManipulationModelHandle model, LearnedPolicyConfig config)
+    : model_(std::move(model)), config_(std::move(config)) {
+  if (model_.empty()) throw std::invalid_argument("LearnedPolicy: empty model handle");
+}
+
+std::string LearnedPolicy::name() const {
+  const std::string base = to_string(config_.objective);
+  return config_.selection == ActionSelection::greedy ? base : base + "_" + to_string(config_.selection);
+}
+
+std::optional<Action> LearnedPolicy::choose(const OrthographicImage& image, const BinGeometry& bin, int bin_index,
+                                            std::mt19937_64& rng) {
+  last_maps_ = compute_reward_maps(model_, image, config_.maps);
+  last_decision_ = choose_from_maps(last_maps_, image, bin, bin_index, config_, rng);
+  if (!last_decision_) return std::nullopt;
+  return last_decision_->action;
+}
+
+}  // namespace pickahead

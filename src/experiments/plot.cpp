@@ -1,0 +1,103 @@
+#include "pickahead/experiments/plot.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace pickahead {
+
+namespace {
+
+std::string escape(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    if (c == '<') out += "&lt;";
+    else if (c == '>') out += "&gt;";
+    else if (c == '&') out += "&amp;";
+    else out += c;
+  }
+  return out;
+}
+
+// A "nice" tick step for a range: 1, 2 or 5 times a power of ten, about `ticks` per range.
+double tick_step(double range, int ticks) {
+  const double raw = range / std::max(1, ticks);
+  const double power = std::pow(10.0, std::floor(std::log10(raw)));
+  for (const double m : {1.0, 2.0, 5.0, 10.0}) {
+    if (m * power >= raw) return m * power;
+  }
+  return 10 * power;
+}
+
+}  // namespace
+
+std::string line_plot_svg(const std::vector<PlotSeries>& series, const PlotOptions& o) {
+  double x_min = 1e300, x_max = -1e300;
+  for (const auto& s : series) {
+    for (const double x : s.x) {
+      x_min = std::min(x_min, x);
+      x_max = std::max(x_max, x);
+    }
+  }
+  if (x_min > x_max) x_min = 0, x_max = 1;
+  if (x_max == x_min) x_max = x_min + 1;
+  x_min = std::min(0.0, x_min);
+  const double left = 70, right = 20, top = 40, bottom = 55;
+  const double w = o.width_px - left - right, h = o.height_px - top - bottom;
+  auto px = [&](double x) { return left + (x - x_min) / (x_max - x_min) * w; };
+  auto py = [&](double y) { return top + (1.0 - (y - o.y_min) / (o.y_max - o.y_min)) * h; };
+  std::ostringstream svg;
+  char buffer[256];
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << o.width_px << "\" height=\"" << o.height_px
+      << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  svg << "<text x=\"" << o.width_px / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" << escape(o.title)
+      << "</text>\n";
+  // Grid and ticks.
+  const double ys = tick_step(o.y_max - o.y_min, 5);
+  for (double y = o.y_min; y <= o.y_max + 1e-9; y += ys) {
+    std::snprintf(buffer, sizeof buffer,
+                  "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ddd\"/><text x=\"%.1f\" y=\"%.1f\" "
+                  "text-anchor=\"end\">%g</text>\n",
+                  left, py(y), left + w, py(y), left - 6, py(y) + 4, y);
+    svg << buffer;
+  }
+  const double xs = tick_step(x_max - x_min, 6);
+  for (double x = std::ceil(x_min / xs) * xs; x <= x_max + 1e-9; x += xs) {
+    std::snprintf(buffer, sizeof buffer,
+                  "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ddd\"/><text x=\"%.1f\" y=\"%.1f\" "
+                  "text-anchor=\"middle\">%g</text>\n",
+                  px(x), top, px(x), top + h, px(x), top + h + 16, x);
+    svg << buffer;
+  }
+  svg << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << w << "\" height=\"" << h
+      << "\" fill=\"none\" stroke=\"black\"/>\n";
+  svg << "<text x=\"" << left + w / 2 << "\" y=\"" << o.height_px - 12 << "\" text-anchor=\"middle\">"
+      << escape(o.x_label) << "</text>\n";
+  svg << "<text transform=\"translate(18," << top + h / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
+      << escape(o.y_label) << "</text>\n";
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    const auto& s = series[k];
+    svg << "<polyline fill=\"none\" stroke=\"" << s.color << "\" stroke-width=\"2\" points=\"";
+    for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      std::snprintf(buffer, sizeof buffer, "%.1f,%.1f ", px(s.x[i]), py(s.y[i]));
+      svg << buffer;
+    }
+    svg << "\"/>\n";
+    for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      std::snprintf(buffer, sizeof buffer, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3\" fill=\"%s\"/>\n", px(s.x[i]),
+                    py(s.y[i]), s.color.c_str());
+      svg << buffer;
+    }
+    const double ly = top + 16 + 18 * static_cast<double>(k);
+    std::snprintf(buffer, sizeof buffer,
+                  "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" stroke-width=\"2\"/><text "
+                  "x=\"%.1f\" y=\"%.1f\">",
+                  left + 12, ly, left + 36, ly, s.color.c_str(), left + 42, ly + 4);
+    svg << buffer << escape(s.label) << "</text>\n";
+  }
+  svg << "</svg>\n";
+  return svg.str();
+}
+
+}  // namespace pickahead

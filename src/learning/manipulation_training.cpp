@@ -1,0 +1,205 @@
+#include "pickahead/learning/manipulation_training.hpp"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "pickahead/models/manipulation_model.hpp"
+
+namespace pickahead {
+
+void ManipulationTrainingConfig::read(ConfigReader& reader) {
+  reader.read("batch_size", batch_size, 1, 4096);
+  reader.read("learning_rate", learning_rate, 1e-7, 1.0);
+  reader.read("max_epochs", max_epochs, 1, 100000);
+  reader.read("patience", patience, 1, 100000);
+  reader.read("validation_fraction", validation_fraction, 0.0, 0.9);
+  reader.read("augment_half_turn", augment_half_turn);
+  reader.read("type_weight", type_weight, 0.0, 100.0);
+  reader.read("max_steps_per_epoch", max_steps_per_epoch, 0, 100000000);
+}
+
+nlohmann::json ManipulationTrainingConfig::to_json() const {
+  return {{"batch_size", batch_size},          {"learning_rate", learning_rate},
+          {"max_epochs", max_epochs},          {"patience", patience},
+          {"validation_fraction", validation_fraction}, {"augment_half_turn", augment_half_turn},
+          {"type_weight", type_weight},        {"max_steps_per_epoch", max_steps_per_epoch},
+          {"seed", seed}};
+}
+
+nlohmann::json TrainingReport::to_json() const {
+  nlohmann::json e = nlohmann::json::array();
+  for (const auto& r : epochs) {
+    e.push_back({{"epoch", r.epoch}, {"train_loss", r.train_loss}, {"validation_loss", r.validation_loss},
+                 {"validation_accuracy", r.validation_accuracy}, {"seconds", r.seconds}});
+  }
+  return {{"best_epoch", best_epoch},
+          {"best_validation_loss", best_validation_loss},
+          {"best_validation_accuracy", best_validation_accuracy},
+          {"train_samples", train_samples},
+          {"validation_samples", validation_samples},
+          {"epochs", e}};
+}
+
+namespace {
+
+struct Split {
+  std::vector<std::int64_t> train, validation;  // sample indices
+};
+
+// Whole episodes go to validation, chosen by a seeded shuffle; with one episode only, the last
+// validation_fraction of its samples (in collection order) are held out instead.
+Split split_by_episode(const TrainingSet& data, double fraction, std::uint64_t seed) {
+  Split split;
+  std::vector<std::int64_t> episodes(data.episode.begin(), data.episode.end());
+  std::sort(episodes.begin(), episodes.end());
+  episodes.erase(std::unique(episodes.begin(), episodes.end()), episodes.end());
+  if (fraction <= 0.0) {
+    for (std::size_t i = 0; i < data.size(); ++i) split.train.push_back(static_cast<std::int64_t>(i));
+    return split;
+  }
+  if (episodes.size() < 2) {
+    const auto cut = static_cast<std::size_t>(static_cast<double>(data.size()) * (1.0 - fraction));
+    for (std::size_t i = 0; i < data.size(); ++i) (i < cut ? split.train : split.validation).push_back(static_cast<std::int64_t>(i));
+    return split;
+  }
+  std::mt19937_64 rng(seed);
+  std::shuffle(episodes.begin(), episodes.end(), rng);
+  const std::size_t held = std::clamp<std::size_t>(
+      static_cast<std::size_t>(std::lround(fraction * static_cast<double>(episodes.size()))), 1, episodes.size() - 1);
+  const std::set<std::int64_t> validation(episodes.begin(), episodes.begin() + static_cast<std::ptrdiff_t>(held));
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    (validation.contains(data.episode[i]) ? split.validation : split.train).push_back(static_cast<std::int64_t>(i));
+  }
+  return split;
+}
+
+struct Batch {
+  torch::Tensor x, primitive, reward, type;
+};
+
+Batch gather(const TrainingSet& data, const torch::Tensor& windows, const std::vector<std::int64_t>& indices,
+             std::size_t begin, std::size_t end) {
+  const auto index = torch::tensor(std::vector<std::int64_t>(indices.begin() + static_cast<std::ptrdiff_t>(begin),
+                                                             indices.begin() + static_cast<std::ptrdiff_t>(end)),
+                                   torch::kInt64);
+  auto primitive = torch::from_blob(const_cast<std::int64_t*>(data.primitive.data()),
+                                    {static_cast<std::int64_t>(data.size())}, torch::kInt64);
+  auto reward = torch::from_blob(const_cast<float*>(data.reward.data()), {static_cast<std::int64_t>(data.size())});
+  auto type = torch::from_blob(const_cast<std::int64_t*>(data.type.data()), {static_cast<std::int64_t>(data.size())},
+                               torch::kInt64);
+  return {windows.index_select(0, index), primitive.index_select(0, index), reward.index_select(0, index),
+          type.index_select(0, index)};
+}
+
+}  // namespace
+
+TrainingReport train_manipulation(const ManipulationModelHandle& handle, const TrainingSet& data,
+                                  const ManipulationTrainingConfig& config,
+                                  const std::function<void(const EpochReport&)>& on_epoch) {
+  if (data.size() == 0) throw std::invalid_argument("train_manipulation: the training set is empty");
+  torch::manual_seed(config.seed);
+  ManipulationModel& model = torch_module(handle);
+  const auto n = static_cast<std::int64_t>(data.size());
+  const torch::Tensor windows =
+      torch::from_blob(const_cast<float*>(data.windows.data()), {n, 1, manipulation_window_px, manipulation_window_px})
+          .clone();
+  const Split split = split_by_episode(data, config.validation_fraction, config.seed);
+  TrainingReport report;
+  report.train_samples = split.train.size();
+  report.validation_samples = split.validation.size();
+  if (split.train.empty()) throw std::invalid_argument("train_manipulation: no training samples after the split");
+
+  torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(config.learning_rate));
+  ManipulationLossConfig loss_config;
+  loss_config.type_weight = config.type_weight;
+  std::mt19937_64 rng(config.seed + 1);
+
+  auto evaluate = [&](const std::vector<std::int64_t>& indices, double& loss, double& accuracy) {
+    torch::NoGradGuard no_grad;
+    model->eval();
+    double total = 0.0, correct = 0.0;
+    for (std::size_t b = 0; b < indices.size(); b += 256) {
+      const std::size_t e = std::min(indices.size(), b + 256);
+      const Batch batch = gather(data, windows, indices, b, e);
+      const ManipulationOutput out = model->forward(batch.x);
+      total += manipulation_loss(out, batch.primitive, batch.reward, batch.type, loss_config).total.item<double>() *
+               static_cast<double>(e - b);
+      const auto predicted = out.rewards().flatten(1).gather(1, batch.primitive.unsqueeze(1)).squeeze(1);
+      correct += (predicted.gt(0.5) == batch.reward.gt(0.5)).sum().item<double>();
+    }
+    loss = total / static_cast<double>(indices.size());
+    accuracy = correct / static_cast<double>(indices.size());
+  };
+
+  std::stringstream best_state;
+  auto remember_best = [&] {
+    best_state.str("");
+    best_state.clear();
+    torch::serialize::OutputArchive archive;
+    model->save(archive);
+    archive.save_to(best_state);
+  };
+  report.best_validation_loss = std::numeric_limits<double>::infinity();
+  int epochs_without_improvement = 0;
+  std::vector<std::int64_t> order = split.train;
+  for (int epoch = 1; epoch <= config.max_epochs; ++epoch) {
+    const auto start = std::chrono::steady_clock::now();
+    model->train();
+    std::shuffle(order.begin(), order.end(), rng);
+    double loss_sum = 0.0;
+    int steps = 0;
+    for (std::size_t b = 0; b < order.size(); b += static_cast<std::size_t>(config.batch_size)) {
+      if (config.max_steps_per_epoch > 0 && steps >= config.max_steps_per_epoch) break;
+      const std::size_t e = std::min(order.size(), b + static_cast<std::size_t>(config.batch_size));
+      if (e - b < 2) continue;  // BatchNorm needs two samples
+      Batch batch = gather(data, windows, order, b, e);
+      if (config.augment_half_turn) {
+        // Turn a random half of the grasp windows by 180 degrees (flip both axes).
+        const auto turn = torch::rand({batch.x.size(0)}).lt(0.5).logical_and(batch.primitive.lt(grasp_primitive_count));
+        const auto turned = batch.x.flip({2, 3});
+        batch.x = torch::where(turn.view({-1, 1, 1, 1}), turned, batch.x);
+      }
+      optimizer.zero_grad();
+      const ManipulationLoss loss =
+          manipulation_loss(model->forward(batch.x), batch.primitive, batch.reward, batch.type, loss_config);
+      loss.total.backward();
+      optimizer.step();
+      loss_sum += loss.total.item<double>();
+      ++steps;
+    }
+    EpochReport r;
+    r.epoch = epoch;
+    r.train_loss = steps > 0 ? loss_sum / steps : 0.0;
+    if (!split.validation.empty()) {
+      evaluate(split.validation, r.validation_loss, r.validation_accuracy);
+    } else {
+      r.validation_loss = r.train_loss;  // no held-out data: the training loss decides
+    }
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    report.epochs.push_back(r);
+    if (on_epoch) on_epoch(r);
+    if (r.validation_loss < report.best_validation_loss) {
+      report.best_validation_loss = r.validation_loss;
+      report.best_validation_accuracy = r.validation_accuracy;
+      report.best_epoch = epoch;
+      remember_best();
+      epochs_without_improvement = 0;
+    } else if (++epochs_without_improvement >= config.patience) {
+      break;
+    }
+  }
+  torch::serialize::InputArchive archive;
+  archive.load_from(best_state);
+  model->load(archive);
+  model->eval();
+  return report;
+}
+
+}  // namespace pickahead

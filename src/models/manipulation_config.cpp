@@ -1,0 +1,165 @@
+#include "pickahead/models/manipulation_config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace pickahead {
+
+namespace {
+
+// Ranges accepted when reading a config (sanity bounds, not tuning advice).
+constexpr int max_channels = 1024;
+constexpr double max_window_side_m = 1.0;
+constexpr double max_depth_m = 5.0;
+
+std::string conv_field(int layer) { return "conv" + std::to_string(layer + 1); }
+
+template <typename T>
+std::string to_text(const T& value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
+
+}  // namespace
+
+void ManipulationModelConfig::read(ConfigReader& reader) {
+  reader.read_object("conv_channels", [&](ConfigReader& r) {
+    for (int layer = 0; layer < manipulation_conv_layers; ++layer) {
+      const std::string field = conv_field(layer);
+      r.read(field.c_str(), conv_channels[static_cast<std::size_t>(layer)], 1, max_channels);
+    }
+  });
+  reader.read("hidden_channels", hidden_channels, 0, max_channels);
+  reader.read("dropout", dropout, 0.0, 0.99);
+  reader.read("leaky_relu_slope", leaky_relu_slope, 0.0, 1.0);
+  reader.read("batch_norm_momentum", batch_norm_momentum, 0.0, 1.0);
+  reader.read("batch_norm_eps", batch_norm_eps, 1e-12, 1.0);
+  reader.read("window_side_m", window_side_m, 1e-3, max_window_side_m);
+  reader.read("depth_min_m", depth_min_m, 1e-3, max_depth_m);
+  reader.read("depth_max_m", depth_max_m, 1e-3, max_depth_m);
+  validate();
+}
+
+ManipulationModelConfig ManipulationModelConfig::from_json(const nlohmann::json& json) {
+  ManipulationModelConfig config;
+  ConfigReader reader(json, "model");
+  config.read(reader);
+  reader.reject_unknown_fields();
+  return config;
+}
+
+nlohmann::json ManipulationModelConfig::to_json() const {
+  nlohmann::json channels = nlohmann::json::object();
+  for (int layer = 0; layer < manipulation_conv_layers; ++layer) {
+    channels[conv_field(layer)] = conv_channels[static_cast<std::size_t>(layer)];
+  }
+  return {{"conv_channels", channels},
+          {"hidden_channels", hidden_channels},
+          {"dropout", dropout},
+          {"leaky_relu_slope", leaky_relu_slope},
+          {"batch_norm_momentum", batch_norm_momentum},
+          {"batch_norm_eps", batch_norm_eps},
+          {"window_side_m", window_side_m},
+          {"depth_min_m", depth_min_m},
+          {"depth_max_m", depth_max_m}};
+}
+
+void ManipulationModelConfig::validate() const {
+  for (int layer = 0; layer < manipulation_conv_layers; ++layer) {
+    const int c = conv_channels[static_cast<std::size_t>(layer)];
+    if (c < 1 || c > max_channels) {
+      throw ConfigError("model.conv_channels." + conv_field(layer) + " = " + std::to_string(c) + " is outside [1, " +
+                        std::to_string(max_channels) + "]");
+    }
+  }
+  if (hidden_channels < 0 || hidden_channels > max_channels) {
+    throw ConfigError("model.hidden_channels = " + std::to_string(hidden_channels) + " is outside [0, " +
+                      std::to_string(max_channels) + "]");
+  }
+  if (!(dropout >= 0.0 && dropout < 1.0)) throw ConfigError("model.dropout = " + to_text(dropout) + " is outside [0, 1)");
+  if (!(window_side_m > 0.0)) throw ConfigError("model.window_side_m = " + to_text(window_side_m) + " must be > 0");
+  if (!(depth_min_m > 0.0 && depth_max_m > depth_min_m)) {
+    throw ConfigError("model.depth_max_m (" + to_text(depth_max_m) + ") must be > model.depth_min_m (" +
+                      to_text(depth_min_m) + ") > 0");
+  }
+}
+
+ManipulationModelConfig ManipulationModelConfig::tiny() {
+  ManipulationModelConfig config;
+  config.conv_channels = {4, 4, 6, 6, 6, 8, 8, 8, 8, 8};
+  config.hidden_channels = 8;
+  return config;
+}
+
+std::vector<std::string> config_differences(const ManipulationModelConfig& expected,
+                                            const ManipulationModelConfig& found) {
+  std::vector<std::string> differences;
+  // Compare through the JSON form, so that every field (present and future) is covered.
+  const nlohmann::json a = expected.to_json().flatten();
+  const nlohmann::json b = found.to_json().flatten();
+  for (const auto& [key, value] : a.items()) {
+    const std::string name = key.substr(1);  // "/conv_channels/conv3" -> "conv_channels/conv3"
+    std::string dotted = name;
+    std::replace(dotted.begin(), dotted.end(), '/', '.');
+    if (!b.contains(key)) {
+      differences.push_back(dotted + ": expected " + value.dump() + ", missing");
+    } else if (b.at(key) != value) {
+      differences.push_back(dotted + ": expected " + value.dump() + ", found " + b.at(key).dump());
+    }
+  }
+  return differences;
+}
+
+nlohmann::json ModelMetadata::to_json() const {
+  return {{"config", config.to_json()},
+          {"dataset_id", dataset_id},
+          {"training_command", training_command},
+          {"git_revision", git_revision},
+          {"created_at", created_at},
+          {"extra", extra}};
+}
+
+ModelMetadata ModelMetadata::from_json(const nlohmann::json& json, const std::string& source) {
+  if (!json.is_object() || !json.contains("config")) {
+    throw std::runtime_error(source + ": model metadata has no \"config\" object");
+  }
+  ModelMetadata metadata;
+  try {
+    metadata.config = ManipulationModelConfig::from_json(json.at("config"));
+    const auto string_field = [&](const char* field, std::string& value) {
+      if (json.contains(field)) value = json.at(field).get<std::string>();
+    };
+    string_field("dataset_id", metadata.dataset_id);
+    string_field("training_command", metadata.training_command);
+    string_field("git_revision", metadata.git_revision);
+    string_field("created_at", metadata.created_at);
+    if (json.contains("extra")) metadata.extra = json.at("extra");
+  } catch (const std::exception& e) {
+    throw std::runtime_error(source + ": malformed model metadata: " + e.what());
+  }
+  return metadata;
+}
+
+float normalized_depth(float depth_m, double depth_min_m, double depth_max_m) {
+  if (!(depth_m > 0.0f) || !std::isfinite(depth_m)) return 0.0f;  // no measurement
+  const double value = (depth_max_m - depth_m) / (depth_max_m - depth_min_m);
+  return static_cast<float>(std::clamp(value, 0.0, 1.0));
+}
+
+void normalize_depths(std::vector<float>& depths, const ManipulationModelConfig& config) {
+  for (float& d : depths) d = normalized_depth(d, config.depth_min_m, config.depth_max_m);
+}
+
+int grasp_type_label(Primitive primitive, const Outcome& outcome, const TypeLabelRule& rule) {
+  constexpr double success_reward = 0.5;  // grasp rewards are 0 or 1; anything from 0.5 counts as held
+  if (is_shift(primitive)) return -1;
+  if (outcome.reward < success_reward) return static_cast<int>(GraspType::fail);
+  const bool several = outcome.final_opening_m > rule.two_or_more_opening_m ||
+                       (rule.use_ground_truth_count && outcome.objects_moved_to_other_bin >= 2);
+  return static_cast<int>(several ? GraspType::two_or_more : GraspType::one_object);
+}
+
+}  // namespace pickahead

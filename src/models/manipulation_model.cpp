@@ -1,0 +1,267 @@
+#include "pickahead/models/manipulation_model.hpp"
+
+#include <torch/torch.h>
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <stdexcept>
+
+#include "pickahead/models/torch_runtime.hpp"
+
+namespace pickahead {
+
+namespace {
+
+// Archive entries that mark a pickahead manipulation model file.
+constexpr const char* format_key = "pickahead_format";
+constexpr const char* metadata_key = "pickahead_metadata";
+constexpr const char* format_name = "pickahead.manipulation_model";
+constexpr int format_version = 1;
+
+std::string format_tag() { return std::string(format_name) + " v" + std::to_string(format_version); }
+
+torch::nn::Conv2dImpl& conv_at(torch::nn::ModuleList& list, std::size_t i) {
+  return *list[i]->as<torch::nn::Conv2dImpl>();
+}
+torch::nn::BatchNorm2dImpl& norm_at(torch::nn::ModuleList& list, std::size_t i) {
+  return *list[i]->as<torch::nn::BatchNorm2dImpl>();
+}
+
+// Eval-mode BatchNorm as y = scale * x + shift per channel.
+void batch_norm_affine(const torch::nn::BatchNorm2dImpl& bn, torch::Tensor& scale, torch::Tensor& shift) {
+  scale = bn.weight / torch::sqrt(bn.running_var + bn.options.eps());
+  shift = bn.bias - bn.running_mean * scale;
+}
+
+// Weights of conv(scale * x + shift) as a plain convolution of x. Exact because the convolutions are
+// valid (no padding): every tap sees a shifted input value.
+void fold_input_affine(const torch::Tensor& weight, const torch::Tensor& bias, const torch::Tensor& scale,
+                       const torch::Tensor& shift, torch::Tensor& folded_weight, torch::Tensor& folded_bias) {
+  if (!scale.defined()) {
+    folded_weight = weight;
+    folded_bias = bias;
+    return;
+  }
+  folded_weight = weight * scale.view({1, -1, 1, 1});
+  folded_bias = bias + (weight * shift.view({1, -1, 1, 1})).sum({1, 2, 3});
+}
+
+// Inverted dropout with a mask from uniform_ (torch::dropout draws with bernoulli_, which costs ~24 ns
+// per element on this CPU, 9x uniform_: it was the largest part of a training step).
+torch::Tensor dropout(const torch::Tensor& x, double rate) {
+  if (rate <= 0.0) return x;
+  const torch::Tensor mask = torch::rand_like(x).ge_(rate).mul_(1.0 / (1.0 - rate));
+  return x * mask;
+}
+
+std::string utc_now_iso8601() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof(buffer), "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buffer;
+}
+
+std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
+
+std::string join(const std::vector<std::string>& parts) {
+  std::string out;
+  for (const auto& p : parts) out += (out.empty() ? "" : "; ") + p;
+  return out;
+}
+
+// Opens the archive and reads and checks the pickahead entries.
+ModelMetadata open_model_archive(torch::serialize::InputArchive& archive, const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) {
+    throw std::runtime_error(path + ": cannot read manipulation model: no such file");
+  }
+  try {
+    archive.load_from(path);
+  } catch (const c10::Error& e) {
+    throw std::runtime_error(path + ": not a pickahead manipulation model (not a LibTorch archive: " +
+                             first_line(e.what_without_backtrace()) + ")");
+  }
+  c10::IValue format;
+  if (!archive.try_read(format_key, format) || !format.isString()) {
+    throw std::runtime_error(path + ": not a pickahead manipulation model (a LibTorch archive without a " +
+                             format_key + " entry)");
+  }
+  if (format.toStringRef() != format_tag()) {
+    throw std::runtime_error(path + ": unsupported model format \"" + format.toStringRef() + "\", this build reads \"" +
+                             format_tag() + "\"");
+  }
+  c10::IValue metadata_text;
+  if (!archive.try_read(metadata_key, metadata_text) || !metadata_text.isString()) {
+    throw std::runtime_error(path + ": damaged manipulation model: no " + metadata_key + " entry");
+  }
+  return ModelMetadata::from_json(parse_json(metadata_text.toStringRef(), path + " (metadata)"), path);
+}
+
+void load_parameters(ManipulationModel& model, torch::serialize::InputArchive& archive, const std::string& path) {
+  try {
+    model->load(archive);
+  } catch (const c10::Error& e) {
+    throw std::runtime_error(path + ": damaged manipulation model: " + first_line(e.what_without_backtrace()));
+  }
+}
+
+}  // namespace
+
+torch::Tensor ManipulationOutput::rewards() const { return torch::sigmoid(reward_logits); }
+
+torch::Tensor ManipulationOutput::type_probabilities() const { return torch::softmax(type_logits, 1); }
+
+ManipulationModelImpl::ManipulationModelImpl(const ManipulationModelConfig& config) : config_(config) {
+  config_.validate();
+  ensure_torch_runtime();
+  int in_channels = 1;
+  const auto add_block = [&](int out_channels, int kernel, int stride) {
+    convs_->push_back(torch::nn::Conv2d(torch::nn::Conv2dOptions(in_channels, out_channels, kernel).stride(stride)));
+    norms_->push_back(torch::nn::BatchNorm2d(torch::nn::BatchNorm2dOptions(out_channels)
+                                                 .momentum(config_.batch_norm_momentum)
+                                                 .eps(config_.batch_norm_eps)));
+    in_channels = out_channels;
+  };
+  for (int layer = 0; layer < manipulation_conv_layers; ++layer) {
+    add_block(config_.conv_channels[static_cast<std::size_t>(layer)],
+              manipulation_kernel_sizes[static_cast<std::size_t>(layer)],
+              layer == manipulation_strided_layer ? manipulation_map_stride_px : 1);
+  }
+  if (config_.hidden_channels > 0) add_block(config_.hidden_channels, 1, 1);
+  reward_head_ = torch::nn::Conv2d(torch::nn::Conv2dOptions(in_channels, primitive_count, 1));
+  type_head_ = torch::nn::Conv2d(torch::nn::Conv2dOptions(in_channels, manipulation_type_count, 1));
+  register_module("convs", convs_);
+  register_module("norms", norms_);
+  register_module("reward_head", reward_head_);
+  register_module("type_head", type_head_);
+}
+
+ManipulationOutput ManipulationModelImpl::forward(const torch::Tensor& x) {
+  TORCH_CHECK(x.dim() == 4 && x.size(1) == 1, "ManipulationModel: expected input [N, 1, H, W], got ", x.sizes());
+  TORCH_CHECK(x.size(2) >= manipulation_receptive_field_px && x.size(3) >= manipulation_receptive_field_px,
+              "ManipulationModel: input must be at least ", manipulation_receptive_field_px, " px, got ", x.sizes());
+  torch::Tensor h = x;
+  for (std::size_t i = 0; i < convs_->size(); ++i) {
+    h = conv_at(convs_, i).forward(h);
+    h = torch::leaky_relu(h, config_.leaky_relu_slope);
+    h = norm_at(norms_, i).forward(h);
+    if (is_training()) h = dropout(h, config_.dropout);
+  }
+  return {reward_head_->forward(h), type_head_->forward(h)};
+}
+
+ManipulationOutput ManipulationModelImpl::infer(const torch::Tensor& x) {
+  TORCH_CHECK(x.dim() == 4 && x.size(1) == 1, "ManipulationModel: expected input [N, 1, H, W], got ", x.sizes());
+  TORCH_CHECK(x.size(2) >= manipulation_receptive_field_px && x.size(3) >= manipulation_receptive_field_px,
+              "ManipulationModel: input must be at least ", manipulation_receptive_field_px, " px, got ", x.sizes());
+  torch::NoGradGuard no_grad;
+  // Channels-last activations are oneDNN's native layout: no reorders between layers (15-25% faster).
+  constexpr auto layout = torch::MemoryFormat::ChannelsLast;
+  torch::Tensor h = x.contiguous(layout);
+  torch::Tensor scale;  // affine of the previous block's BatchNorm, folded into the next convolution
+  torch::Tensor shift;
+  torch::Tensor weight;
+  torch::Tensor bias;
+  for (std::size_t i = 0; i < convs_->size(); ++i) {
+    const auto& conv = conv_at(convs_, i);
+    fold_input_affine(conv.weight, conv.bias, scale, shift, weight, bias);
+    const auto stride = conv.options.stride();
+    h = torch::conv2d(h, weight.contiguous(layout), bias, {stride->at(0), stride->at(1)});
+    torch::leaky_relu_(h, config_.leaky_relu_slope);
+    batch_norm_affine(norm_at(norms_, i), scale, shift);
+  }
+  // Both heads as one 1x1 convolution.
+  fold_input_affine(torch::cat({reward_head_->weight, type_head_->weight}, 0),
+                    torch::cat({reward_head_->bias, type_head_->bias}, 0), scale, shift, weight, bias);
+  const torch::Tensor heads = torch::conv2d(h, weight.contiguous(layout), bias).contiguous();
+  return {heads.narrow(1, 0, primitive_count).contiguous(),
+          heads.narrow(1, primitive_count, manipulation_type_count).contiguous()};
+}
+
+ManipulationLoss manipulation_loss(const ManipulationOutput& output, const torch::Tensor& primitive,
+                                   const torch::Tensor& reward, const torch::Tensor& type_label,
+                                   const ManipulationLossConfig& config) {
+  const auto& logits = output.reward_logits;
+  TORCH_CHECK(logits.dim() == 4 && logits.size(2) == 1 && logits.size(3) == 1,
+              "manipulation_loss: expected window outputs [N, 6, 1, 1], got ", logits.sizes());
+  const int64_t n = logits.size(0);
+  TORCH_CHECK(primitive.numel() == n && reward.numel() == n && type_label.numel() == n,
+              "manipulation_loss: ", n, " outputs but ", primitive.numel(), " primitives, ", reward.numel(),
+              " rewards, ", type_label.numel(), " type labels");
+  const torch::Tensor chosen = logits.flatten(1).gather(1, primitive.to(torch::kLong).view({-1, 1})).squeeze(1);
+  ManipulationLoss loss;
+  loss.reward = torch::binary_cross_entropy_with_logits(chosen, reward.to(logits.dtype()).view({-1}));
+  const torch::Tensor labels = type_label.to(torch::kLong).view({-1});
+  const torch::Tensor labelled = labels >= 0;
+  if (labelled.any().item<bool>()) {
+    loss.type = torch::cross_entropy_loss(output.type_logits.flatten(1).index({labelled}), labels.index({labelled}));
+  } else {
+    loss.type = torch::zeros({}, logits.options());
+  }
+  loss.total = loss.reward + config.type_weight * loss.type;
+  return loss;
+}
+
+torch::Tensor windows_to_tensor(const std::vector<float>& windows) {
+  constexpr auto window_values = static_cast<std::size_t>(manipulation_window_px) * manipulation_window_px;
+  if (windows.size() % window_values != 0) {
+    throw std::invalid_argument("windows_to_tensor: " + std::to_string(windows.size()) +
+                                " values are not a whole number of 32 x 32 windows");
+  }
+  const auto n = static_cast<int64_t>(windows.size() / window_values);
+  return torch::from_blob(const_cast<float*>(windows.data()),
+                          {n, 1, manipulation_window_px, manipulation_window_px}, torch::kFloat32)
+      .clone();
+}
+
+void save_manipulation_model(ManipulationModel& model, ModelMetadata metadata, const std::string& path) {
+  const auto differences = config_differences(model->config(), metadata.config);
+  if (!differences.empty()) {
+    throw std::runtime_error(path + ": metadata config is not the model's config: " + join(differences));
+  }
+  if (metadata.created_at.empty()) metadata.created_at = utc_now_iso8601();
+  torch::serialize::OutputArchive archive;
+  model->save(archive);
+  archive.write(format_key, c10::IValue(format_tag()));
+  archive.write(metadata_key, c10::IValue(metadata.to_json().dump()));
+  // Write next to the target and rename, so that a killed process never leaves a half-written model.
+  const std::string temporary = path + ".tmp";
+  try {
+    archive.save_to(temporary);
+  } catch (const c10::Error& e) {
+    throw std::runtime_error(path + ": cannot write manipulation model: " + first_line(e.what_without_backtrace()));
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, path, error);
+  if (error) throw std::runtime_error(path + ": cannot write manipulation model: " + error.message());
+}
+
+ManipulationModel load_manipulation_model(const std::string& path, ModelMetadata* metadata) {
+  torch::serialize::InputArchive archive;
+  const ModelMetadata stored = open_model_archive(archive, path);
+  ManipulationModel model(stored.config);
+  load_parameters(model, archive, path);
+  model->eval();
+  if (metadata != nullptr) *metadata = stored;
+  return model;
+}
+
+void load_manipulation_model_into(ManipulationModel& model, const std::string& path, ModelMetadata* metadata) {
+  torch::serialize::InputArchive archive;
+  const ModelMetadata stored = open_model_archive(archive, path);
+  const auto differences = config_differences(model->config(), stored.config);
+  if (!differences.empty()) {
+    throw std::runtime_error(path + ": model config does not match: " + join(differences));
+  }
+  load_parameters(model, archive, path);
+  if (metadata != nullptr) *metadata = stored;
+}
+
+ModelMetadata read_model_metadata(const std::string& path) {
+  torch::serialize::InputArchive archive;
+  return open_model_archive(archive, path);
+}
+
+}  // namespace pickahead

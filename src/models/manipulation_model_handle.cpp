@@ -1,0 +1,82 @@
+#include "pickahead/models/manipulation_model_handle.hpp"
+
+#include <torch/torch.h>
+
+#include <stdexcept>
+
+#include "pickahead/models/manipulation_model.hpp"
+
+namespace pickahead {
+
+struct ManipulationModelHandle::Impl {
+  ManipulationModel model;
+  ModelMetadata metadata;
+};
+
+namespace {
+
+ManipulationModelHandle::Impl& checked(const std::shared_ptr<ManipulationModelHandle::Impl>& impl, const char* what) {
+  if (impl == nullptr) throw std::logic_error(std::string("ManipulationModelHandle::") + what + " on an empty handle");
+  return *impl;
+}
+
+}  // namespace
+
+ManipulationModelHandle::ManipulationModelHandle(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+ManipulationModelHandle ManipulationModelHandle::create(const ManipulationModelConfig& config, std::uint64_t seed) {
+  torch::manual_seed(seed);
+  ManipulationModel model(config);
+  model->eval();
+  ModelMetadata metadata;
+  metadata.config = config;
+  return make_handle(std::move(model), std::move(metadata));
+}
+
+ManipulationModelHandle ManipulationModelHandle::load(const std::string& path) {
+  ModelMetadata metadata;
+  ManipulationModel model = load_manipulation_model(path, &metadata);
+  return make_handle(std::move(model), std::move(metadata));
+}
+
+void ManipulationModelHandle::save(const std::string& path, ModelMetadata metadata) const {
+  auto& impl = checked(impl_, "save");
+  metadata.config = impl.model->config();
+  ManipulationModel model = impl.model;
+  save_manipulation_model(model, std::move(metadata), path);
+}
+
+const ManipulationModelConfig& ManipulationModelHandle::config() const { return checked(impl_, "config").model->config(); }
+
+const ModelMetadata& ManipulationModelHandle::metadata() const { return checked(impl_, "metadata").metadata; }
+
+WindowPrediction ManipulationModelHandle::predict_windows(const std::vector<float>& windows) const {
+  auto& impl = checked(impl_, "predict_windows");
+  const torch::Tensor input = windows_to_tensor(windows);
+  WindowPrediction prediction;
+  prediction.count = static_cast<int>(input.size(0));
+  if (prediction.count == 0) return prediction;
+  torch::NoGradGuard no_grad;
+  ManipulationModel model = impl.model;
+  const bool was_training = model->is_training();
+  model->eval();
+  const ManipulationOutput output = model->forward(input);
+  if (was_training) model->train();
+  const torch::Tensor rewards = output.rewards().flatten(1).contiguous();
+  const torch::Tensor types = output.type_probabilities().flatten(1).contiguous();
+  prediction.rewards.assign(rewards.data_ptr<float>(), rewards.data_ptr<float>() + rewards.numel());
+  prediction.types.assign(types.data_ptr<float>(), types.data_ptr<float>() + types.numel());
+  return prediction;
+}
+
+ManipulationModel& torch_module(const ManipulationModelHandle& handle) {
+  return checked(handle.impl(), "torch_module").model;
+}
+
+ManipulationModelHandle make_handle(ManipulationModel model, ModelMetadata metadata) {
+  metadata.config = model->config();
+  return ManipulationModelHandle(
+      std::make_shared<ManipulationModelHandle::Impl>(ManipulationModelHandle::Impl{std::move(model), std::move(metadata)}));
+}
+
+}  // namespace pickahead

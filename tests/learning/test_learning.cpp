@@ -1,0 +1,181 @@
+// Learning: training on a fixed small set, a tiny collection, and resume after SIGKILL (a real
+// subprocess of the pickahead executable).
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include "pickahead/data/dataset.hpp"
+#include "pickahead/learning/collector.hpp"
+#include "pickahead/learning/manipulation_training.hpp"
+
+namespace pickahead {
+namespace {
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("pickahead_learning_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// Windows with a bright 10 px square in the centre are successful grasps, empty windows are not.
+TrainingSet synthetic_set(int n, std::uint64_t seed) {
+  TrainingSet set;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> noise(0.0f, 0.05f);
+  for (int i = 0; i < n; ++i) {
+    const bool object = i % 2 == 0;
+    std::vector<float> window(32 * 32);
+    for (int v = 0; v < 32; ++v) {
+      for (int u = 0; u < 32; ++u) {
+        const bool inside = object && std::abs(u - 16) < 5 && std::abs(v - 16) < 5;
+        window[static_cast<std::size_t>(v * 32 + u)] = (inside ? 0.6f : 0.2f) + noise(rng);
+      }
+    }
+    set.append(window, Primitive::grasp_050, object ? 1.0 : 0.0, object ? 1 : 0, i % 8);
+  }
+  return set;
+}
+
+TEST(TrainManipulation, ValidationLossFallsAndTheBestEpochIsKept) {
+  const TrainingSet data = synthetic_set(128, 1);
+  ManipulationModelConfig tiny = ManipulationModelConfig::tiny();
+  tiny.dropout = 0.1;               // 4-8 channels do not survive the default 0.4
+  tiny.batch_norm_momentum = 0.1;   // running statistics must follow within ~100 steps
+  ManipulationModelHandle model = ManipulationModelHandle::create(tiny, 3);
+  ManipulationTrainingConfig config;
+  config.max_epochs = 25;
+  config.patience = 25;
+  config.learning_rate = 3e-3;
+  config.seed = 5;
+  const TrainingReport report = train_manipulation(model, data, config);
+  ASSERT_FALSE(report.epochs.empty());
+  EXPECT_EQ(report.train_samples + report.validation_samples, data.size());
+  EXPECT_GT(report.validation_samples, 0u);
+  EXPECT_LT(report.best_validation_loss, 0.8 * report.epochs.front().validation_loss);
+  EXPECT_GT(report.best_validation_accuracy, 0.9);
+  // The model holds the best epoch's weights: in eval mode it ranks windows with an object above empty
+  // ones (absolute values lag behind: BatchNorm's running statistics move slowly, momentum 0.01).
+  const auto prediction = model.predict_windows(data.windows);
+  for (int i = 0; i + 1 < 16; i += 2) {
+    EXPECT_GT(prediction.reward(i, Primitive::grasp_050), prediction.reward(i + 1, Primitive::grasp_050)) << i;
+  }
+}
+
+TEST(TrainManipulation, RefusesAnEmptySet) {
+  ManipulationModelHandle model = ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 3);
+  EXPECT_THROW(train_manipulation(model, TrainingSet{}, {}), std::invalid_argument);
+}
+
+TEST(CollectConfig, ScheduleScalesDownAndFallsLinearly) {
+  CollectConfig c;
+  c.actions = 30000;
+  EXPECT_EQ(c.scaled_random_actions(), 4000);
+  EXPECT_DOUBLE_EQ(c.epsilon_at(3999), 1.0);
+  EXPECT_NEAR(c.epsilon_at(17000), 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(c.epsilon_at(30000), 0.0);
+  c.actions = 3000;
+  EXPECT_EQ(c.scaled_random_actions(), 400);
+  EXPECT_EQ(c.scaled_epsilon_zero_at(), 3000);
+}
+
+CollectConfig tiny_collection(const std::filesystem::path& dir, int actions) {
+  CollectConfig c;
+  c.db_path = (dir / "data.db").string();
+  c.object_set = "blocks";
+  c.object_count = 6;
+  c.actions = actions;
+  c.retrain_every = 8;
+  c.episode_actions = 12;
+  c.seed = 11;
+  c.model = ManipulationModelConfig::tiny();
+  c.training.max_epochs = 2;
+  c.policy.maps.rotations = 4;
+  c.sim.camera.sensor_model = false;
+  return c;
+}
+
+TEST(Collect, TinyCollectionLeavesAConsistentDatasetAndCheckpoint) {
+  const auto dir = fresh_dir("tiny");
+  const CollectConfig config = tiny_collection(dir, 20);
+  int progress_calls = 0;
+  const CollectSummary summary = collect(config, [&](const CollectProgress& p) {
+    ++progress_calls;
+    EXPECT_LE(p.actions, p.target);
+  });
+  EXPECT_EQ(summary.actions_after, 20);
+  EXPECT_EQ(progress_calls, 20);
+  EXPECT_EQ(summary.retrainings, 3);  // at 8, 16 and the last action
+  const Dataset dataset = Dataset::open(config.db_path, OpenMode::read_only);
+  EXPECT_EQ(dataset.action_count(), 20);
+  EXPECT_EQ(dataset.integrity_check(), "ok");
+  EXPECT_GE(dataset.episodes().size(), 2u);
+  for (const ActionRecord& a : dataset.actions()) {
+    EXPECT_FALSE(a.outcome.refused_collision);
+    EXPECT_GE(a.outcome.reward, 0.0);
+    EXPECT_LE(a.outcome.reward, 1.0);
+    EXPECT_NO_THROW(dataset.load_image(a.image_before_id));
+  }
+  const auto model = ManipulationModelHandle::load(config.db_path + ".model.pt");
+  EXPECT_EQ(model.metadata().extra["actions_at_training"], 20);
+  // Running it again with the same target has nothing to do.
+  EXPECT_EQ(collect(config).actions_after, 20);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Collect, ResumesAfterSigkillOfTheCommand) {
+  const auto dir = fresh_dir("kill");
+  const std::string db = (dir / "data.db").string();
+  std::ofstream(dir / "tiny.json") << ManipulationModelConfig::tiny().to_json().dump();
+  const std::string command = std::string(PICKAHEAD_EXECUTABLE) +
+                              " collect --objects blocks --count 6 --actions 40 --retrain-every 8 --episode-actions 12"
+                              " --epochs 2 --rotations 4 --seed 5 --no-sensor-model --model-config " +
+                              (dir / "tiny.json").string() + " --db " + db;
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + command + " > /dev/null 2>&1").c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill it once it has written some actions, well before it is done.
+  std::int64_t seen = 0;
+  for (int i = 0; i < 600 && seen < 10; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    if (!std::filesystem::exists(db)) continue;
+    try {
+      seen = Dataset::open(db, OpenMode::read_only).action_count();
+    } catch (const std::exception&) {
+      // the schema may not be there yet
+    }
+  }
+  ASSERT_EQ(kill(child, SIGKILL), 0);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  const std::int64_t at_kill = Dataset::open(db, OpenMode::read_only).action_count();
+  ASSERT_GE(at_kill, 10);
+  ASSERT_LT(at_kill, 40);
+
+  ASSERT_EQ(std::system((command + " > /dev/null 2>&1").c_str()), 0);
+  const Dataset dataset = Dataset::open(db, OpenMode::read_only);
+  EXPECT_EQ(dataset.action_count(), 40);
+  EXPECT_EQ(dataset.integrity_check(), "ok");
+  // Steps are consecutive within each episode: nothing half-written, nothing duplicated.
+  for (const Episode& e : dataset.episodes()) {
+    int expected = 0;
+    for (const ActionRecord& a : dataset.actions({.episode_id = e.id})) EXPECT_EQ(a.step, expected++);
+  }
+  EXPECT_TRUE(std::filesystem::exists(db + ".model.pt"));
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace pickahead

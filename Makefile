@@ -15,9 +15,13 @@ $(BUILD_DIR)/CMakeCache.txt: | deps
 build: deps $(BUILD_DIR)/CMakeCache.txt
 	cmake --build $(BUILD_DIR) -j$(JOBS)
 
-# Main job (for now): the heuristic policy on the Box and Blocks scene, 40 cubes, 120 s of robot time.
+# Main job: the Box and Blocks Test (40 cubes, 120 s of robot time) with the heuristic and with the
+# learned `single` policy on the shipped manipulation model.
 demo: build
 	$(BUILD_DIR)/src/cli/pickahead run --policy heuristic --objects blocks --count 40 --seed 1 --duration 120
+	@if [ -f models/manipulation.pt ]; then \
+	  $(BUILD_DIR)/src/cli/pickahead run --policy single --model models/manipulation.pt --objects blocks --count 40 --seed 1 --duration 120; \
+	fi
 
 test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)

@@ -43,9 +43,11 @@ struct CameraConfig {
 struct PhysicsConfig {
   double timestep_s = 0.002;
   // Elliptic cones: with pyramidal ones (about half the cost per step) the heuristic's grasps in a
-  // pile of 40 cubes slipped far more often (grasp rate 62 % vs 87 %, 10 seeds each).
+  // pile of 40 cubes slipped far more often (grasp rate 62 % vs 87 %, 10 seeds each). impratio 3
+  // instead of 10 made a grasp-and-place 30 % cheaper with the heuristic's blocks grasp rate at
+  // 95 +- 2 % (10 seeds).
   std::string cone = "elliptic";
-  double impratio = 10.0;
+  double impratio = 3.0;
   std::string solver = "Newton";
   int solver_iterations = 30;
   double solver_tolerance = 1e-5;

@@ -44,8 +44,8 @@ struct PhysicsConfig {
   double timestep_s = 0.002;
   // Elliptic cones: with pyramidal ones (about half the cost per step) the heuristic's grasps in a
   // pile of 40 cubes slipped far more often (grasp rate 62 % vs 87 %, 10 seeds each). impratio 3
-  // instead of 10 made a grasp-and-place 30 % cheaper with the heuristic's blocks grasp rate at
-  // 95 +- 2 % (10 seeds).
+  // instead of 10: a grasp-and-place took 73 instead of 80 ms (bench, idle machine), the heuristic's
+  // blocks grasp rate 95 +- 2 % instead of 89 +- 4 % (10 seeds each).
   std::string cone = "elliptic";
   double impratio = 3.0;
   std::string solver = "Newton";

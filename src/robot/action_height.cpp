@@ -14,8 +14,10 @@ double patch_depth(const OrthographicImage& image, double world_x, double world_
   const double cy = world_y + offset_x_m * std::sin(a);
   const ImagePoint center = image.world_to_image(cx, cy);
   const double rel = a - image.camera().a;
-  const double ux = std::cos(rel), uy = -std::sin(rel);  // gripper x in image coordinates
-  const double vx = std::sin(rel), vy = std::cos(rel);   // gripper y (world) -> image: rotate, flip y
+  // Gripper x and y axes in image coordinates (image y points along world -y); the sign of v does not
+  // matter below, only |projection| is compared.
+  const double ux = std::cos(rel), uy = -std::sin(rel);
+  const double vx = std::sin(rel), vy = std::cos(rel);
   const double half_x = size_x_m / 2, half_y = size_y_m / 2;
   const double reach = std::hypot(half_x, half_y);
 
@@ -31,7 +33,7 @@ double patch_depth(const OrthographicImage& image, double world_x, double world_
       if (d <= 0.0f) continue;
       const ImagePoint p = image.point_of_pixel(u, v);
       const double dx = p.x - center.x, dy = p.y - center.y;
-      // Gripper y in the image is -(vx, vy) flipped: project on both axes and compare with the half sizes.
+      // Project on both gripper axes and compare with the half sizes.
       if (std::abs(dx * ux + dy * uy) <= half_x && std::abs(dx * vx + dy * vy) <= half_y) values.push_back(d);
     }
   }

@@ -13,7 +13,9 @@ struct ActionHeightRule {
   double jaw_patch_x_m = 0.012;     // under each finger at the pre-shaped opening
   double jaw_patch_y_m = 0.03;
   double grasp_below_center_m = 0.015;  // grasp: finger tips this far below the centre surface (median)
-  double grasp_above_jaw_m = 0.008;     // ... but no lower than this above the higher jaw patch's top
+  // ... but no lower than this above the top of the lower of the two jaw patches (DESIGN's "max over the
+  // jaws"; the finger over a higher neighbour may still touch it, as in the original rule)
+  double grasp_above_jaw_m = 0.008;
   double shift_above_deepest_m = 0.007; // shift: finger tips this far above the deepest centre point
   double min_height_m = 0.002;          // never below the floor
 };

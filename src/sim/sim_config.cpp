@@ -46,7 +46,6 @@ SimConfig SimConfig::from_json(const nlohmann::json& json) {
     r.read("depth_noise_m", k.depth_noise_m, 0.0, 0.01);
     r.read("edge_threshold_m", k.edge_threshold_m, 0.0, 0.1);
     r.read("edge_missing_probability", k.edge_missing_probability, 0.0, 1.0);
-    r.read("render_threads", k.render_threads, 1, 64);
   });
   root.read_object("physics", [&](ConfigReader& r) {
     auto& p = c.physics;

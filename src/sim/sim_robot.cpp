@@ -541,15 +541,20 @@ int SimRobot::objects_in_bin(int bin_index) const {
 // ---------------------------------------------------------------------------------------------------
 // Camera
 
-OrthographicImage SimRobot::render_depth(int bin_index, bool sensor_model) {
+OrthographicImage SimRobot::camera_geometry(int bin_index) const {
   const BinGeometry b = bin(bin_index);
   const auto& c = config_.camera;
   const int width = static_cast<int>(std::lround((b.inner_size_x_m + 2 * c.margin_m) * c.pixel_density_px_per_m));
   const int height = static_cast<int>(std::lround((b.inner_size_y_m + 2 * c.margin_m) * c.pixel_density_px_per_m));
-  const OrthographicImage geometry(width, height, c.pixel_density_px_per_m, c.depth_min_m, c.depth_max_m,
-                                   {b.center_x_m, b.center_y_m, c.height_above_floor_m, 0.0});
+  return OrthographicImage(width, height, c.pixel_density_px_per_m, c.depth_min_m, c.depth_max_m,
+                           {b.center_x_m, b.center_y_m, c.height_above_floor_m, 0.0});
+}
+
+OrthographicImage SimRobot::render_depth(int bin_index, bool sensor_model) {
+  const auto& c = config_.camera;
   auto& w = *world_;
-  OrthographicImage image = render_view(w.model, w.data, geometry, w.camera_groups).depth;
+  OrthographicImage image = render_view(w.model, w.data, camera_geometry(bin_index), w.camera_groups).depth;
+  const int width = image.width(), height = image.height();
   if (sensor_model) {
     // Stereo cameras lose pixels at steep depth edges and add noise elsewhere.
     std::normal_distribution<float> noise(0.0f, static_cast<float>(c.depth_noise_m));
@@ -582,9 +587,8 @@ OrthographicImage SimRobot::take_image(int bin_index) {
 }
 
 RgbImage SimRobot::take_color_image(int bin_index) {
-  const OrthographicImage geometry = render_depth(bin_index, false);
   auto& w = *world_;
-  return shade(w.model, render_view(w.model, w.data, geometry, w.camera_groups));
+  return shade(w.model, render_view(w.model, w.data, camera_geometry(bin_index), w.camera_groups));
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -687,8 +691,8 @@ Outcome SimRobot::execute_grasp(const Action& action) {
   const int target_bin = (action.bin + 1) % bin_count();
   const BinGeometry from = bin(action.bin), to = bin(target_bin);
   const std::vector<ObjectState> before = objects();
-  const double carry[3] = {drop_point(from, to, pose.x, pose.y)[0], drop_point(from, to, pose.x, pose.y)[1],
-                           physics.lift_height_m};
+  const auto drop = drop_point(from, to, pose.x, pose.y);
+  const double carry[3] = {drop[0], drop[1], physics.lift_height_m};
   // Release only once the arm has stopped: an object let go at speed flies out of the bin.
   stepper.move(xyz_act, xyz_qpos, carry, 3, physics.carry_speed_m_per_s, 0.002, 0.1);
   for (int k = 0; k < 2; ++k) w.data->ctrl[w.act_finger[k]] = GripperGeometry::max_opening_m / 2;

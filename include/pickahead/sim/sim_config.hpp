@@ -37,7 +37,6 @@ struct CameraConfig {
   double depth_noise_m = 0.0008;
   double edge_threshold_m = 0.008;      // neighbour depth jump that counts as a steep edge
   double edge_missing_probability = 0.5;
-  int render_threads = 2;
 };
 
 struct PhysicsConfig {

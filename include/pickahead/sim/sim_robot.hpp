@@ -67,6 +67,7 @@ class SimRobot final : public Robot {
 
  private:
   void rebuild(const std::vector<ObjectSpec>& objects);
+  OrthographicImage camera_geometry(int bin) const;  // image size, density, range and pose; no pixels
   Outcome execute_grasp(const Action& action);
   Outcome execute_shift(const Action& action);
   void settle();

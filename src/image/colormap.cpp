@@ -125,4 +125,22 @@ RgbImage vconcat(const std::vector<RgbImage>& images, int gap_px) {
   return result;
 }
 
+RgbImage upscale_nearest(const RgbImage& image, int factor) {
+  check_layout(image, "upscale_nearest");
+  if (factor < 1) {
+    throw std::invalid_argument("upscale_nearest: factor must be >= 1, got " + std::to_string(factor));
+  }
+  const int width = image.width * factor;
+  RgbImage result{width, image.height * factor,
+                  std::vector<std::uint8_t>(static_cast<std::size_t>(width) * image.height * factor * 3)};
+  for (int row = 0; row < result.height; ++row) {
+    for (int column = 0; column < width; ++column) {
+      const auto source = image.rgb.begin() +
+                          (static_cast<std::ptrdiff_t>(row / factor) * image.width + column / factor) * 3;
+      std::copy(source, source + 3, result.rgb.begin() + (static_cast<std::ptrdiff_t>(row) * width + column) * 3);
+    }
+  }
+  return result;
+}
+
 }  // namespace pickahead

@@ -19,5 +19,8 @@ RgbImage depth_to_grey(const OrthographicImage& image);
 // Horizontal concatenation of equally tall pictures with a gap, for picture grids.
 RgbImage hconcat(const std::vector<RgbImage>& images, int gap_px = 2);
 RgbImage vconcat(const std::vector<RgbImage>& images, int gap_px = 2);
+// Each pixel repeated factor x factor times (nearest neighbour), so small windows are readable.
+// Throws std::invalid_argument naming the factor when it is below 1.
+RgbImage upscale_nearest(const RgbImage& image, int factor);
 
 }  // namespace pickahead

@@ -49,37 +49,6 @@ nlohmann::json TrainingReport::to_json() const {
 
 namespace {
 
-struct Split {
-  std::vector<std::int64_t> train, validation;  // sample indices
-};
-
-// Whole episodes go to validation, chosen by a seeded shuffle; with one episode only, the last
-// validation_fraction of its samples (in collection order) are held out instead.
-Split split_by_episode(const TrainingSet& data, double fraction, std::uint64_t seed) {
-  Split split;
-  std::vector<std::int64_t> episodes(data.episode.begin(), data.episode.end());
-  std::sort(episodes.begin(), episodes.end());
-  episodes.erase(std::unique(episodes.begin(), episodes.end()), episodes.end());
-  if (fraction <= 0.0) {
-    for (std::size_t i = 0; i < data.size(); ++i) split.train.push_back(static_cast<std::int64_t>(i));
-    return split;
-  }
-  if (episodes.size() < 2) {
-    const auto cut = static_cast<std::size_t>(static_cast<double>(data.size()) * (1.0 - fraction));
-    for (std::size_t i = 0; i < data.size(); ++i) (i < cut ? split.train : split.validation).push_back(static_cast<std::int64_t>(i));
-    return split;
-  }
-  std::mt19937_64 rng(seed);
-  std::shuffle(episodes.begin(), episodes.end(), rng);
-  const std::size_t held = std::clamp<std::size_t>(
-      static_cast<std::size_t>(std::lround(fraction * static_cast<double>(episodes.size()))), 1, episodes.size() - 1);
-  const std::set<std::int64_t> validation(episodes.begin(), episodes.begin() + static_cast<std::ptrdiff_t>(held));
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    (validation.contains(data.episode[i]) ? split.validation : split.train).push_back(static_cast<std::int64_t>(i));
-  }
-  return split;
-}
-
 struct Batch {
   torch::Tensor x, primitive, reward, type;
 };
@@ -110,7 +79,7 @@ TrainingReport train_manipulation(const ManipulationModelHandle& handle, const T
   const torch::Tensor windows =
       torch::from_blob(const_cast<float*>(data.windows.data()), {n, 1, manipulation_window_px, manipulation_window_px})
           .clone();
-  const Split split = split_by_episode(data, config.validation_fraction, config.seed);
+  const EpisodeSplit split = split_by_episode(data.episode, config.validation_fraction, config.seed);
   TrainingReport report;
   report.train_samples = split.train.size();
   report.validation_samples = split.validation.size();

@@ -1,5 +1,9 @@
 #include "pickahead/learning/training_set.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <set>
 #include <unordered_map>
 
 namespace pickahead {
@@ -28,6 +32,32 @@ TrainingSet training_set_from_dataset(const Dataset& dataset, const Manipulation
                grasp_type_label(record.action.primitive, record.outcome, rule), record.episode_id);
   }
   return set;
+}
+
+EpisodeSplit split_by_episode(const std::vector<std::int64_t>& episode_of_sample, double fraction, std::uint64_t seed) {
+  EpisodeSplit split;
+  const std::size_t n = episode_of_sample.size();
+  std::vector<std::int64_t> episodes(episode_of_sample.begin(), episode_of_sample.end());
+  std::sort(episodes.begin(), episodes.end());
+  episodes.erase(std::unique(episodes.begin(), episodes.end()), episodes.end());
+  if (fraction <= 0.0) {
+    for (std::size_t i = 0; i < n; ++i) split.train.push_back(static_cast<std::int64_t>(i));
+    return split;
+  }
+  if (episodes.size() < 2) {
+    const auto cut = static_cast<std::size_t>(static_cast<double>(n) * (1.0 - fraction));
+    for (std::size_t i = 0; i < n; ++i) (i < cut ? split.train : split.validation).push_back(static_cast<std::int64_t>(i));
+    return split;
+  }
+  std::mt19937_64 rng(seed);
+  std::shuffle(episodes.begin(), episodes.end(), rng);
+  const std::size_t held = std::clamp<std::size_t>(
+      static_cast<std::size_t>(std::lround(fraction * static_cast<double>(episodes.size()))), 1, episodes.size() - 1);
+  const std::set<std::int64_t> validation(episodes.begin(), episodes.begin() + static_cast<std::ptrdiff_t>(held));
+  for (std::size_t i = 0; i < n; ++i) {
+    (validation.contains(episode_of_sample[i]) ? split.validation : split.train).push_back(static_cast<std::int64_t>(i));
+  }
+  return split;
 }
 
 }  // namespace pickahead

@@ -113,13 +113,29 @@ std::vector<std::string> config_differences(const ManipulationModelConfig& expec
   return differences;
 }
 
+void ModelProvenance::write_to(nlohmann::json& json) const {
+  json["dataset_id"] = dataset_id;
+  json["training_command"] = training_command;
+  json["git_revision"] = git_revision;
+  json["created_at"] = created_at;
+  json["extra"] = extra;
+}
+
+void ModelProvenance::read_from(const nlohmann::json& json) {
+  const auto string_field = [&](const char* field, std::string& value) {
+    if (json.contains(field)) value = json.at(field).get<std::string>();
+  };
+  string_field("dataset_id", dataset_id);
+  string_field("training_command", training_command);
+  string_field("git_revision", git_revision);
+  string_field("created_at", created_at);
+  if (json.contains("extra")) extra = json.at("extra");
+}
+
 nlohmann::json ModelMetadata::to_json() const {
-  return {{"config", config.to_json()},
-          {"dataset_id", dataset_id},
-          {"training_command", training_command},
-          {"git_revision", git_revision},
-          {"created_at", created_at},
-          {"extra", extra}};
+  nlohmann::json json{{"config", config.to_json()}};
+  write_to(json);
+  return json;
 }
 
 ModelMetadata ModelMetadata::from_json(const nlohmann::json& json, const std::string& source) {
@@ -129,14 +145,7 @@ ModelMetadata ModelMetadata::from_json(const nlohmann::json& json, const std::st
   ModelMetadata metadata;
   try {
     metadata.config = ManipulationModelConfig::from_json(json.at("config"));
-    const auto string_field = [&](const char* field, std::string& value) {
-      if (json.contains(field)) value = json.at(field).get<std::string>();
-    };
-    string_field("dataset_id", metadata.dataset_id);
-    string_field("training_command", metadata.training_command);
-    string_field("git_revision", metadata.git_revision);
-    string_field("created_at", metadata.created_at);
-    if (json.contains("extra")) metadata.extra = json.at("extra");
+    metadata.read_from(json);
   } catch (const std::exception& e) {
     throw std::runtime_error(source + ": malformed model metadata: " + e.what());
   }

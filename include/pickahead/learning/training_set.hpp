@@ -28,4 +28,12 @@ struct TrainingSet {
 TrainingSet training_set_from_dataset(const Dataset& dataset, const ManipulationModelConfig& config,
                                       const TypeLabelRule& rule = {});
 
+// Sample indices of a training / validation split. Whole episodes go to validation, chosen by a seeded
+// shuffle (about `fraction` of them, at least one, never all); with one episode only, the last `fraction`
+// of its samples (in collection order) are held out instead. fraction <= 0: everything is training.
+struct EpisodeSplit {
+  std::vector<std::int64_t> train, validation;
+};
+EpisodeSplit split_by_episode(const std::vector<std::int64_t>& episode_of_sample, double fraction, std::uint64_t seed);
+
 }  // namespace pickahead

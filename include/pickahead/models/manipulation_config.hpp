@@ -82,14 +82,22 @@ struct ManipulationModelConfig {
 std::vector<std::string> config_differences(const ManipulationModelConfig& expected,
                                             const ManipulationModelConfig& found);
 
-// Stored with every saved model.
-struct ModelMetadata {
-  ManipulationModelConfig config;
+// Where a saved model (manipulation or transition) came from.
+struct ModelProvenance {
   std::string dataset_id;        // the dataset the model was trained on (path or name)
   std::string training_command;  // the command line that trained it
   std::string git_revision;      // revision of the code that trained it
   std::string created_at;        // ISO 8601 UTC; filled in by save when empty
   nlohmann::json extra = nlohmann::json::object();  // free-form (training statistics, ...)
+
+  void write_to(nlohmann::json& json) const;
+  // Absent fields stay empty; throws nlohmann::json exceptions for fields of the wrong type.
+  void read_from(const nlohmann::json& json);
+};
+
+// Stored with every saved manipulation model.
+struct ModelMetadata : ModelProvenance {
+  ManipulationModelConfig config;
 
   nlohmann::json to_json() const;
   // Throws std::runtime_error naming `source` when fields are missing or malformed.

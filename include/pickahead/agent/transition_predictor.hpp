@@ -1,0 +1,59 @@
+#pragma once
+// Prediction with uncertainty (paper III-C to III-E, eq. 2, 5, 7): the transition model T predicts the
+// window after an action from N latent samples in one batched pass; the most probable prediction
+// (z = 0) is patched into the image, the pixel variance is added to the cumulative variance Sigma^2,
+// which a new measurement resets to zero. LibTorch-free header.
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "pickahead/core/types.hpp"
+#include "pickahead/image/orthographic_image.hpp"
+#include "pickahead/models/transition_model_handle.hpp"
+
+namespace pickahead {
+
+struct TransitionPrediction {
+  int samples = 0;                  // N, the most probable prediction included
+  std::vector<float> most_probable; // [64 * 64] depth (m, 0 = no measurement): z = 0 (pix2pix: dropout off)
+  std::vector<float> sample_depths; // [N, 64, 64] depth (m); sample 0 is the most probable
+  // [64 * 64] sigma_s^2 in m^2 (eq. 5): the mean over the N - 1 random samples of (s_i - s')^2, computed
+  // on T's values and scaled to meters (a pixel "no measurement" counts as the far end of the range).
+  std::vector<float> variance_m2;
+};
+
+// The state of the predict-instead-of-measure loop: the image (measured or predicted) and Sigma_t^2.
+struct PredictedState {
+  OrthographicImage image;
+  std::vector<float> variance_m2;  // per pixel of image, m^2; all 0 right after a measurement
+  int steps_since_measurement = 0;
+
+  static PredictedState from_measurement(const OrthographicImage& measured);
+  double max_variance_m2() const;
+};
+
+class TransitionPredictor {
+ public:
+  // `samples` = N (>= 2), the DESIGN's 20; seed of the latent samples.
+  TransitionPredictor(TransitionModelHandle model, int samples = 20, std::uint64_t seed = 0);
+
+  const TransitionModelHandle& model() const { return model_; }
+  int samples() const { return samples_; }
+
+  // window_depths: [64 * 64] depths (m) of the before window (transition_window in depths, i.e. crop_window
+  // at action_window_pose over 0.128 m). Throws std::invalid_argument for another size.
+  TransitionPrediction predict(const std::vector<float>& window_depths, Primitive primitive, double reward);
+
+  // Predicts the window of `action` in state.image with `reward` (measured, or M's estimate) and patches
+  // it in (eq. 2): the most probable window replaces the image where it has a measurement; sigma_s^2 is
+  // added to Sigma^2 (eq. 7). Returns the window prediction.
+  TransitionPrediction apply(PredictedState& state, const Action& action, double reward);
+
+ private:
+  TransitionModelHandle model_;
+  int samples_;
+  std::mt19937_64 rng_;
+};
+
+}  // namespace pickahead

@@ -1,0 +1,105 @@
+#include "pickahead/agent/transition_predictor.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "pickahead/models/model_input.hpp"
+
+namespace pickahead {
+
+namespace {
+constexpr std::size_t window_values = transition_window_px * transition_window_px;
+}  // namespace
+
+PredictedState PredictedState::from_measurement(const OrthographicImage& measured) {
+  PredictedState state;
+  state.image = measured;
+  state.variance_m2.assign(measured.data().size(), 0.0f);
+  return state;
+}
+
+double PredictedState::max_variance_m2() const {
+  return variance_m2.empty() ? 0.0 : *std::max_element(variance_m2.begin(), variance_m2.end());
+}
+
+TransitionPredictor::TransitionPredictor(TransitionModelHandle model, int samples, std::uint64_t seed)
+    : model_(std::move(model)), samples_(samples), rng_(seed) {
+  if (model_.empty()) throw std::invalid_argument("TransitionPredictor: no transition model");
+  if (samples_ < 2) throw std::invalid_argument("TransitionPredictor: samples = " + std::to_string(samples) + " < 2");
+}
+
+TransitionPrediction TransitionPredictor::predict(const std::vector<float>& window_depths, Primitive primitive,
+                                                  double reward) {
+  if (window_depths.size() != window_values) {
+    throw std::invalid_argument("TransitionPredictor::predict: window has " + std::to_string(window_depths.size()) +
+                                " values, expected 64 x 64");
+  }
+  const TransitionModelConfig& config = model_.config();
+  std::vector<float> before = window_depths;
+  to_transition_values(before, config);
+  const auto n = static_cast<std::size_t>(samples_);
+
+  const auto batch_of = [&](std::size_t count) {
+    TransitionBatch batch;
+    batch.before.reserve(count * window_values);
+    for (std::size_t i = 0; i < count; ++i) batch.before.insert(batch.before.end(), before.begin(), before.end());
+    batch.primitive.assign(count, index_of(primitive));
+    batch.reward.assign(count, static_cast<float>(reward));
+    return batch;
+  };
+  std::vector<float> values;  // [N, 64, 64]
+  if (config.uses_latent()) {
+    // One pass: z_0 = 0 (the mode of the prior), z_1..N-1 ~ N(0, I).
+    TransitionBatch batch = batch_of(n);
+    batch.z.assign(n * static_cast<std::size_t>(config.latent_size), 0.0f);
+    std::normal_distribution<float> normal(0.0f, 1.0f);
+    for (std::size_t k = static_cast<std::size_t>(config.latent_size); k < batch.z.size(); ++k) batch.z[k] = normal(rng_);
+    values = model_.generate(batch);
+  } else {
+    // Pix2Pix: the most probable prediction without dropout, N - 1 samples with dropout in one pass.
+    values = model_.generate(batch_of(1));
+    TransitionBatch samples = batch_of(n - 1);
+    samples.keep_dropout = true;
+    const std::vector<float> sampled = model_.generate(samples);
+    values.insert(values.end(), sampled.begin(), sampled.end());
+  }
+
+  TransitionPrediction out;
+  out.samples = samples_;
+  out.variance_m2.assign(window_values, 0.0f);
+  const double value_to_m = 0.5 * (config.depth_max_m - config.depth_min_m);
+  const double scale = value_to_m * value_to_m / static_cast<double>(n - 1);
+  for (std::size_t i = 1; i < n; ++i) {
+    for (std::size_t p = 0; p < window_values; ++p) {
+      const float d = values[i * window_values + p] - values[p];
+      out.variance_m2[p] += static_cast<float>(scale * d * d);
+    }
+  }
+  to_depths(values, config);
+  out.most_probable.assign(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(window_values));
+  out.sample_depths = std::move(values);
+  return out;
+}
+
+TransitionPrediction TransitionPredictor::apply(PredictedState& state, const Action& action, double reward) {
+  if (state.variance_m2.size() != state.image.data().size()) {
+    throw std::invalid_argument("TransitionPredictor::apply: the state's variance has " +
+                                std::to_string(state.variance_m2.size()) + " pixels, its image " +
+                                std::to_string(state.image.data().size()));
+  }
+  const WindowPose pose = action_window_pose(state.image, action.pose);
+  const std::vector<float> window =
+      crop_window(state.image, pose, transition_window_side_m, transition_window_px);
+  TransitionPrediction prediction = predict(window, action.primitive, reward);
+  // Predicted "no measurement" pixels keep the old depth: bilinear patching would blend them with 0.
+  std::vector<std::uint8_t> measured(window_values);
+  for (std::size_t p = 0; p < window_values; ++p) measured[p] = prediction.most_probable[p] > 0.0f;
+  patch_window(state.image, state.image.data(), pose, transition_window_side_m, transition_window_px,
+               prediction.most_probable, PatchMode::replace, &measured);
+  patch_window(state.image, state.variance_m2, pose, transition_window_side_m, transition_window_px,
+               prediction.variance_m2, PatchMode::add);
+  ++state.steps_since_measurement;
+  return prediction;
+}
+
+}  // namespace pickahead

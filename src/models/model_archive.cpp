@@ -1,0 +1,81 @@
+#include "model_archive.hpp"
+
+#include <torch/torch.h>
+
+#include <chrono>
+#include <ctime>
+#include <filesystem>
+#include <stdexcept>
+
+namespace pickahead::model_archive {
+
+namespace {
+constexpr const char* format_key = "pickahead_format";
+constexpr const char* metadata_key = "pickahead_metadata";
+}  // namespace
+
+std::string utc_now_iso8601() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buffer[32];
+  std::strftime(buffer, sizeof(buffer), "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buffer;
+}
+
+std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
+
+void save(const torch::nn::Module& module, const std::string& format_tag, const std::string& metadata_json,
+          const std::string& path, const std::string& kind) {
+  torch::serialize::OutputArchive archive;
+  module.save(archive);
+  archive.write(format_key, c10::IValue(format_tag));
+  archive.write(metadata_key, c10::IValue(metadata_json));
+  const std::string temporary = path + ".tmp";
+  try {
+    archive.save_to(temporary);
+  } catch (const c10::Error& e) {
+    throw std::runtime_error(path + ": cannot write " + kind + ": " + first_line(e.what_without_backtrace()));
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, path, error);
+  if (error) throw std::runtime_error(path + ": cannot write " + kind + ": " + error.message());
+}
+
+std::string open(torch::serialize::InputArchive& archive, const std::string& path, const std::string& format_tag,
+                 const std::string& kind) {
+  if (!std::filesystem::is_regular_file(path)) {
+    throw std::runtime_error(path + ": cannot read " + kind + ": no such file");
+  }
+  try {
+    archive.load_from(path);
+  } catch (const c10::Error& e) {
+    throw std::runtime_error(path + ": not a pickahead " + kind + " (not a LibTorch archive: " +
+                             first_line(e.what_without_backtrace()) + ")");
+  }
+  c10::IValue format;
+  if (!archive.try_read(format_key, format) || !format.isString()) {
+    throw std::runtime_error(path + ": not a pickahead " + kind + " (a LibTorch archive without a " + format_key +
+                             " entry)");
+  }
+  if (format.toStringRef() != format_tag) {
+    throw std::runtime_error(path + ": not a " + kind + ": the file is \"" + format.toStringRef() +
+                             "\", expected \"" + format_tag + "\"");
+  }
+  c10::IValue metadata_text;
+  if (!archive.try_read(metadata_key, metadata_text) || !metadata_text.isString()) {
+    throw std::runtime_error(path + ": damaged " + kind + ": no " + metadata_key + " entry");
+  }
+  return metadata_text.toStringRef();
+}
+
+void load_parameters(torch::nn::Module& module, torch::serialize::InputArchive& archive, const std::string& path,
+                     const std::string& kind) {
+  try {
+    module.load(archive);
+  } catch (const c10::Error& e) {
+    throw std::runtime_error(path + ": damaged " + kind + ": " + first_line(e.what_without_backtrace()));
+  }
+}
+
+}  // namespace pickahead::model_archive

@@ -1,0 +1,164 @@
+#include "pickahead/models/transition_config.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace pickahead {
+
+namespace {
+
+// Sanity bounds when reading a config (not tuning advice).
+constexpr int max_width = 512;
+constexpr int max_latent_size = 256;
+constexpr double max_depth_m = 5.0;
+
+struct ArchitectureName {
+  TransitionArchitecture architecture;
+  const char* name;
+};
+constexpr ArchitectureName architecture_names[] = {
+    {TransitionArchitecture::bicycle, "bicycle"},
+    {TransitionArchitecture::pix2pix, "pix2pix"},
+    {TransitionArchitecture::vae, "vae"},
+};
+
+void check_range(const std::string& field, double value, double min, double max) {
+  if (!(value >= min && value <= max)) {
+    throw ConfigError("transition_model." + field + " = " + std::to_string(value) + " is outside [" +
+                      std::to_string(min) + ", " + std::to_string(max) + "]");
+  }
+}
+
+}  // namespace
+
+std::string to_string(TransitionArchitecture architecture) {
+  for (const auto& entry : architecture_names) {
+    if (entry.architecture == architecture) return entry.name;
+  }
+  throw std::invalid_argument("unknown TransitionArchitecture " + std::to_string(static_cast<int>(architecture)));
+}
+
+TransitionArchitecture transition_architecture_from_string(const std::string& name) {
+  for (const auto& entry : architecture_names) {
+    if (name == entry.name) return entry.architecture;
+  }
+  throw ConfigError("transition_model.architecture = \"" + name + "\" is not one of bicycle, pix2pix, vae");
+}
+
+void TransitionModelConfig::read(ConfigReader& reader) {
+  std::string name = to_string(architecture);
+  reader.read("architecture", name);
+  architecture = transition_architecture_from_string(name);
+  reader.read("latent_size", latent_size, 1, max_latent_size);
+  reader.read("generator_width", generator_width, 1, max_width);
+  reader.read("generator_levels", generator_levels, 2, 6);
+  reader.read("condition_every_level", condition_every_level);
+  reader.read("dropout", dropout, 0.0, 0.95);
+  reader.read("encoder_width", encoder_width, 1, max_width);
+  reader.read("discriminator_width", discriminator_width, 1, max_width);
+  reader.read("depth_min_m", depth_min_m, 1e-3, max_depth_m);
+  reader.read("depth_max_m", depth_max_m, 1e-3, max_depth_m);
+  validate();
+}
+
+TransitionModelConfig TransitionModelConfig::from_json(const nlohmann::json& json) {
+  TransitionModelConfig config;
+  if (json.is_object() && json.contains("architecture") && json.at("architecture").is_string()) {
+    config = defaults(transition_architecture_from_string(json.at("architecture").get<std::string>()));
+  }
+  ConfigReader reader(json, "transition_model");
+  config.read(reader);
+  reader.reject_unknown_fields();
+  return config;
+}
+
+nlohmann::json TransitionModelConfig::to_json() const {
+  return {{"architecture", to_string(architecture)},
+          {"latent_size", latent_size},
+          {"generator_width", generator_width},
+          {"generator_levels", generator_levels},
+          {"condition_every_level", condition_every_level},
+          {"dropout", dropout},
+          {"encoder_width", encoder_width},
+          {"discriminator_width", discriminator_width},
+          {"depth_min_m", depth_min_m},
+          {"depth_max_m", depth_max_m}};
+}
+
+void TransitionModelConfig::validate() const {
+  check_range("latent_size", latent_size, 1, max_latent_size);
+  check_range("generator_width", generator_width, 1, max_width);
+  // 64 px halves `levels` times; 6 levels reach 1 x 1.
+  check_range("generator_levels", generator_levels, 2, 6);
+  check_range("dropout", dropout, 0.0, 0.95);
+  check_range("encoder_width", encoder_width, 1, max_width);
+  check_range("discriminator_width", discriminator_width, 1, max_width);
+  check_range("depth_min_m", depth_min_m, 1e-3, max_depth_m);
+  check_range("depth_max_m", depth_max_m, 1e-3, max_depth_m);
+  if (depth_min_m >= depth_max_m) {
+    throw ConfigError("transition_model.depth_min_m = " + std::to_string(depth_min_m) +
+                      " must be below transition_model.depth_max_m = " + std::to_string(depth_max_m));
+  }
+  if (architecture == TransitionArchitecture::pix2pix && dropout <= 0.0) {
+    throw ConfigError("transition_model.dropout = 0 with architecture pix2pix: its samples come from dropout");
+  }
+}
+
+TransitionModelConfig TransitionModelConfig::defaults(TransitionArchitecture architecture) {
+  TransitionModelConfig config;
+  config.architecture = architecture;
+  if (architecture == TransitionArchitecture::pix2pix) config.dropout = 0.5;  // pix2pix's rate
+  return config;
+}
+
+TransitionModelConfig TransitionModelConfig::tiny(TransitionArchitecture architecture) {
+  TransitionModelConfig config = defaults(architecture);
+  config.latent_size = 4;
+  config.generator_width = 4;
+  config.generator_levels = 4;
+  config.encoder_width = 4;
+  config.discriminator_width = 4;
+  return config;
+}
+
+nlohmann::json TransitionMetadata::to_json() const {
+  nlohmann::json json{{"config", config.to_json()}};
+  write_to(json);
+  return json;
+}
+
+TransitionMetadata TransitionMetadata::from_json(const nlohmann::json& json, const std::string& source) {
+  if (!json.is_object() || !json.contains("config")) {
+    throw std::runtime_error(source + ": transition model metadata has no \"config\" object");
+  }
+  TransitionMetadata metadata;
+  try {
+    metadata.config = TransitionModelConfig::from_json(json.at("config"));
+    metadata.read_from(json);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(source + ": malformed transition model metadata: " + e.what());
+  }
+  return metadata;
+}
+
+float transition_value(float depth_m, double depth_min_m, double depth_max_m) {
+  if (!(depth_m > 0.0f)) return -1.0f;
+  const double unit = std::clamp((depth_max_m - depth_m) / (depth_max_m - depth_min_m), 0.0, 1.0);
+  return static_cast<float>(2.0 * unit - 1.0);
+}
+
+float depth_of_transition_value(float value, double depth_min_m, double depth_max_m) {
+  if (!(value > transition_no_measurement_value)) return 0.0f;
+  const double unit = (std::min(value, 1.0f) + 1.0) / 2.0;
+  return static_cast<float>(depth_max_m - unit * (depth_max_m - depth_min_m));
+}
+
+void to_transition_values(std::vector<float>& depths, const TransitionModelConfig& config) {
+  for (float& d : depths) d = transition_value(d, config.depth_min_m, config.depth_max_m);
+}
+
+void to_depths(std::vector<float>& values, const TransitionModelConfig& config) {
+  for (float& v : values) v = depth_of_transition_value(v, config.depth_min_m, config.depth_max_m);
+}
+
+}  // namespace pickahead

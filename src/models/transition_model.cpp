@@ -1,0 +1,293 @@
+#include "pickahead/models/transition_model.hpp"
+
+#include <torch/torch.h>
+
+#include <stdexcept>
+
+#include "model_archive.hpp"
+#include "pickahead/models/torch_runtime.hpp"
+
+namespace pickahead {
+
+namespace {
+
+constexpr const char* format_tag = "pickahead.transition_model v1";
+constexpr const char* kind = "transition model";
+constexpr double leaky_slope = 0.2;  // pix2pix / BicycleGAN
+constexpr int kernel = 4;            // 4 x 4 convolutions with stride 2 and padding 1 halve the size
+
+torch::nn::Conv2dOptions halving(int in, int out) { return torch::nn::Conv2dOptions(in, out, kernel).stride(2).padding(1); }
+
+torch::Tensor instance_norm(const torch::Tensor& x) {
+  return torch::nn::functional::instance_norm(x, torch::nn::functional::InstanceNormFuncOptions());
+}
+
+torch::Tensor leaky(const torch::Tensor& x) { return torch::leaky_relu(x, leaky_slope); }
+
+// [N, C] -> [N, C, H, W] (each value constant over the image), concatenated after x's channels.
+torch::Tensor with_condition(const torch::Tensor& x, const torch::Tensor& condition) {
+  const auto map = condition.view({condition.size(0), condition.size(1), 1, 1}).expand({-1, -1, x.size(2), x.size(3)});
+  return torch::cat({x, map}, 1);
+}
+
+int level_width(const TransitionModelConfig& config, int level) {
+  return config.generator_width * std::min(1 << level, 8);
+}
+
+std::vector<std::string> differences(const TransitionModelConfig& expected, const TransitionModelConfig& found) {
+  std::vector<std::string> out;
+  const auto a = expected.to_json();
+  const auto b = found.to_json();
+  for (const auto& [key, value] : a.items()) {
+    if (!b.contains(key) || b.at(key) != value) {
+      out.push_back(key + ": expected " + value.dump() + ", found " + (b.contains(key) ? b.at(key).dump() : "nothing"));
+    }
+  }
+  return out;
+}
+
+std::string join(const std::vector<std::string>& parts) {
+  std::string out;
+  for (const auto& p : parts) out += (out.empty() ? "" : "; ") + p;
+  return out;
+}
+
+TransitionMetadata open_archive(torch::serialize::InputArchive& archive, const std::string& path) {
+  const std::string text = model_archive::open(archive, path, format_tag, kind);
+  return TransitionMetadata::from_json(parse_json(text, path + " (metadata)"), path);
+}
+
+}  // namespace
+
+UNetGeneratorImpl::UNetGeneratorImpl(const TransitionModelConfig& config) : config_(config) {
+  config_.validate();
+  ensure_torch_runtime();
+  const int levels = config_.generator_levels;
+  const int condition = config_.generator_condition_size();
+  for (int i = 0; i < levels; ++i) {
+    const int in = (i == 0 ? 1 : level_width(config_, i - 1)) + (i == 0 || config_.condition_every_level ? condition : 0);
+    down_.push_back(register_module("down" + std::to_string(i), torch::nn::Conv2d(halving(in, level_width(config_, i)))));
+  }
+  for (int i = 0; i < levels; ++i) {
+    const int in = i == levels - 1 ? level_width(config_, i) : 2 * level_width(config_, i);
+    const int out = i == 0 ? 1 : level_width(config_, i - 1);
+    up_.push_back(register_module(
+        "up" + std::to_string(i),
+        torch::nn::ConvTranspose2d(torch::nn::ConvTranspose2dOptions(in, out, kernel).stride(2).padding(1))));
+  }
+}
+
+torch::Tensor UNetGeneratorImpl::forward(const torch::Tensor& before, const torch::Tensor& condition, bool keep_dropout) {
+  const int levels = config_.generator_levels;
+  std::vector<torch::Tensor> skips;
+  torch::Tensor x = before;
+  for (int i = 0; i < levels; ++i) {
+    torch::Tensor input = i == 0 ? x : leaky(x);
+    if (i == 0 || config_.condition_every_level) input = with_condition(input, condition);
+    x = down_[static_cast<std::size_t>(i)]->forward(input);
+    if (i != 0 && i != levels - 1) x = instance_norm(x);
+    skips.push_back(x);
+  }
+  const bool dropout_on = config_.dropout > 0.0 && (is_training() || keep_dropout);
+  torch::Tensor y = skips.back();
+  for (int i = levels - 1; i >= 0; --i) {
+    const torch::Tensor input = i == levels - 1 ? y : torch::cat({y, skips[static_cast<std::size_t>(i)]}, 1);
+    y = up_[static_cast<std::size_t>(i)]->forward(torch::relu(input));
+    if (i == 0) return torch::tanh(y);
+    y = instance_norm(y);
+    if (dropout_on) y = torch::dropout(y, config_.dropout, /*train=*/true);
+  }
+  return y;  // unreachable: the loop returns at i == 0
+}
+
+LatentEncoderImpl::LatentEncoderImpl(const TransitionModelConfig& config) {
+  const int w = config.encoder_width;
+  const int widths[] = {w, 2 * w, 4 * w, 4 * w};
+  int in = 1;
+  for (int i = 0; i < 4; ++i) {
+    convs_.push_back(register_module("conv" + std::to_string(i), torch::nn::Conv2d(halving(in, widths[i]))));
+    in = widths[i];
+  }
+  mu_ = register_module("mu", torch::nn::Linear(in, config.latent_size));
+  logvar_ = register_module("logvar", torch::nn::Linear(in, config.latent_size));
+}
+
+std::pair<torch::Tensor, torch::Tensor> LatentEncoderImpl::forward(const torch::Tensor& after) {
+  torch::Tensor x = after;
+  for (std::size_t i = 0; i < convs_.size(); ++i) {
+    x = convs_[i]->forward(x);
+    if (i != 0) x = instance_norm(x);
+    x = leaky(x);
+  }
+  x = x.mean({2, 3});
+  return {mu_->forward(x), logvar_->forward(x)};
+}
+
+PatchDiscriminatorImpl::PatchDiscriminatorImpl(const TransitionModelConfig& config) {
+  const int w = config.discriminator_width;
+  const int in = 2 + transition_condition_size;
+  convs_.push_back(register_module("conv0", torch::nn::Conv2d(halving(in, w))));
+  convs_.push_back(register_module("conv1", torch::nn::Conv2d(halving(w, 2 * w))));
+  convs_.push_back(register_module("conv2", torch::nn::Conv2d(torch::nn::Conv2dOptions(2 * w, 4 * w, kernel).padding(1))));
+  convs_.push_back(register_module("conv3", torch::nn::Conv2d(torch::nn::Conv2dOptions(4 * w, 1, kernel).padding(1))));
+}
+
+torch::Tensor PatchDiscriminatorImpl::forward(const torch::Tensor& window, const torch::Tensor& before,
+                                              const torch::Tensor& condition) {
+  torch::Tensor x = with_condition(torch::cat({window, before}, 1), condition);
+  for (std::size_t i = 0; i < convs_.size(); ++i) {
+    x = convs_[i]->forward(x);
+    if (i + 1 == convs_.size()) break;
+    if (i != 0) x = instance_norm(x);
+    x = leaky(x);
+  }
+  return x;
+}
+
+TransitionModelImpl::TransitionModelImpl(const TransitionModelConfig& config) : config_(config) {
+  config_.validate();
+  generator = register_module("generator", UNetGenerator(config_));
+  if (config_.uses_latent()) encoder = register_module("encoder", LatentEncoder(config_));
+  if (config_.uses_discriminator()) discriminator = register_module("discriminator", PatchDiscriminator(config_));
+  if (config_.architecture == TransitionArchitecture::bicycle) {
+    discriminator_random = register_module("discriminator_random", PatchDiscriminator(config_));
+  }
+}
+
+torch::Tensor TransitionModelImpl::generate(const torch::Tensor& before, const torch::Tensor& condition,
+                                            const torch::Tensor& z, bool keep_dropout) {
+  if (config_.uses_latent() != z.defined()) {
+    throw std::invalid_argument("TransitionModel::generate: architecture " + to_string(config_.architecture) +
+                                (config_.uses_latent() ? " needs a latent z" : " takes no latent z"));
+  }
+  const torch::Tensor full_condition = z.defined() ? torch::cat({condition, z}, 1) : condition;
+  return generator->forward(before, full_condition, keep_dropout);
+}
+
+torch::Tensor transition_condition(const torch::Tensor& primitive, const torch::Tensor& reward) {
+  const auto one_hot = torch::one_hot(primitive.to(torch::kInt64), primitive_count).to(torch::kFloat32);
+  return torch::cat({one_hot, reward.to(torch::kFloat32).view({-1, 1})}, 1);
+}
+
+torch::Tensor transition_windows_to_tensor(const std::vector<float>& windows) {
+  constexpr std::size_t window_values = transition_window_px * transition_window_px;
+  if (windows.size() % window_values != 0) {
+    throw std::invalid_argument("transition_windows_to_tensor: " + std::to_string(windows.size()) +
+                                " values are not a whole number of 64 x 64 windows");
+  }
+  const auto n = static_cast<int64_t>(windows.size() / window_values);
+  return torch::from_blob(const_cast<float*>(windows.data()), {n, 1, transition_window_px, transition_window_px},
+                          torch::kFloat32)
+      .clone();
+}
+
+void save_transition_model(const TransitionModel& model, TransitionMetadata metadata, const std::string& path) {
+  const auto diff = differences(model->config(), metadata.config);
+  if (!diff.empty()) throw std::runtime_error(path + ": metadata config is not the model's config: " + join(diff));
+  if (metadata.created_at.empty()) metadata.created_at = model_archive::utc_now_iso8601();
+  model_archive::save(*model, format_tag, metadata.to_json().dump(), path, kind);
+}
+
+TransitionModel load_transition_model(const std::string& path, TransitionMetadata* metadata) {
+  torch::serialize::InputArchive archive;
+  const TransitionMetadata stored = open_archive(archive, path);
+  TransitionModel model(stored.config);
+  model_archive::load_parameters(*model, archive, path, kind);
+  model->eval();
+  if (metadata != nullptr) *metadata = stored;
+  return model;
+}
+
+void load_transition_model_into(TransitionModel& model, const std::string& path, TransitionMetadata* metadata) {
+  torch::serialize::InputArchive archive;
+  const TransitionMetadata stored = open_archive(archive, path);
+  const auto diff = differences(model->config(), stored.config);
+  if (!diff.empty()) throw std::runtime_error(path + ": transition model config does not match: " + join(diff));
+  model_archive::load_parameters(*model, archive, path, kind);
+  if (metadata != nullptr) *metadata = stored;
+}
+
+// ---- handle ----
+
+struct TransitionModelHandle::Impl {
+  TransitionModel model;
+  TransitionMetadata metadata;
+};
+
+TransitionModelHandle::TransitionModelHandle(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+TransitionModelHandle TransitionModelHandle::create(const TransitionModelConfig& config, std::uint64_t seed) {
+  torch::manual_seed(seed);
+  TransitionModel model(config);
+  model->eval();
+  TransitionMetadata metadata;
+  metadata.config = config;
+  return make_handle(model, metadata);
+}
+
+TransitionModelHandle TransitionModelHandle::load(const std::string& path) {
+  TransitionMetadata metadata;
+  TransitionModel model = load_transition_model(path, &metadata);
+  return make_handle(model, metadata);
+}
+
+TransitionModelHandle TransitionModelHandle::load(const std::string& path, TransitionArchitecture expected) {
+  const TransitionMetadata metadata = read_transition_metadata(path);
+  if (metadata.config.architecture != expected) {
+    throw std::runtime_error(path + ": a " + to_string(metadata.config.architecture) + " transition model, expected " +
+                             to_string(expected));
+  }
+  return load(path);
+}
+
+void TransitionModelHandle::save(const std::string& path, TransitionMetadata metadata) const {
+  metadata.config = config();
+  save_transition_model(impl_->model, metadata, path);
+}
+
+const TransitionModelConfig& TransitionModelHandle::config() const { return impl_->model->config(); }
+const TransitionMetadata& TransitionModelHandle::metadata() const { return impl_->metadata; }
+
+std::vector<float> TransitionModelHandle::generate(const TransitionBatch& batch) const {
+  const TransitionModelConfig& c = config();
+  const auto n = static_cast<std::size_t>(batch.count());
+  const std::size_t window_values = transition_window_px * transition_window_px;
+  const std::size_t z_values = c.uses_latent() ? n * static_cast<std::size_t>(c.latent_size) : 0;
+  if (batch.before.size() != n * window_values || batch.primitive.size() != n || batch.z.size() != z_values) {
+    throw std::invalid_argument("TransitionModelHandle::generate: " + std::to_string(n) + " rewards, " +
+                                std::to_string(batch.primitive.size()) + " primitives, " +
+                                std::to_string(batch.before.size()) + " window values (expected " +
+                                std::to_string(n * window_values) + "), " + std::to_string(batch.z.size()) +
+                                " latent values (expected " + std::to_string(z_values) + ")");
+  }
+  torch::NoGradGuard no_grad;
+  TransitionModel& model = impl_->model;
+  const bool was_training = model->is_training();
+  model->eval();
+  const auto before = transition_windows_to_tensor(batch.before);
+  const auto primitive = torch::tensor(batch.primitive, torch::kInt64);
+  const auto reward = torch::tensor(batch.reward, torch::kFloat32);
+  torch::Tensor z;
+  if (c.uses_latent()) {
+    z = torch::from_blob(const_cast<float*>(batch.z.data()), {static_cast<int64_t>(n), c.latent_size}, torch::kFloat32);
+  }
+  const torch::Tensor out =
+      model->generate(before, transition_condition(primitive, reward), z, batch.keep_dropout).contiguous();
+  if (was_training) model->train();
+  return {out.data_ptr<float>(), out.data_ptr<float>() + out.numel()};
+}
+
+TransitionMetadata read_transition_metadata(const std::string& path) {
+  torch::serialize::InputArchive archive;
+  return open_archive(archive, path);
+}
+
+TransitionModel& torch_module(const TransitionModelHandle& handle) { return handle.impl()->model; }
+
+TransitionModelHandle make_handle(TransitionModel model, TransitionMetadata metadata) {
+  metadata.config = model->config();
+  return TransitionModelHandle(std::make_shared<TransitionModelHandle::Impl>(
+      TransitionModelHandle::Impl{std::move(model), std::move(metadata)}));
+}
+
+}  // namespace pickahead

@@ -180,6 +180,48 @@ ManipulationOutput ManipulationModelImpl::infer(const torch::Tensor& x) {
           heads.narrow(1, primitive_count, manipulation_type_count).contiguous()};
 }
 
+torch::Tensor ManipulationModelImpl::reward_logit_jvp(const torch::Tensor& x, const torch::Tensor& directions,
+                                                     torch::Tensor* reward_logits) {
+  TORCH_CHECK(x.dim() == 4 && x.size(1) == 1, "reward_logit_jvp: expected x [N, 1, H, W], got ", x.sizes());
+  TORCH_CHECK(x.size(2) >= manipulation_receptive_field_px && x.size(3) >= manipulation_receptive_field_px,
+              "reward_logit_jvp: x must be at least ", manipulation_receptive_field_px, " px, got ", x.sizes());
+  TORCH_CHECK(directions.dim() == 4 && directions.size(0) == x.size(0) && directions.size(1) >= 1 &&
+                  directions.size(2) == x.size(2) && directions.size(3) == x.size(3),
+              "reward_logit_jvp: expected directions [", x.size(0), ", S, ", x.size(2), ", ", x.size(3), "], got ",
+              directions.sizes());
+  torch::NoGradGuard no_grad;
+  const int64_t n = x.size(0);
+  const int64_t s = directions.size(1);
+  // One batch of n groups [x, v_1 .. v_S]: every layer is one convolution over all of them; the x part
+  // alone gets the bias and decides the slopes.
+  torch::Tensor h = torch::cat({x, directions}, 1).reshape({n * (1 + s), 1, x.size(2), x.size(3)});
+  torch::Tensor scale;
+  torch::Tensor shift;
+  torch::Tensor weight;
+  torch::Tensor bias;
+  const auto linear_layer = [&](const torch::Tensor& layer_weight, const torch::Tensor& layer_bias, int64_t stride) {
+    h = torch::conv2d(h, layer_weight, {}, {stride, stride});
+    const torch::Tensor groups = h.view({n, 1 + s, h.size(1), h.size(2), h.size(3)});
+    groups.select(1, 0).add_(layer_bias.view({1, -1, 1, 1}));
+    return groups;
+  };
+  for (std::size_t i = 0; i < convs_->size(); ++i) {
+    const auto& conv = conv_at(convs_, i);
+    fold_input_affine(conv.weight, conv.bias, scale, shift, weight, bias);
+    const torch::Tensor groups = linear_layer(weight, bias, conv.options.stride()->at(0));
+    torch::Tensor at_x = groups.select(1, 0);
+    const torch::Tensor slope =
+        (at_x > 0).to(at_x.dtype()).mul_(1.0 - config_.leaky_relu_slope).add_(config_.leaky_relu_slope);
+    groups.narrow(1, 1, s).mul_(slope.unsqueeze(1));
+    torch::leaky_relu_(at_x, config_.leaky_relu_slope);
+    batch_norm_affine(norm_at(norms_, i), scale, shift);
+  }
+  fold_input_affine(reward_head_->weight, reward_head_->bias, scale, shift, weight, bias);
+  const torch::Tensor groups = linear_layer(weight, bias, 1);
+  if (reward_logits != nullptr) *reward_logits = groups.select(1, 0).contiguous();
+  return groups.narrow(1, 1, s).contiguous();
+}
+
 ManipulationLoss manipulation_loss(const ManipulationOutput& output, const torch::Tensor& primitive,
                                    const torch::Tensor& reward, const torch::Tensor& type_label,
                                    const ManipulationLossConfig& config) {

@@ -39,6 +39,16 @@ struct ManipulationModelImpl : torch::nn::Module {
   // without autograd. Equals forward() in eval mode up to float rounding; faster on large maps.
   ManipulationOutput infer(const torch::Tensor& x);
 
+  // Exact Jacobian-vector products of the reward logits for every output at once. M is piecewise linear
+  // up to the heads (valid convolutions, LeakyReLU, eval BatchNorm = affine, no dropout), so J v is the
+  // network linearised at x applied to v: each LeakyReLU keeps the slope x gave it (1 or the negative
+  // slope), biases and BatchNorm shifts drop out. x: [N, 1, H, W]; directions: [N, S, H, W], S directions
+  // per input. Returns [N, S, 6, H', W'] (J v of the reward logits); `reward_logits`, when given, receives
+  // the logits at x, [N, 6, H', W'] (those of infer). Eval-mode semantics, no autograd; one batched pass
+  // costing 1 + S forwards.
+  torch::Tensor reward_logit_jvp(const torch::Tensor& x, const torch::Tensor& directions,
+                                 torch::Tensor* reward_logits = nullptr);
+
   const ManipulationModelConfig& config() const { return config_; }
 
  private:

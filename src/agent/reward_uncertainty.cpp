@@ -492,11 +492,17 @@ RewardVarianceMaps reward_variance_estimate(const ManipulationModelHandle& model
   std::vector<float> inputs = sub.inputs;
   const torch::Tensor x = torch::from_blob(inputs.data(), {rotations, 1, p, p});
   const torch::Tensor v = torch::from_blob(directions.data(), {rotations, probes, p, p});
-  torch::Tensor logits;
-  const torch::Tensor jvp = module->reward_logit_jvp(x, v, &logits);  // [R, S, 6, n, n]
-  const torch::Tensor reward = torch::sigmoid(logits);
-  const torch::Tensor slope = reward * (1.0 - reward);  // d sigmoid / d logit
-  const torch::Tensor estimate = (jvp * slope.unsqueeze(1)).square().mean(1);
+  // One rotation (1 + S images) per pass: the activations of a pass stay in cache; one batch of all
+  // rotations is memory-bound and several times slower.
+  std::vector<torch::Tensor> estimates;
+  for (int64_t r = 0; r < rotations; ++r) {
+    torch::Tensor logits;
+    const torch::Tensor jvp = module->reward_logit_jvp(x.narrow(0, r, 1), v.narrow(0, r, 1), &logits);
+    const torch::Tensor reward = torch::sigmoid(logits);
+    const torch::Tensor slope = reward * (1.0 - reward);  // d sigmoid / d logit
+    estimates.push_back((jvp * slope.unsqueeze(1)).square().mean(1));
+  }
+  const torch::Tensor estimate = torch::cat(estimates, 0);  // [R, 6, n, n]
   const torch::Tensor variances = torch::from_blob(const_cast<float*>(sub.variances.data()), {rotations, 1, p, p});
   const torch::Tensor active = active_cells(variances, sub, g);
   maps.active_cells = static_cast<std::size_t>(active.sum().item<float>());

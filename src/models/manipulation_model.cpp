@@ -195,12 +195,14 @@ torch::Tensor ManipulationModelImpl::reward_logit_jvp(const torch::Tensor& x, co
   // One batch of n groups [x, v_1 .. v_S]: every layer is one convolution over all of them; the x part
   // alone gets the bias and decides the slopes.
   torch::Tensor h = torch::cat({x, directions}, 1).reshape({n * (1 + s), 1, x.size(2), x.size(3)});
+  constexpr auto layout = torch::MemoryFormat::ChannelsLast;  // as in infer: oneDNN's native layout
+  h = h.contiguous(layout);
   torch::Tensor scale;
   torch::Tensor shift;
   torch::Tensor weight;
   torch::Tensor bias;
   const auto linear_layer = [&](const torch::Tensor& layer_weight, const torch::Tensor& layer_bias, int64_t stride) {
-    h = torch::conv2d(h, layer_weight, {}, {stride, stride});
+    h = torch::conv2d(h, layer_weight.contiguous(layout), {}, {stride, stride});
     const torch::Tensor groups = h.view({n, 1 + s, h.size(1), h.size(2), h.size(3)});
     groups.select(1, 0).add_(layer_bias.view({1, -1, 1, 1}));
     return groups;

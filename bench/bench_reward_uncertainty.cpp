@@ -1,0 +1,112 @@
+// Cost of the reward uncertainty sigma_a (agent/reward_uncertainty.hpp) on a simulated bin image with
+// the shipped model models/manipulation.pt, 16 rotations over the whole image, and a variance patch of one
+// transition-model window (64 x 64 px at 500 px/m = 0.128 m, sigma 5 mm, turned by 0.3 rad) at the image
+// centre. Arg 0: the exact LCB choice (eq. 8); 1: the estimator (S = 8) for all cells; 2: the shortcut.
+// Counters of arg 1: median and 90th percentile relative error of sigma_a^2 against the exact value over
+// 1000 random cells with non-zero exact sigma_a.
+//   pickahead_bench --benchmark_filter=BM_RewardUncertainty
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "pickahead/agent/reward_uncertainty.hpp"
+#include "pickahead/sim/sim_robot.hpp"
+
+namespace pickahead {
+namespace {
+
+struct UncertaintyScene {
+  OrthographicImage image;
+  std::vector<float> variance;
+  ManipulationModelHandle model = ManipulationModelHandle::load(PICKAHEAD_MODELS_DIR "/manipulation.pt");
+  RewardMapConfig maps_config;  // 16 rotations, whole image
+  RewardMaps maps;
+
+  UncertaintyScene() {
+    sim::SimConfig config;
+    config.scene.object_set = "mixed";
+    config.scene.object_count = 25;
+    config.seed = 1;
+    sim::SimRobot robot(config);
+    image = robot.render_depth(0, false);
+    variance.assign(image.data().size(), 0.0f);
+    constexpr int window_px = 64;
+    constexpr double window_side_m = 0.128;
+    constexpr float sigma_m = 0.005f;
+    const std::vector<float> window(window_px * window_px, sigma_m * sigma_m);
+    patch_window(image, variance, WindowPose{{0.0, 0.0}, 0.3}, window_side_m, window_px, window, PatchMode::add);
+    maps = compute_reward_maps(model, image, maps_config);
+  }
+};
+
+const UncertaintyScene& uncertainty_scene() {
+  static const UncertaintyScene scene;
+  return scene;
+}
+
+void estimator_error(benchmark::State& state, const UncertaintyScene& scene, const RewardVarianceMaps& estimate) {
+  const auto& g = estimate.geometry;
+  std::vector<MapIndex> active;
+  for (int r = 0; r < g.rotations(); ++r) {
+    for (int p = 0; p < primitive_count; ++p) {
+      for (int v = 0; v < g.rows; ++v) {
+        for (int u = 0; u < g.cols; ++u) {
+          const MapIndex cell{r, primitive_from_index(p), v, u};
+          if (estimate.at(cell) > 0.0f) active.push_back(cell);
+        }
+      }
+    }
+  }
+  std::mt19937_64 rng(3);
+  std::shuffle(active.begin(), active.end(), rng);
+  active.resize(std::min<std::size_t>(active.size(), 1000));
+  const auto exact = reward_variance_exact(scene.model, scene.image, scene.variance, scene.maps_config, active);
+  std::vector<double> errors;
+  double largest = 0.0;
+  for (std::size_t i = 0; i < active.size(); ++i) {
+    if (exact[i] <= 0.0f) continue;
+    errors.push_back(std::abs(estimate.at(active[i]) - exact[i]) / exact[i]);
+    largest = std::max(largest, std::sqrt(double{exact[i]}));
+  }
+  std::sort(errors.begin(), errors.end());
+  if (errors.empty()) return;
+  state.counters["median_rel_err"] = errors[errors.size() / 2];
+  state.counters["p90_rel_err"] = errors[errors.size() * 9 / 10];
+  state.counters["max_sigma"] = largest;
+}
+
+void BM_RewardUncertainty(benchmark::State& state) {
+  const UncertaintyScene& scene = uncertainty_scene();
+  const auto method = state.range(0);
+  RewardUncertaintyConfig config;
+  RewardVarianceMaps last;
+  for (auto _ : state) {
+    if (method == 0) {
+      const auto choice = lower_confidence_bound_choice(scene.maps, scene.model, scene.image, scene.variance,
+                                                        scene.maps_config, 1.0, config);
+      state.counters["evaluated"] = choice.evaluated;
+      state.counters["gradients"] = choice.gradients;
+      state.counters["sigma"] = choice.sigma;
+    } else if (method == 1) {
+      last = reward_variance_estimate(scene.model, scene.image, scene.variance, scene.maps_config, config);
+    } else {
+      last = reward_variance_shortcut(scene.model, scene.image, scene.variance, scene.maps_config);
+    }
+  }
+  if (method != 0) {
+    state.counters["active_cells"] = static_cast<double>(last.active_cells);
+    state.counters["resample_ms"] = last.timing.resample_ms;
+    state.counters["network_ms"] = last.timing.network_ms;
+    estimator_error(state, scene, last);
+  }
+  state.counters["map_cells"] = static_cast<double>(scene.maps.rewards.size());
+  state.SetLabel(method == 0 ? "LCB choice, exact" : method == 1 ? "estimator, S = 8" : "shortcut (baseline)");
+}
+BENCHMARK(BM_RewardUncertainty)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace pickahead

@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -22,6 +23,7 @@
 #include "pickahead/image/png_io.hpp"
 #include "pickahead/learning/collector.hpp"
 #include "pickahead/learning/manipulation_training.hpp"
+#include "pickahead/learning/transition_training.hpp"
 #include "pickahead/models/torch_runtime.hpp"
 #include "pickahead/sim/sim_robot.hpp"
 
@@ -92,6 +94,12 @@ std::string format_duration(double seconds) {
   return text;
 }
 
+// "[#####.....]" for a progress line.
+std::string progress_bar(long long done, long long total, int width = 30) {
+  const int filled = total > 0 ? static_cast<int>(std::clamp(width * done / total, 0LL, static_cast<long long>(width))) : width;
+  return "[" + std::string(static_cast<std::size_t>(filled), '#') + std::string(static_cast<std::size_t>(width - filled), '.') + "]";
+}
+
 int run(const SceneOptions& scene, const std::string& policy_name, const std::string& model_path, double duration_s,
         int repeat, bool json) {
   std::vector<EpisodeResult> episodes;
@@ -130,13 +138,10 @@ int collect_command(CollectConfig config, const SceneOptions& scene, bool json) 
                config.retrain_every);
   const bool tty = isatty(fileno(stderr));
   const CollectSummary summary = collect(config, [&](const CollectProgress& p) {
-    const int width = 30;
-    const int filled = p.target ? static_cast<int>(width * p.actions / p.target) : width;
     if (!p.event.empty()) std::fprintf(stderr, "%s[%lld] %s\n", tty ? "\r\033[K" : "", static_cast<long long>(p.actions), p.event.c_str());
     if (tty || p.actions % 100 == 0 || p.actions == p.target) {
-      std::fprintf(stderr, "%s[%s%s] %lld/%lld actions  %.1f actions/s  ETA %s  grasp rate (last 200) %.1f %%  eps %.2f%s",
-                   tty ? "\r\033[K" : "", std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                   std::string(static_cast<std::size_t>(width - filled), '.').c_str(), static_cast<long long>(p.actions),
+      std::fprintf(stderr, "%s%s %lld/%lld actions  %.1f actions/s  ETA %s  grasp rate (last 200) %.1f %%  eps %.2f%s",
+                   tty ? "\r\033[K" : "", progress_bar(p.actions, p.target).c_str(), static_cast<long long>(p.actions),
                    static_cast<long long>(p.target), p.actions_per_s, format_duration(p.eta_s).c_str(),
                    100 * p.recent_grasp_rate, p.epsilon, tty ? "" : "\n");
     }
@@ -180,6 +185,39 @@ int train_manipulation_command(const std::string& db, const std::string& out, Ma
   std::printf("wrote %s: best epoch %d, validation loss %.4f, accuracy %.1f %% (%zu train / %zu validation windows)\n",
               out.c_str(), report.best_epoch, report.best_validation_loss, 100 * report.best_validation_accuracy,
               report.train_samples, report.validation_samples);
+  if (json) std::cout << report.to_json().dump() << std::endl;
+  return 0;
+}
+
+int train_transition_command(const std::string& db, const TransitionTrainingOutput& output,
+                             const TransitionModelConfig& model, const TransitionTrainingConfig& training, bool json) {
+  const Dataset dataset = Dataset::open(db, OpenMode::read_only);
+  const bool tty = isatty(fileno(stderr));
+  std::fprintf(stderr, "loading window pairs from %s ...\n", db.c_str());
+  const TransitionPairs pairs = transition_pairs_from_dataset(dataset, model, [&](std::size_t done, std::size_t total) {
+    if (tty) std::fprintf(stderr, "\r\033[K%s %zu/%zu actions", progress_bar(static_cast<long long>(done), static_cast<long long>(total)).c_str(), done, total);
+  });
+  std::fprintf(stderr, "%s%zu pairs; training %s (batch %d, %d epochs), checkpoint %s.checkpoint\n", tty ? "\n" : "",
+               pairs.size(), to_string(model.architecture).c_str(), training.batch_size, training.epochs,
+               output.model_path.c_str());
+  TransitionTrainingReport report;
+  train_transition(
+      pairs, model, training, output, &report,
+      [&](const TransitionTrainingProgress& p) {
+        if (tty || p.step % 50 == 0 || p.step == p.total_steps) {
+          std::fprintf(stderr, "%s%s epoch %d/%d  step %lld/%lld  %.2f steps/s  ETA %s  G %.3f  D %.3f%s", tty ? "\r\033[K" : "",
+                       progress_bar(p.step, p.total_steps).c_str(), p.epoch, p.epochs, p.step, p.total_steps, p.steps_per_s,
+                       format_duration(p.eta_s).c_str(), p.generator_loss, p.discriminator_loss, tty ? "" : "\n");
+        }
+      },
+      [&](const TransitionEpochReport& e) {
+        std::fprintf(stderr, "%sepoch %3d  G %.3f  D %.3f  L1 %.4f  KL %.3f  validation L1 %.2f mm (window) %.2f mm (changed; "
+                     "nothing-changes %.2f mm)  %.0f s\n", tty ? "\r\033[K" : "", e.epoch, e.generator_loss,
+                     e.discriminator_loss, e.l1, e.kl, e.validation_l1_mm_window, e.validation_l1_mm_changed,
+                     e.validation_l1_mm_unchanged_baseline, e.seconds);
+      });
+  std::printf("wrote %s (%zu train / %zu validation pairs%s)\n", output.model_path.c_str(), report.train_pairs,
+              report.validation_pairs, report.resumed ? ", resumed from its checkpoint" : "");
   if (json) std::cout << report.to_json().dump() << std::endl;
   return 0;
 }
@@ -314,6 +352,28 @@ int main(int argc, char** argv) {
   train_m->add_option("--seed", train_config.seed, "seed")->capture_default_str();
   train_m->add_flag("--json", train_json, "print the training report as one JSON object on the last line");
 
+  // train transition
+  auto* train_t = train_cmd->add_subcommand("transition", "train the transition model T (BicycleGAN, Pix2Pix or VAE)");
+  std::string transition_db, transition_architecture = "bicycle", transition_model_config, transition_training_config;
+  TransitionTrainingOutput transition_output;
+  TransitionTrainingConfig transition_training;
+  bool transition_json = false;
+  train_t->add_option("--model", transition_architecture, "architecture")
+      ->check(CLI::IsMember({"bicycle", "pix2pix", "vae"}))->capture_default_str();
+  train_t->add_option("--db", transition_db, "SQLite dataset")->required()->check(CLI::ExistingFile);
+  train_t->add_option("--out", transition_output.model_path, "model file to write (resumes OUT.checkpoint if present)")->required();
+  train_t->add_option("--grids", transition_output.grid_directory, "folder for a picture grid per epoch (default: OUT-grids)");
+  train_t->add_option("--model-config", transition_model_config, "JSON file with the network's widths (see docs/config.md)")
+      ->check(CLI::ExistingFile);
+  train_t->add_option("--training-config", transition_training_config, "JSON file with training settings")
+      ->check(CLI::ExistingFile);
+  train_t->add_option("--epochs", transition_training.epochs, "epochs")->check(CLI::Range(1, 1000000))->capture_default_str();
+  train_t->add_option("--steps-per-epoch", transition_training.max_steps_per_epoch, "cap per epoch (0: full pass)")
+      ->check(CLI::Range(0, 100000000))->capture_default_str();
+  train_t->add_option("--batch", transition_training.batch_size, "batch size")->check(CLI::Range(2, 4096))->capture_default_str();
+  train_t->add_option("--seed", transition_training.seed, "seed")->capture_default_str();
+  train_t->add_flag("--json", transition_json, "print the training report as one JSON object on the last line");
+
   // dataset info / export
   auto* dataset_cmd = app.add_subcommand("dataset", "inspect or export a dataset");
   dataset_cmd->require_subcommand(1);
@@ -372,6 +432,41 @@ int main(int argc, char** argv) {
     }
     if (train_m->parsed()) {
       return train_manipulation_command(train_db, train_out, train_config, train_init, command_line(argc, argv), train_json);
+    }
+    if (train_t->parsed()) {
+      const auto architecture = transition_architecture_from_string(transition_architecture);
+      TransitionModelConfig model = TransitionModelConfig::defaults(architecture);
+      if (!transition_model_config.empty()) {
+        nlohmann::json json = read_json_file(transition_model_config);
+        if (json.is_object() && !json.contains("architecture")) json["architecture"] = transition_architecture;
+        model = TransitionModelConfig::from_json(json);
+        if (model.architecture != architecture) {
+          throw ConfigError(transition_model_config + ": architecture " + to_string(model.architecture) +
+                            " but --model " + transition_architecture);
+        }
+      }
+      if (!transition_training_config.empty()) {
+        // The file gives the defaults; options given on the command line win.
+        TransitionTrainingConfig from_file;
+        const nlohmann::json json = read_json_file(transition_training_config);
+        ConfigReader reader(json, "transition_training");
+        from_file.read(reader);
+        reader.reject_unknown_fields();
+        if (train_t->count("--epochs") == 0) transition_training.epochs = from_file.epochs;
+        if (train_t->count("--steps-per-epoch") == 0) transition_training.max_steps_per_epoch = from_file.max_steps_per_epoch;
+        if (train_t->count("--batch") == 0) transition_training.batch_size = from_file.batch_size;
+        if (train_t->count("--seed") == 0) transition_training.seed = from_file.seed;
+        const auto keep = transition_training;
+        transition_training = from_file;
+        transition_training.epochs = keep.epochs;
+        transition_training.max_steps_per_epoch = keep.max_steps_per_epoch;
+        transition_training.batch_size = keep.batch_size;
+        transition_training.seed = keep.seed;
+      }
+      if (transition_output.grid_directory.empty()) transition_output.grid_directory = transition_output.model_path + "-grids";
+      transition_output.provenance.dataset_id = transition_db;
+      transition_output.provenance.training_command = command_line(argc, argv);
+      return train_transition_command(transition_db, transition_output, model, transition_training, transition_json);
     }
     if (info_cmd->parsed()) return dataset_info_command(info_db, info_json);
     if (curve_cmd->parsed()) {

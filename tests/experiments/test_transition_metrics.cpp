@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "pickahead/experiments/transition_grid.hpp"
+#include "pickahead/image/transition_grid.hpp"
 #include "pickahead/experiments/transition_metrics.hpp"
 
 namespace pickahead {

@@ -1,4 +1,4 @@
-#include "pickahead/experiments/transition_grid.hpp"
+#include "pickahead/image/transition_grid.hpp"
 
 #include <algorithm>
 #include <cmath>

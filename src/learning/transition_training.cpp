@@ -1,0 +1,530 @@
+#include "pickahead/learning/transition_training.hpp"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <stdexcept>
+
+#include "pickahead/agent/transition_predictor.hpp"
+#include "pickahead/image/png_io.hpp"
+#include "pickahead/image/transition_grid.hpp"
+#include "pickahead/learning/training_set.hpp"
+#include "pickahead/models/transition_model.hpp"
+
+namespace pickahead {
+
+namespace {
+
+constexpr std::size_t window_values = transition_window_px * transition_window_px;
+constexpr const char* checkpoint_format = "pickahead.transition_checkpoint v1";
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+struct Batch {
+  torch::Tensor before, after, condition;
+};
+
+Batch gather(const TransitionPairs& pairs, const std::vector<std::int64_t>& indices, std::size_t begin, std::size_t end,
+             bool augment, std::mt19937_64& rng) {
+  const auto n = static_cast<int64_t>(end - begin);
+  torch::Tensor before = torch::empty({n, 1, transition_window_px, transition_window_px});
+  torch::Tensor after = torch::empty({n, 1, transition_window_px, transition_window_px});
+  std::vector<std::int64_t> primitive;
+  std::vector<float> reward;
+  float* b = before.data_ptr<float>();
+  float* a = after.data_ptr<float>();
+  for (std::size_t k = begin; k < end; ++k) {
+    const auto i = static_cast<std::size_t>(indices[k]);
+    float* bk = b + (k - begin) * window_values;
+    float* ak = a + (k - begin) * window_values;
+    std::copy_n(pairs.before.begin() + static_cast<std::ptrdiff_t>(i * window_values), window_values, bk);
+    std::copy_n(pairs.after.begin() + static_cast<std::ptrdiff_t>(i * window_values), window_values, ak);
+    if (augment) {
+      const WindowFlip flip = random_flip(static_cast<Primitive>(pairs.primitive[i]), rng);
+      flip_window(bk, transition_window_px, flip);
+      flip_window(ak, transition_window_px, flip);
+    }
+    primitive.push_back(pairs.primitive[i]);
+    reward.push_back(pairs.reward[i]);
+  }
+  return {before, after, transition_condition(torch::tensor(primitive), torch::tensor(reward))};
+}
+
+torch::Tensor lsgan(const torch::Tensor& scores, double target) {
+  return torch::mse_loss(scores, torch::full_like(scores, target));
+}
+
+torch::Tensor kl_divergence(const torch::Tensor& mu, const torch::Tensor& logvar) {
+  return (-0.5 * (1 + logvar - mu.pow(2) - logvar.exp())).sum(1).mean();
+}
+
+void set_requires_grad(torch::nn::Module& module, bool value) {
+  for (auto& p : module.parameters()) p.set_requires_grad(value);
+}
+
+struct Losses {
+  double generator = 0.0, discriminator = 0.0, l1 = 0.0, kl = 0.0;
+};
+
+// The networks and optimizers of one training run.
+struct Trainer {
+  TransitionModel model;
+  TransitionTrainingConfig config;
+  std::unique_ptr<torch::optim::Adam> generator_optimizer;      // G (+ E)
+  std::unique_ptr<torch::optim::Adam> discriminator_optimizer;  // D (+ D2)
+
+  Trainer(const TransitionModelConfig& model_config, const TransitionTrainingConfig& training)
+      : model(model_config), config(training) {
+    std::vector<torch::Tensor> generator_parameters = model->generator->parameters();
+    if (model->encoder) {
+      for (auto& p : model->encoder->parameters()) generator_parameters.push_back(p);
+    }
+    generator_optimizer = std::make_unique<torch::optim::Adam>(
+        generator_parameters,
+        torch::optim::AdamOptions(config.generator_learning_rate).betas({config.adam_beta1, 0.999}));
+    if (model->discriminator) {
+      std::vector<torch::Tensor> d = model->discriminator->parameters();
+      if (model->discriminator_random) {
+        for (auto& p : model->discriminator_random->parameters()) d.push_back(p);
+      }
+      discriminator_optimizer = std::make_unique<torch::optim::Adam>(
+          d, torch::optim::AdamOptions(config.discriminator_learning_rate).betas({config.adam_beta1, 0.999}));
+    }
+  }
+
+  torch::Tensor noisy(const torch::Tensor& x) const {
+    return config.discriminator_noise_std > 0 ? x + config.discriminator_noise_std * torch::randn_like(x) : x;
+  }
+
+  // D (and D2) on real vs fake pairs; fakes are detached.
+  double discriminator_step(const Batch& batch, const torch::Tensor& fake, const torch::Tensor& fake_random) {
+    discriminator_optimizer->zero_grad();
+    auto& d = model->discriminator;
+    torch::Tensor loss = lsgan(d->forward(noisy(batch.after), batch.before, batch.condition), config.real_label) +
+                         lsgan(d->forward(noisy(fake.detach()), batch.before, batch.condition), 0.0);
+    if (fake_random.defined()) {
+      auto& d2 = model->discriminator_random;
+      loss = loss + lsgan(d2->forward(noisy(batch.after), batch.before, batch.condition), config.real_label) +
+             lsgan(d2->forward(noisy(fake_random.detach()), batch.before, batch.condition), 0.0);
+    }
+    loss.backward();
+    discriminator_optimizer->step();
+    return loss.item<double>();
+  }
+
+  Losses step(const Batch& batch) {
+    model->train();
+    Losses out;
+    const TransitionModelConfig& c = model->config();
+    switch (c.architecture) {
+      case TransitionArchitecture::bicycle: {
+        const auto [mu, logvar] = model->encoder->forward(batch.after);
+        const torch::Tensor z_encoded = mu + torch::randn_like(mu) * (0.5 * logvar).exp();
+        const torch::Tensor z_random = torch::randn_like(mu);
+        const torch::Tensor fake = model->generate(batch.before, batch.condition, z_encoded);
+        const torch::Tensor fake_random = model->generate(batch.before, batch.condition, z_random);
+        out.discriminator = discriminator_step(batch, fake, fake_random);
+
+        set_requires_grad(*model->discriminator, false);
+        set_requires_grad(*model->discriminator_random, false);
+        generator_optimizer->zero_grad();
+        const torch::Tensor l1 = torch::l1_loss(fake, batch.after);
+        const torch::Tensor kl = kl_divergence(mu, logvar);
+        const torch::Tensor gan = lsgan(model->discriminator->forward(noisy(fake), batch.before, batch.condition), 1.0) +
+                                  lsgan(model->discriminator_random->forward(noisy(fake_random), batch.before, batch.condition), 1.0);
+        const torch::Tensor loss = gan + config.l1_weight * l1 + config.kl_weight * kl +
+                                   config.random_l1_weight * torch::l1_loss(fake_random, batch.after);
+        loss.backward({}, /*retain_graph=*/true);
+        // The latent regression trains G only (E is frozen for it), as the reference implementation.
+        set_requires_grad(*model->encoder, false);
+        const torch::Tensor latent = config.latent_weight * torch::l1_loss(model->encoder->forward(fake_random).first, z_random);
+        latent.backward();
+        set_requires_grad(*model->encoder, true);
+        generator_optimizer->step();
+        set_requires_grad(*model->discriminator, true);
+        set_requires_grad(*model->discriminator_random, true);
+        out.generator = loss.item<double>() + latent.item<double>();
+        out.l1 = l1.item<double>();
+        out.kl = kl.item<double>();
+        break;
+      }
+      case TransitionArchitecture::pix2pix: {
+        const torch::Tensor fake = model->generate(batch.before, batch.condition, {});
+        out.discriminator = discriminator_step(batch, fake, {});
+        set_requires_grad(*model->discriminator, false);
+        generator_optimizer->zero_grad();
+        const torch::Tensor l1 = torch::l1_loss(fake, batch.after);
+        const torch::Tensor loss =
+            lsgan(model->discriminator->forward(noisy(fake), batch.before, batch.condition), 1.0) + config.l1_weight * l1;
+        loss.backward();
+        generator_optimizer->step();
+        set_requires_grad(*model->discriminator, true);
+        out.generator = loss.item<double>();
+        out.l1 = l1.item<double>();
+        break;
+      }
+      case TransitionArchitecture::vae: {
+        const auto [mu, logvar] = model->encoder->forward(batch.after);
+        const torch::Tensor z = mu + torch::randn_like(mu) * (0.5 * logvar).exp();
+        generator_optimizer->zero_grad();
+        const torch::Tensor l1 = torch::l1_loss(model->generate(batch.before, batch.condition, z), batch.after);
+        const torch::Tensor kl = kl_divergence(mu, logvar);
+        const torch::Tensor loss = config.l1_weight * l1 + config.kl_weight * kl;
+        loss.backward();
+        generator_optimizer->step();
+        out.generator = loss.item<double>();
+        out.l1 = l1.item<double>();
+        out.kl = kl.item<double>();
+        break;
+      }
+    }
+    return out;
+  }
+};
+
+// Where a run stands; stored in the checkpoint.
+struct Position {
+  int epoch = 1;             // the epoch in progress (from 1)
+  int step_in_epoch = 0;     // steps of it already done
+  long long step = 0;        // all steps done
+  double generator_sum = 0.0, discriminator_sum = 0.0, l1_sum = 0.0, kl_sum = 0.0;  // this epoch so far
+  std::vector<TransitionEpochReport> epochs;
+};
+
+nlohmann::json checkpoint_identity(const TransitionModelConfig& model, const TransitionTrainingConfig& training,
+                                   std::size_t pairs) {
+  nlohmann::json training_json = training.to_json();
+  // These may change between a run and its resumption without changing the result's meaning.
+  training_json.erase("checkpoint_every_steps");
+  training_json.erase("epochs");
+  return {{"model", model.to_json()}, {"training", training_json}, {"pairs", pairs}};
+}
+
+void save_checkpoint(Trainer& trainer, const Position& position, const nlohmann::json& identity, const std::string& path) {
+  torch::serialize::OutputArchive archive;
+  torch::serialize::OutputArchive model, generator_optimizer, discriminator_optimizer;
+  trainer.model->save(model);
+  trainer.generator_optimizer->save(generator_optimizer);
+  archive.write("model", model);
+  archive.write("generator_optimizer", generator_optimizer);
+  if (trainer.discriminator_optimizer) {
+    trainer.discriminator_optimizer->save(discriminator_optimizer);
+    archive.write("discriminator_optimizer", discriminator_optimizer);
+  }
+  nlohmann::json reports = nlohmann::json::array();
+  for (const auto& e : position.epochs) reports.push_back(e.to_json());
+  const nlohmann::json state{{"format", checkpoint_format},
+                             {"identity", identity},
+                             {"epoch", position.epoch},
+                             {"step_in_epoch", position.step_in_epoch},
+                             {"step", position.step},
+                             {"sums", {position.generator_sum, position.discriminator_sum, position.l1_sum, position.kl_sum}},
+                             {"epochs", reports}};
+  archive.write("state", c10::IValue(state.dump()));
+  const std::string temporary = path + ".tmp";
+  archive.save_to(temporary);
+  std::filesystem::rename(temporary, path);
+}
+
+// Loads a checkpoint into the trainer; false when there is none.
+bool load_checkpoint(Trainer& trainer, Position& position, const nlohmann::json& identity, const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) return false;
+  torch::serialize::InputArchive archive;
+  c10::IValue state_text;
+  try {
+    archive.load_from(path);
+    if (!archive.try_read("state", state_text) || !state_text.isString()) throw std::runtime_error("no state entry");
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": damaged transition training checkpoint (" + std::string(e.what()).substr(0, 200) +
+                             "); delete it to start over");
+  }
+  const nlohmann::json state = parse_json(state_text.toStringRef(), path);
+  if (state.value("format", "") != checkpoint_format) {
+    throw std::runtime_error(path + ": not a transition training checkpoint");
+  }
+  if (state.at("identity") != identity) {
+    throw std::runtime_error(path + ": the checkpoint is of another training run (configs or pair count differ): " +
+                             state.at("identity").dump() + " vs " + identity.dump() +
+                             "; delete it or use another --out to start over");
+  }
+  torch::serialize::InputArchive model, generator_optimizer, discriminator_optimizer;
+  archive.read("model", model);
+  trainer.model->load(model);
+  archive.read("generator_optimizer", generator_optimizer);
+  trainer.generator_optimizer->load(generator_optimizer);
+  if (trainer.discriminator_optimizer) {
+    archive.read("discriminator_optimizer", discriminator_optimizer);
+    trainer.discriminator_optimizer->load(discriminator_optimizer);
+  }
+  position.epoch = state.at("epoch");
+  position.step_in_epoch = state.at("step_in_epoch");
+  position.step = state.at("step");
+  const auto& sums = state.at("sums");
+  position.generator_sum = sums.at(0);
+  position.discriminator_sum = sums.at(1);
+  position.l1_sum = sums.at(2);
+  position.kl_sum = sums.at(3);
+  position.epochs.clear();
+  for (const auto& e : state.at("epochs")) position.epochs.push_back(TransitionEpochReport::from_json(e));
+  return true;
+}
+
+// The validation metrics of the most probable prediction, in mm.
+void validate(const TransitionModelHandle& handle, const TransitionPairs& validation, const TransitionTrainingConfig& config,
+              TransitionEpochReport& report) {
+  const TransitionModelConfig& c = handle.config();
+  const double mm_per_value = 0.5 * (c.depth_max_m - c.depth_min_m) * 1000.0;
+  const double changed_threshold = config.changed_threshold_m * 1000.0 / mm_per_value;
+  const std::size_t n = std::min<std::size_t>(validation.size(), static_cast<std::size_t>(config.validation_pairs));
+  double window_sum = 0.0, changed_sum = 0.0, unchanged_sum = 0.0;
+  long long window_count = 0, changed_count = 0;
+  constexpr std::size_t chunk = 64;
+  for (std::size_t begin = 0; begin < n; begin += chunk) {
+    const std::size_t end = std::min(n, begin + chunk);
+    TransitionBatch batch;
+    batch.before.assign(validation.before.begin() + static_cast<std::ptrdiff_t>(begin * window_values),
+                        validation.before.begin() + static_cast<std::ptrdiff_t>(end * window_values));
+    batch.primitive.assign(validation.primitive.begin() + static_cast<std::ptrdiff_t>(begin),
+                           validation.primitive.begin() + static_cast<std::ptrdiff_t>(end));
+    batch.reward.assign(validation.reward.begin() + static_cast<std::ptrdiff_t>(begin),
+                        validation.reward.begin() + static_cast<std::ptrdiff_t>(end));
+    if (c.uses_latent()) batch.z.assign((end - begin) * static_cast<std::size_t>(c.latent_size), 0.0f);
+    const std::vector<float> predicted = handle.generate(batch);
+    for (std::size_t p = 0; p < predicted.size(); ++p) {
+      const float truth = validation.after[begin * window_values + p];
+      const float before = validation.before[begin * window_values + p];
+      if (truth <= -1.0f || before <= -1.0f) continue;  // no measurement
+      const double error = std::abs(predicted[p] - truth);
+      window_sum += error;
+      ++window_count;
+      if (std::abs(truth - before) > changed_threshold) {
+        changed_sum += error;
+        unchanged_sum += std::abs(truth - before);
+        ++changed_count;
+      }
+    }
+  }
+  report.validation_l1_mm_window = window_count ? window_sum / static_cast<double>(window_count) * mm_per_value : 0.0;
+  report.validation_l1_mm_changed = changed_count ? changed_sum / static_cast<double>(changed_count) * mm_per_value : 0.0;
+  report.validation_l1_mm_unchanged_baseline =
+      changed_count ? unchanged_sum / static_cast<double>(changed_count) * mm_per_value : 0.0;
+}
+
+void write_grid(const TransitionModelHandle& handle, const TransitionPairs& validation, const TransitionTrainingConfig& config,
+                const std::string& path) {
+  const TransitionModelConfig& c = handle.config();
+  TransitionPredictor predictor(handle, std::max(2, config.grid_samples), config.seed);
+  std::vector<TransitionGridExample> examples;
+  const std::size_t n = std::min<std::size_t>(validation.size(), static_cast<std::size_t>(config.grid_examples));
+  // Spread the examples over the validation set (it is in collection order).
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = k * validation.size() / n;
+    const auto window = [&](const std::vector<float>& values) {
+      std::vector<float> w(values.begin() + static_cast<std::ptrdiff_t>(i * window_values),
+                           values.begin() + static_cast<std::ptrdiff_t>((i + 1) * window_values));
+      to_depths(w, c);
+      return w;
+    };
+    TransitionGridExample example{window(validation.before), window(validation.after), {}};
+    const TransitionPrediction prediction =
+        predictor.predict(example.before_m, static_cast<Primitive>(validation.primitive[i]), validation.reward[i]);
+    example.outputs.push_back({prediction.most_probable, prediction.variance_m2});
+    examples.push_back(std::move(example));
+  }
+  if (examples.empty()) return;
+  write_rgb_png(path, transition_grid(examples, {to_string(c.architecture)}).image);
+}
+
+}  // namespace
+
+void TransitionTrainingConfig::read(ConfigReader& reader) {
+  reader.read("batch_size", batch_size, 2, 4096);
+  reader.read("generator_learning_rate", generator_learning_rate, 1e-8, 1.0);
+  reader.read("discriminator_learning_rate", discriminator_learning_rate, 1e-8, 1.0);
+  reader.read("adam_beta1", adam_beta1, 0.0, 0.999);
+  reader.read("epochs", epochs, 1, 1000000);
+  reader.read("max_steps_per_epoch", max_steps_per_epoch, 0, 100000000);
+  reader.read("validation_fraction", validation_fraction, 0.0, 0.9);
+  reader.read("validation_pairs", validation_pairs, 1, 100000000);
+  reader.read("l1_weight", l1_weight, 0.0, 1e6);
+  reader.read("kl_weight", kl_weight, 0.0, 1e6);
+  reader.read("random_l1_weight", random_l1_weight, 0.0, 1e6);
+  reader.read("latent_weight", latent_weight, 0.0, 1e6);
+  reader.read("real_label", real_label, 0.5, 1.0);
+  reader.read("discriminator_noise_std", discriminator_noise_std, 0.0, 1.0);
+  reader.read("augment", augment);
+  reader.read("checkpoint_every_steps", checkpoint_every_steps, 1, 100000000);
+  reader.read("grid_examples", grid_examples, 0, 64);
+  reader.read("grid_samples", grid_samples, 2, 256);
+  reader.read("changed_threshold_m", changed_threshold_m, 0.0, 1.0);
+  int seed_value = static_cast<int>(seed);
+  reader.read("seed", seed_value, 0, 2147483647);
+  seed = static_cast<std::uint64_t>(seed_value);
+}
+
+nlohmann::json TransitionTrainingConfig::to_json() const {
+  return {{"batch_size", batch_size},
+          {"generator_learning_rate", generator_learning_rate},
+          {"discriminator_learning_rate", discriminator_learning_rate},
+          {"adam_beta1", adam_beta1},
+          {"epochs", epochs},
+          {"max_steps_per_epoch", max_steps_per_epoch},
+          {"validation_fraction", validation_fraction},
+          {"validation_pairs", validation_pairs},
+          {"l1_weight", l1_weight},
+          {"kl_weight", kl_weight},
+          {"random_l1_weight", random_l1_weight},
+          {"latent_weight", latent_weight},
+          {"real_label", real_label},
+          {"discriminator_noise_std", discriminator_noise_std},
+          {"augment", augment},
+          {"checkpoint_every_steps", checkpoint_every_steps},
+          {"grid_examples", grid_examples},
+          {"grid_samples", grid_samples},
+          {"changed_threshold_m", changed_threshold_m},
+          {"seed", seed}};
+}
+
+nlohmann::json TransitionEpochReport::to_json() const {
+  return {{"epoch", epoch},
+          {"steps", steps},
+          {"generator_loss", generator_loss},
+          {"discriminator_loss", discriminator_loss},
+          {"l1", l1},
+          {"kl", kl},
+          {"validation_l1_mm_window", validation_l1_mm_window},
+          {"validation_l1_mm_changed", validation_l1_mm_changed},
+          {"validation_l1_mm_unchanged_baseline", validation_l1_mm_unchanged_baseline},
+          {"seconds", seconds}};
+}
+
+TransitionEpochReport TransitionEpochReport::from_json(const nlohmann::json& json) {
+  TransitionEpochReport r;
+  r.epoch = json.at("epoch");
+  r.steps = json.at("steps");
+  r.generator_loss = json.at("generator_loss");
+  r.discriminator_loss = json.at("discriminator_loss");
+  r.l1 = json.at("l1");
+  r.kl = json.at("kl");
+  r.validation_l1_mm_window = json.at("validation_l1_mm_window");
+  r.validation_l1_mm_changed = json.at("validation_l1_mm_changed");
+  r.validation_l1_mm_unchanged_baseline = json.at("validation_l1_mm_unchanged_baseline");
+  r.seconds = json.at("seconds");
+  return r;
+}
+
+nlohmann::json TransitionTrainingReport::to_json() const {
+  nlohmann::json e = nlohmann::json::array();
+  for (const auto& r : epochs) e.push_back(r.to_json());
+  return {{"train_pairs", train_pairs}, {"validation_pairs", validation_pairs}, {"resumed", resumed}, {"epochs", e}};
+}
+
+TransitionModelHandle train_transition(const TransitionPairs& pairs, const TransitionModelConfig& model_config,
+                                       const TransitionTrainingConfig& config, const TransitionTrainingOutput& output,
+                                       TransitionTrainingReport* report_out,
+                                       const std::function<void(const TransitionTrainingProgress&)>& on_progress,
+                                       const std::function<void(const TransitionEpochReport&)>& on_epoch) {
+  if (pairs.size() == 0) throw std::invalid_argument("train_transition: no training pairs");
+  if (output.model_path.empty()) throw std::invalid_argument("train_transition: no output path");
+  const EpisodeSplit split = split_by_episode(pairs.episode, config.validation_fraction, config.seed);
+  if (split.train.empty()) throw std::invalid_argument("train_transition: no training pairs after the split");
+  const TransitionPairs validation = pairs.subset(split.validation);
+
+  torch::manual_seed(config.seed);
+  Trainer trainer(model_config, config);
+  Position position;
+  const nlohmann::json identity = checkpoint_identity(model_config, config, pairs.size());
+  const std::string checkpoint_path = output.model_path + ".checkpoint";
+  TransitionTrainingReport report;
+  report.resumed = load_checkpoint(trainer, position, identity, checkpoint_path);
+  report.train_pairs = split.train.size();
+  report.validation_pairs = split.validation.size();
+  if (!output.grid_directory.empty()) std::filesystem::create_directories(output.grid_directory);
+
+  const auto b = static_cast<std::size_t>(config.batch_size);
+  int steps_per_epoch = static_cast<int>((split.train.size() + b - 1) / b);
+  if (config.max_steps_per_epoch > 0) steps_per_epoch = std::min(steps_per_epoch, config.max_steps_per_epoch);
+  const long long total_steps = static_cast<long long>(steps_per_epoch) * config.epochs;
+  const TransitionModelHandle handle = make_handle(trainer.model, TransitionMetadata{});
+
+  const auto start = std::chrono::steady_clock::now();
+  const long long first_step = position.step;
+  auto epoch_start = std::chrono::steady_clock::now();
+  while (position.epoch <= config.epochs) {
+    // The epoch's order and every step's randomness derive from the seed, so a resumed run continues
+    // exactly where the killed one was.
+    std::vector<std::int64_t> order = split.train;
+    std::mt19937_64 shuffle_rng(config.seed * 7919 + static_cast<std::uint64_t>(position.epoch));
+    std::shuffle(order.begin(), order.end(), shuffle_rng);
+    while (position.step_in_epoch < steps_per_epoch) {
+      const std::size_t begin = static_cast<std::size_t>(position.step_in_epoch) * b % order.size();
+      const std::size_t end = std::min(order.size(), begin + b);
+      std::mt19937_64 rng(config.seed * 1000003 + static_cast<std::uint64_t>(position.step));
+      torch::manual_seed(config.seed * 1000003 + static_cast<std::uint64_t>(position.step));
+      const Batch batch = gather(pairs, order, begin, end, config.augment, rng);
+      const Losses losses = trainer.step(batch);
+      position.generator_sum += losses.generator;
+      position.discriminator_sum += losses.discriminator;
+      position.l1_sum += losses.l1;
+      position.kl_sum += losses.kl;
+      ++position.step_in_epoch;
+      ++position.step;
+      if (on_progress) {
+        TransitionTrainingProgress p;
+        p.epoch = position.epoch;
+        p.epochs = config.epochs;
+        p.step = position.step;
+        p.total_steps = total_steps;
+        p.steps_per_s = static_cast<double>(position.step - first_step) / std::max(1e-9, seconds_since(start));
+        p.eta_s = p.steps_per_s > 0 ? static_cast<double>(total_steps - position.step) / p.steps_per_s : 0.0;
+        p.generator_loss = position.generator_sum / position.step_in_epoch;
+        p.discriminator_loss = position.discriminator_sum / position.step_in_epoch;
+        on_progress(p);
+      }
+      if (position.step % config.checkpoint_every_steps == 0 && position.step_in_epoch < steps_per_epoch) {
+        save_checkpoint(trainer, position, identity, checkpoint_path);
+      }
+    }
+    TransitionEpochReport r;
+    r.epoch = position.epoch;
+    r.steps = position.step_in_epoch;
+    r.generator_loss = position.generator_sum / r.steps;
+    r.discriminator_loss = position.discriminator_sum / r.steps;
+    r.l1 = position.l1_sum / r.steps;
+    r.kl = position.kl_sum / r.steps;
+    trainer.model->eval();
+    if (validation.size() > 0) validate(handle, validation, config, r);
+    if (!output.grid_directory.empty() && validation.size() > 0) {
+      char name[32];
+      std::snprintf(name, sizeof(name), "epoch-%03d.png", position.epoch);
+      write_grid(handle, validation, config, (std::filesystem::path(output.grid_directory) / name).string());
+    }
+    r.seconds = seconds_since(epoch_start);
+    epoch_start = std::chrono::steady_clock::now();
+    position.epochs.push_back(r);
+    if (on_epoch) on_epoch(r);
+    ++position.epoch;
+    position.step_in_epoch = 0;
+    position.generator_sum = position.discriminator_sum = position.l1_sum = position.kl_sum = 0.0;
+    save_checkpoint(trainer, position, identity, checkpoint_path);
+  }
+  report.epochs = position.epochs;
+
+  trainer.model->eval();
+  TransitionMetadata metadata;
+  static_cast<ModelProvenance&>(metadata) = output.provenance;
+  metadata.config = model_config;
+  metadata.extra["training"] = report.to_json();
+  metadata.extra["training_config"] = config.to_json();
+  save_transition_model(trainer.model, metadata, output.model_path);
+  if (report_out != nullptr) *report_out = report;
+  return make_handle(trainer.model, metadata);
+}
+
+}  // namespace pickahead

@@ -1,5 +1,5 @@
 # LibTorch tests: one binary, one process (each LibTorch executable takes ~0.7 s to start).
-add_executable(test_models test_manipulation_model.cpp test_torch_runtime.cpp)
+add_executable(test_models test_manipulation_model.cpp test_torch_runtime.cpp test_transition_model.cpp)
 target_link_libraries(test_models PRIVATE pickahead::models GTest::gtest_main pickahead_warnings)
 add_test(NAME models COMMAND test_models)
 # Passive OpenMP waiting: with spinning threads, tests slow down 5-20x while other processes load the cores.

@@ -1,0 +1,211 @@
+// Transition model training: pairs from a dataset, the allowed flips, a tiny training run that learns
+// to remove grasped objects, and resume after SIGKILL of `pickahead train transition`.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include "pickahead/agent/transition_predictor.hpp"
+#include "pickahead/data/dataset.hpp"
+#include "pickahead/learning/transition_pairs.hpp"
+#include "pickahead/learning/transition_training.hpp"
+
+namespace pickahead {
+namespace {
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("pickahead_transition_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+constexpr double floor_depth_m = 0.35;
+constexpr double cube_depth_m = 0.325;  // a 2.5 cm cube on the floor
+
+// A 0.2 m bin image with a cube of side 0.025 m centred at image-plane point `cube` (if any).
+OrthographicImage bin_with_cube(const ImagePoint* cube) {
+  OrthographicImage image(200, 200, 1000.0, 0.22, 0.41);
+  for (int v = 0; v < image.height(); ++v) {
+    for (int u = 0; u < image.width(); ++u) {
+      const ImagePoint p = image.point_of_pixel(u, v);
+      const bool on_cube = cube && std::abs(p.x - cube->x) < 0.0125 && std::abs(p.y - cube->y) < 0.0125;
+      image.at(u, v) = static_cast<float>(on_cube ? cube_depth_m : floor_depth_m);
+    }
+  }
+  return image;
+}
+
+// Episodes of one grasp each at a cube: successful grasps (reward 1) remove it, failed ones do not.
+void write_dataset(const std::string& path, int actions, std::uint64_t seed) {
+  Dataset dataset = Dataset::open(path, OpenMode::create_or_open);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> position(-0.05, 0.05), yaw(-1.5, 1.5);
+  for (int i = 0; i < actions; ++i) {
+    const std::int64_t episode = dataset.begin_episode({"synthetic", 1, seed, "random"});
+    const ImagePoint cube{position(rng), position(rng)};
+    const bool success = i % 2 == 0;
+    const OrthographicImage before = bin_with_cube(&cube);
+    const OrthographicImage after = success ? bin_with_cube(nullptr) : before;
+    ActionRecord record;
+    record.episode_id = episode;
+    record.step = 0;
+    before.image_to_world(cube, record.action.pose.x, record.action.pose.y);
+    record.action.pose.a = yaw(rng);
+    record.action.primitive = Primitive::grasp_050;
+    record.outcome.reward = success ? 1.0 : 0.0;
+    record.policy = "random";
+    dataset.record_action(record, before, after);
+  }
+}
+
+double changed_l1_mm(const TransitionModelHandle& model, const TransitionPairs& pairs) {
+  TransitionPredictor predictor(model, 2, 0);
+  double sum = 0.0;
+  int count = 0;
+  constexpr std::size_t n = transition_window_px * transition_window_px;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    std::vector<float> before(pairs.before.begin() + static_cast<std::ptrdiff_t>(i * n),
+                              pairs.before.begin() + static_cast<std::ptrdiff_t>((i + 1) * n));
+    std::vector<float> after(pairs.after.begin() + static_cast<std::ptrdiff_t>(i * n),
+                             pairs.after.begin() + static_cast<std::ptrdiff_t>((i + 1) * n));
+    to_depths(before, model.config());
+    to_depths(after, model.config());
+    const auto prediction = predictor.predict(before, static_cast<Primitive>(pairs.primitive[i]), pairs.reward[i]);
+    for (std::size_t p = 0; p < n; ++p) {
+      if (std::abs(after[p] - before[p]) > 0.004) {
+        sum += std::abs(prediction.most_probable[p] - after[p]) * 1000.0;
+        ++count;
+      }
+    }
+  }
+  return count ? sum / count : 0.0;
+}
+
+TEST(TransitionPairs, WindowsOfBeforeAndAfterAroundTheAction) {
+  const auto dir = fresh_dir("pairs");
+  write_dataset((dir / "d.db").string(), 6, 1);
+  const Dataset dataset = Dataset::open((dir / "d.db").string(), OpenMode::read_only);
+  const TransitionModelConfig config = TransitionModelConfig::tiny(TransitionArchitecture::bicycle);
+  const TransitionPairs pairs = transition_pairs_from_dataset(dataset, config);
+  ASSERT_EQ(pairs.size(), 6u);
+  constexpr std::size_t n = transition_window_px * transition_window_px;
+  ASSERT_EQ(pairs.before.size(), 6 * n);
+  const float cube = transition_value(static_cast<float>(cube_depth_m), 0.22, 0.41);
+  const float floor = transition_value(static_cast<float>(floor_depth_m), 0.22, 0.41);
+  for (std::size_t i = 0; i < 6; ++i) {
+    const std::size_t centre = i * n + 32 * transition_window_px + 32;
+    EXPECT_NEAR(pairs.before[centre], cube, 1e-4) << "the cube is at the window centre";
+    EXPECT_NEAR(pairs.after[centre], pairs.reward[i] > 0.5 ? floor : cube, 1e-4);
+    // 24 px (0.048 m) from the centre: on the floor and inside the image whatever the yaw.
+    EXPECT_NEAR(pairs.before[i * n + 8 * transition_window_px + 32], floor, 1e-4) << "off the cube";
+  }
+  EXPECT_EQ(pairs.subset({2, 0}).reward, (std::vector<float>{pairs.reward[2], pairs.reward[0]}));
+}
+
+TEST(TransitionPairs, FlipsKeepTheShiftDirection) {
+  EXPECT_EQ(allowed_flips(Primitive::grasp_025).size(), 4u);
+  for (const WindowFlip f : allowed_flips(Primitive::shift_x)) EXPECT_FALSE(f.columns);
+  for (const WindowFlip f : allowed_flips(Primitive::shift_y)) EXPECT_FALSE(f.rows);
+  std::vector<float> w = {1, 2, 3, 4};  // 2 x 2
+  flip_window(w.data(), 2, {true, false});
+  EXPECT_EQ(w, (std::vector<float>{2, 1, 4, 3}));
+  flip_window(w.data(), 2, {false, true});
+  EXPECT_EQ(w, (std::vector<float>{4, 3, 2, 1}));
+}
+
+TEST(TrainTransition, TinyBicycleLearnsToRemoveGraspedObjects) {
+  const auto dir = fresh_dir("tiny");
+  write_dataset((dir / "d.db").string(), 48, 2);
+  const Dataset dataset = Dataset::open((dir / "d.db").string(), OpenMode::read_only);
+  TransitionModelConfig model = TransitionModelConfig::tiny(TransitionArchitecture::bicycle);
+  const TransitionPairs pairs = transition_pairs_from_dataset(dataset, model);
+  TransitionTrainingConfig training;
+  training.batch_size = 16;
+  training.epochs = 30;
+  training.generator_learning_rate = 2e-3;
+  training.discriminator_learning_rate = 5e-4;
+  training.validation_fraction = 0.0;  // the tiny set is only to see learning happen
+  training.grid_examples = 0;
+  const double before_training = changed_l1_mm(TransitionModelHandle::create(model, 0), pairs);
+  TransitionTrainingReport report;
+  const auto trained = train_transition(pairs, model, training, {(dir / "t.pt").string(), "", {}}, &report);
+  ASSERT_EQ(report.epochs.size(), 30u);
+  const double after_training = changed_l1_mm(trained, pairs);
+  // The object is 25 mm high: predicting no change costs 25 mm on the changed pixels.
+  EXPECT_LT(after_training, 12.0) << "before training " << before_training;
+  EXPECT_LT(report.epochs.back().l1, report.epochs.front().l1);
+  EXPECT_EQ(TransitionModelHandle::load((dir / "t.pt").string()).config(), model);
+}
+
+TEST(TrainTransition, EveryArchitectureTrainsAndPredicts) {
+  const auto dir = fresh_dir("archs");
+  write_dataset((dir / "d.db").string(), 16, 3);
+  const Dataset dataset = Dataset::open((dir / "d.db").string(), OpenMode::read_only);
+  for (const auto architecture : {TransitionArchitecture::pix2pix, TransitionArchitecture::vae}) {
+    const TransitionModelConfig model = TransitionModelConfig::tiny(architecture);
+    TransitionTrainingConfig training;
+    training.batch_size = 8;
+    training.epochs = 2;
+    training.validation_fraction = 0.25;
+    const std::string out = (dir / (to_string(architecture) + ".pt")).string();
+    TransitionTrainingReport report;
+    const auto trained = train_transition(transition_pairs_from_dataset(dataset, model), model, training,
+                                          {out, out + "-grids", {}}, &report);
+    EXPECT_EQ(report.epochs.size(), 2u);
+    EXPECT_GT(report.validation_pairs, 0u);
+    EXPECT_TRUE(std::filesystem::exists(out + "-grids/epoch-002.png")) << to_string(architecture);
+    EXPECT_GT(report.epochs.back().validation_l1_mm_window, 0.0);
+  }
+}
+
+TEST(TrainTransition, ResumesAfterSigkillOfTheCommandAndEndsAsAnUninterruptedRun) {
+  const auto dir = fresh_dir("kill");
+  const std::string db = (dir / "d.db").string();
+  write_dataset(db, 24, 4);
+  std::ofstream(dir / "tiny.json") << TransitionModelConfig::tiny(TransitionArchitecture::bicycle).to_json().dump();
+  const auto command = [&](const std::string& out) {
+    return "PICKAHEAD_TORCH_THREADS=1 " + std::string(PICKAHEAD_EXECUTABLE) + " train transition --model bicycle --db " +
+           db + " --epochs 40 --batch 4 --seed 3 --grids " + (dir / "grids").string() + " --model-config " +
+           (dir / "tiny.json").string() + " --out " + out + " > /dev/null 2>&1";
+  };
+  const std::string killed = (dir / "killed.pt").string();
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec env " + command(killed)).c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill it after its first checkpoint, well before the end.
+  for (int i = 0; i < 1200 && !std::filesystem::exists(killed + ".checkpoint"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_EQ(kill(child, SIGKILL), 0);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was killed: make it longer";
+  ASSERT_FALSE(std::filesystem::exists(killed));
+
+  ASSERT_EQ(std::system(command(killed).c_str()), 0);
+  const std::string straight = (dir / "straight.pt").string();
+  ASSERT_EQ(std::system(command(straight).c_str()), 0);
+  const auto a = TransitionModelHandle::load(killed);
+  const auto b = TransitionModelHandle::load(straight);
+  EXPECT_TRUE(a.metadata().extra.at("training").at("resumed").get<bool>());
+  // Seeded per step: the resumed run computes exactly what the uninterrupted one did.
+  TransitionPredictor pa(a, 4, 9), pb(b, 4, 9);
+  const std::vector<float> window(transition_window_px * transition_window_px, static_cast<float>(floor_depth_m));
+  const auto ya = pa.predict(window, Primitive::grasp_050, 1.0);
+  const auto yb = pb.predict(window, Primitive::grasp_050, 1.0);
+  for (std::size_t p = 0; p < ya.sample_depths.size(); ++p) ASSERT_FLOAT_EQ(ya.sample_depths[p], yb.sample_depths[p]);
+}
+
+}  // namespace
+}  // namespace pickahead

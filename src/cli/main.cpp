@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -20,6 +21,7 @@
 #include "pickahead/experiments/box_and_blocks.hpp"
 #include "pickahead/experiments/grasp_rate.hpp"
 #include "pickahead/experiments/learning_curve.hpp"
+#include "pickahead/experiments/transition_eval.hpp"
 #include "pickahead/image/png_io.hpp"
 #include "pickahead/learning/collector.hpp"
 #include "pickahead/learning/manipulation_training.hpp"
@@ -222,6 +224,47 @@ int train_transition_command(const std::string& db, const TransitionTrainingOutp
   return 0;
 }
 
+int eval_transition_command(const std::string& db, const std::vector<std::string>& files, const std::string& out,
+                            const TransitionEvalConfig& config, bool json) {
+  std::vector<NamedTransitionModel> models;
+  for (const std::string& file : files) {
+    TransitionModelHandle model = TransitionModelHandle::load(file);
+    std::string name = to_string(model.config().architecture);
+    for (const auto& m : models) {
+      if (m.name == name) name = std::filesystem::path(file).stem().string();
+    }
+    models.push_back({name, model});
+  }
+  const Dataset dataset = Dataset::open(db, OpenMode::read_only);
+  std::fprintf(stderr, "loading window pairs from %s ...\n", db.c_str());
+  const TransitionPairs held_out = held_out_pairs(transition_pairs_from_dataset(dataset, models.front().model.config()), models);
+  std::fprintf(stderr, "%zu held-out pairs (the validation episodes of the training runs); predicting with N = %d ...\n",
+               held_out.size(), config.samples);
+  const TransitionEvalResult result = evaluate_transition_models(held_out, models, config);
+  std::printf("%zu held-out pairs from %s; errors in mm, calibration of sigma (+1 mm floor), NLL in nats (mm)\n",
+              result.pairs, db.c_str());
+  std::printf("%-16s %9s %9s %9s %9s %7s %7s %9s %7s %9s\n", "predictor", "L1 chg", "RMSE chg", "L1 win", "RMSE win",
+              "<=1sig", "<=2sig", "Spearman", "NLL", "ms/pred");
+  for (std::size_t k = 0; k < result.names.size(); ++k) {
+    const TransitionMetrics& m = result.reports[k].all;
+    const std::string spearman = m.spearman_sigma_error ? std::to_string(*m.spearman_sigma_error).substr(0, 6) : "-";
+    std::printf("%-16s %9.2f %9.2f %9.2f %9.2f %7.3f %7.3f %9s %7.2f %9.2f\n", result.names[k].c_str(), m.l1_mm_changed,
+                m.rmse_mm_changed, m.l1_mm_window, m.rmse_mm_window, m.within_1sigma, m.within_2sigma, spearman.c_str(),
+                m.nll_mm, result.ms_per_prediction[k]);
+  }
+  if (!out.empty()) {
+    std::filesystem::create_directories(out);
+    const std::string grid = (std::filesystem::path(out) / "transition-grid.png").string();
+    write_rgb_png(grid, result.grid.image);
+    std::ofstream(std::filesystem::path(out) / "transition-eval.json") << result.to_json().dump(2) << "\n";
+    std::string labels;
+    for (const auto& l : result.grid.column_labels) labels += (labels.empty() ? "" : " | ") + l;
+    std::printf("wrote %s (columns: %s) and transition-eval.json\n", grid.c_str(), labels.c_str());
+  }
+  if (json) std::cout << result.to_json().dump() << std::endl;
+  return 0;
+}
+
 int dataset_info_command(const std::string& db, bool json) {
   const Dataset dataset = Dataset::open(db, OpenMode::read_only);
   const DatasetStats stats = dataset.stats();
@@ -411,6 +454,21 @@ int main(int argc, char** argv) {
   eval_gr->add_flag("--no-sensor-model", eval_scene.no_sensor_model, "ideal depth images");
   eval_gr->add_flag("--json", eval_json, "print one JSON object on the last line");
 
+  auto* eval_t = eval_cmd->add_subcommand("transition", "transition models vs baselines on held-out pairs");
+  std::string eval_t_db, eval_t_out;
+  std::vector<std::string> eval_t_models;
+  TransitionEvalConfig eval_t_config;
+  bool eval_t_json = false;
+  eval_t->add_option("--db", eval_t_db, "SQLite dataset the models were trained on")->required()->check(CLI::ExistingFile);
+  eval_t->add_option("--models", eval_t_models, "transition model files")->required()->check(CLI::ExistingFile);
+  eval_t->add_option("--out", eval_t_out, "folder for the picture grid and the metrics JSON");
+  eval_t->add_option("--pairs", eval_t_config.max_pairs, "at most this many held-out pairs (0: all)")
+      ->check(CLI::Range(0, 100000000))->capture_default_str();
+  eval_t->add_option("--samples", eval_t_config.samples, "N latent samples per prediction")->check(CLI::Range(2, 1000))->capture_default_str();
+  eval_t->add_option("--grid-rows", eval_t_config.grid_examples, "examples in the picture grid")->check(CLI::Range(0, 64))->capture_default_str();
+  eval_t->add_option("--seed", eval_t_config.seed, "seed of the latent samples")->capture_default_str();
+  eval_t->add_flag("--json", eval_t_json, "print one JSON object on the last line");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -491,6 +549,7 @@ int main(int argc, char** argv) {
                   static_cast<long long>(summary.images), export_out.c_str());
       return 0;
     }
+    if (eval_t->parsed()) return eval_transition_command(eval_t_db, eval_t_models, eval_t_out, eval_t_config, eval_t_json);
     if (eval_gr->parsed()) return eval_grasp_rate_command(eval_scene, eval_policy, eval_model, eval_config, eval_json);
   } catch (const ConfigError& e) {
     std::cerr << "pickahead: configuration error: " << e.what() << std::endl;

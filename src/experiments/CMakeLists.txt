@@ -2,3 +2,10 @@ add_library(pickahead_experiments box_and_blocks.cpp grasp_rate.cpp plot.cpp lea
 add_library(pickahead::experiments ALIAS pickahead_experiments)
 target_link_libraries(pickahead_experiments PUBLIC pickahead::agent pickahead::sim pickahead::data nlohmann_json::nlohmann_json
                                             PRIVATE pickahead_warnings)
+
+# Experiments with learned models (LibTorch through agent_learned and learning): a target of their own, so
+# that pickahead::experiments and its tests stay LibTorch-free.
+add_library(pickahead_experiments_learned transition_eval.cpp)
+add_library(pickahead::experiments_learned ALIAS pickahead_experiments_learned)
+target_link_libraries(pickahead_experiments_learned PUBLIC pickahead::experiments pickahead::learning
+                                                    PRIVATE pickahead_warnings)

@@ -11,6 +11,8 @@
 #include <random>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "pickahead/agent/transition_predictor.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/learning/transition_pairs.hpp"
@@ -163,6 +165,24 @@ TEST(TrainTransition, EveryArchitectureTrainsAndPredicts) {
     EXPECT_TRUE(std::filesystem::exists(out + "-grids/epoch-002.png")) << to_string(architecture);
     EXPECT_GT(report.epochs.back().validation_l1_mm_window, 0.0);
   }
+  // The evaluation command on both models: one JSON object on the last line with every metric.
+  const std::string json_path = (dir / "eval.json").string();
+  const std::string command = std::string(PICKAHEAD_EXECUTABLE) + " eval transition --db " + (dir / "d.db").string() +
+                              " --models " + (dir / "pix2pix.pt").string() + " " + (dir / "vae.pt").string() +
+                              " --samples 4 --out " + (dir / "eval").string() + " --json 2>/dev/null | tail -n 1 > " + json_path;
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  std::ifstream in(json_path);
+  const nlohmann::json result = nlohmann::json::parse(in);
+  EXPECT_GT(result.at("pairs").get<int>(), 0);
+  for (const char* name : {"pix2pix", "vae", "nothing changes", "object removed"}) {
+    const auto& m = result.at("models").at(name);
+    for (const char* key : {"l1_mm_changed", "l1_mm_window", "within_1sigma", "within_2sigma", "spearman_sigma_error", "nll"}) {
+      EXPECT_TRUE(m.contains(key)) << name << " has no " << key;
+    }
+  }
+  // A baseline without a variance has a constant sigma (the floor): no rank correlation.
+  EXPECT_TRUE(result.at("models").at("nothing changes").at("spearman_sigma_error").is_null());
+  EXPECT_TRUE(std::filesystem::exists(dir / "eval" / "transition-grid.png"));
 }
 
 TEST(TrainTransition, ResumesAfterSigkillOfTheCommandAndEndsAsAnUninterruptedRun) {

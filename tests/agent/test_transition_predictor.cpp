@@ -1,0 +1,93 @@
+// Prediction with uncertainty: N samples in one pass, eq. 5, patching (eq. 2) and the cumulative
+// variance of several steps (eq. 7).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+
+#include "pickahead/agent/transition_predictor.hpp"
+#include "pickahead/models/model_input.hpp"
+
+namespace pickahead {
+namespace {
+
+constexpr std::size_t window_values = transition_window_px * transition_window_px;
+
+OrthographicImage floor_image() {
+  OrthographicImage image(160, 200, 1000.0, 0.22, 0.41);
+  std::fill(image.data().begin(), image.data().end(), 0.35f);
+  return image;
+}
+
+TEST(TransitionPredictor, SamplesVarianceAndTheMostProbablePrediction) {
+  for (const auto architecture : {TransitionArchitecture::bicycle, TransitionArchitecture::pix2pix, TransitionArchitecture::vae}) {
+    const auto model = TransitionModelHandle::create(TransitionModelConfig::tiny(architecture), 5);
+    TransitionPredictor predictor(model, 6, 1);
+    std::vector<float> window(window_values, 0.35f);
+    for (std::size_t p = 20 * 64; p < 40 * 64; ++p) window[p] = 0.32f;
+    const TransitionPrediction out = predictor.predict(window, Primitive::grasp_050, 1.0);
+    ASSERT_EQ(out.samples, 6);
+    ASSERT_EQ(out.sample_depths.size(), 6 * window_values);
+    ASSERT_EQ(out.variance_m2.size(), window_values);
+    EXPECT_TRUE(std::equal(out.most_probable.begin(), out.most_probable.end(), out.sample_depths.begin()));
+    // eq. 5 by hand on one pixel (variance on T's values: no measurement would be the far end).
+    const std::size_t p = 30 * 64 + 30;
+    double expected = 0.0;
+    for (int i = 1; i < 6; ++i) {
+      const double d = out.sample_depths[i * window_values + p] - out.sample_depths[p];
+      expected += d * d / 5.0;
+    }
+    EXPECT_NEAR(out.variance_m2[p], expected, 1e-9 + 1e-3 * expected) << to_string(architecture);
+    EXPECT_GT(*std::max_element(out.variance_m2.begin(), out.variance_m2.end()), 0.0f)
+        << to_string(architecture) << ": samples do not differ";
+    // The most probable prediction is deterministic.
+    TransitionPredictor again(model, 6, 2);
+    EXPECT_EQ(again.predict(window, Primitive::grasp_050, 1.0).most_probable, out.most_probable);
+  }
+  EXPECT_THROW(TransitionPredictor(TransitionModelHandle(), 4), std::invalid_argument);
+  EXPECT_THROW(TransitionPredictor(TransitionModelHandle::create(TransitionModelConfig::tiny(TransitionArchitecture::vae), 1), 1),
+               std::invalid_argument);
+}
+
+TEST(TransitionPredictor, ApplyPatchesTheWindowAndAddsTheVarianceOverSteps) {
+  const auto model = TransitionModelHandle::create(TransitionModelConfig::tiny(TransitionArchitecture::bicycle), 6);
+  TransitionPredictor predictor(model, 5, 3);
+  const OrthographicImage measured = floor_image();
+  PredictedState state = PredictedState::from_measurement(measured);
+  EXPECT_EQ(state.max_variance_m2(), 0.0);
+  Action action;
+  double x = 0.0, y = 0.0;
+  measured.image_to_world({0.0, 0.0}, x, y);
+  action.pose = {x, y, 0.0, 0.4};
+  const TransitionPrediction first = predictor.apply(state, action, 1.0);
+  EXPECT_EQ(state.steps_since_measurement, 1);
+  // Inside the window the image is the prediction, far outside it is untouched.
+  const std::vector<float> window = crop_window(state.image, action_window_pose(state.image, action.pose),
+                                                transition_window_side_m, transition_window_px);
+  // (Compared over the central 16 x 16 px: patching resamples bilinearly and the crop averages areas, so
+  // single pixels of an untrained, noisy output differ by a few mm.)
+  const auto centre_mean = [](const std::vector<float>& w) {
+    double sum = 0.0;
+    for (int v = 24; v < 40; ++v) {
+      for (int u = 24; u < 40; ++u) sum += w[static_cast<std::size_t>(v * 64 + u)];
+    }
+    return sum / 256.0;
+  };
+  EXPECT_NEAR(centre_mean(window), centre_mean(first.most_probable), 5e-4);
+  EXPECT_EQ(state.image.at(2, 2), measured.at(2, 2));
+  EXPECT_EQ(state.variance_m2[2], 0.0f);
+  const double centre_variance = state.variance_m2[100 * 160 + 80];
+  EXPECT_GT(centre_variance, 0.0);
+  // A second step at the same place adds its variance (eq. 7).
+  const TransitionPrediction second = predictor.apply(state, action, 1.0);
+  EXPECT_EQ(state.steps_since_measurement, 2);
+  EXPECT_GT(state.variance_m2[100 * 160 + 80], centre_variance);
+  const double total = std::accumulate(state.variance_m2.begin(), state.variance_m2.end(), 0.0);
+  EXPECT_GT(total, 0.0);
+  // A new measurement resets Sigma^2.
+  EXPECT_EQ(PredictedState::from_measurement(state.image).max_variance_m2(), 0.0);
+  (void)second;
+}
+
+}  // namespace
+}  // namespace pickahead

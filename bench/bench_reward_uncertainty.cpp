@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "pickahead/agent/reward_uncertainty.hpp"
-#include "pickahead/sim/sim_robot.hpp"
+#include "bench_scenes.hpp"
 
 namespace pickahead {
 namespace {
@@ -27,12 +27,7 @@ struct UncertaintyScene {
   RewardMaps maps;
 
   UncertaintyScene() {
-    sim::SimConfig config;
-    config.scene.object_set = "mixed";
-    config.scene.object_count = 25;
-    config.seed = 1;
-    sim::SimRobot robot(config);
-    image = robot.render_depth(0, false);
+    image = mixed_bin_image();
     variance.assign(image.data().size(), 0.0f);
     constexpr int window_px = 64;
     constexpr double window_side_m = 0.128;

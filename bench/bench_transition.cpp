@@ -13,7 +13,7 @@
 
 #include "pickahead/agent/reward_uncertainty.hpp"
 #include "pickahead/agent/transition_predictor.hpp"
-#include "pickahead/sim/sim_robot.hpp"
+#include "bench_scenes.hpp"
 
 namespace pickahead {
 namespace {
@@ -31,12 +31,7 @@ struct PredictionScene {
   ManipulationModelHandle manipulation = ManipulationModelHandle::load(PICKAHEAD_MODELS_DIR "/manipulation.pt");
 
   PredictionScene() {
-    sim::SimConfig config;
-    config.scene.object_set = "mixed";
-    config.scene.object_count = 25;
-    config.seed = 1;
-    sim::SimRobot robot(config);
-    image = robot.render_depth(0, false);
+    image = mixed_bin_image();
     image.image_to_world({0.0, 0.0}, action.pose.x, action.pose.y);
     action.pose.a = 0.3;
     action.primitive = Primitive::grasp_050;

@@ -2,24 +2,19 @@
 
 #include <torch/torch.h>
 
-#include <chrono>
-#include <ctime>
 #include <filesystem>
 #include <stdexcept>
 
+#include "model_archive.hpp"
 #include "pickahead/models/torch_runtime.hpp"
 
 namespace pickahead {
 
 namespace {
 
-// Archive entries that mark a pickahead manipulation model file.
-constexpr const char* format_key = "pickahead_format";
-constexpr const char* metadata_key = "pickahead_metadata";
-constexpr const char* format_name = "pickahead.manipulation_model";
-constexpr int format_version = 1;
-
-std::string format_tag() { return std::string(format_name) + " v" + std::to_string(format_version); }
+// The format tag of a manipulation model file (model_archive.hpp).
+constexpr const char* format_tag = "pickahead.manipulation_model v1";
+constexpr const char* kind = "manipulation model";
 
 torch::nn::Conv2dImpl& conv_at(torch::nn::ModuleList& list, std::size_t i) {
   return *list[i]->as<torch::nn::Conv2dImpl>();
@@ -55,17 +50,6 @@ torch::Tensor dropout(const torch::Tensor& x, double rate) {
   return x * mask;
 }
 
-std::string utc_now_iso8601() {
-  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buffer[32];
-  std::strftime(buffer, sizeof(buffer), "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buffer;
-}
-
-std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
-
 std::string join(const std::vector<std::string>& parts) {
   std::string out;
   for (const auto& p : parts) out += (out.empty() ? "" : "; ") + p;
@@ -74,37 +58,8 @@ std::string join(const std::vector<std::string>& parts) {
 
 // Opens the archive and reads and checks the pickahead entries.
 ModelMetadata open_model_archive(torch::serialize::InputArchive& archive, const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) {
-    throw std::runtime_error(path + ": cannot read manipulation model: no such file");
-  }
-  try {
-    archive.load_from(path);
-  } catch (const c10::Error& e) {
-    throw std::runtime_error(path + ": not a pickahead manipulation model (not a LibTorch archive: " +
-                             first_line(e.what_without_backtrace()) + ")");
-  }
-  c10::IValue format;
-  if (!archive.try_read(format_key, format) || !format.isString()) {
-    throw std::runtime_error(path + ": not a pickahead manipulation model (a LibTorch archive without a " +
-                             format_key + " entry)");
-  }
-  if (format.toStringRef() != format_tag()) {
-    throw std::runtime_error(path + ": unsupported model format \"" + format.toStringRef() + "\", this build reads \"" +
-                             format_tag() + "\"");
-  }
-  c10::IValue metadata_text;
-  if (!archive.try_read(metadata_key, metadata_text) || !metadata_text.isString()) {
-    throw std::runtime_error(path + ": damaged manipulation model: no " + metadata_key + " entry");
-  }
-  return ModelMetadata::from_json(parse_json(metadata_text.toStringRef(), path + " (metadata)"), path);
-}
-
-void load_parameters(ManipulationModel& model, torch::serialize::InputArchive& archive, const std::string& path) {
-  try {
-    model->load(archive);
-  } catch (const c10::Error& e) {
-    throw std::runtime_error(path + ": damaged manipulation model: " + first_line(e.what_without_backtrace()));
-  }
+  const std::string text = model_archive::open(archive, path, format_tag, kind);
+  return ModelMetadata::from_json(parse_json(text, path + " (metadata)"), path);
 }
 
 }  // namespace
@@ -265,28 +220,15 @@ void save_manipulation_model(ManipulationModel& model, ModelMetadata metadata, c
   if (!differences.empty()) {
     throw std::runtime_error(path + ": metadata config is not the model's config: " + join(differences));
   }
-  if (metadata.created_at.empty()) metadata.created_at = utc_now_iso8601();
-  torch::serialize::OutputArchive archive;
-  model->save(archive);
-  archive.write(format_key, c10::IValue(format_tag()));
-  archive.write(metadata_key, c10::IValue(metadata.to_json().dump()));
-  // Write next to the target and rename, so that a killed process never leaves a half-written model.
-  const std::string temporary = path + ".tmp";
-  try {
-    archive.save_to(temporary);
-  } catch (const c10::Error& e) {
-    throw std::runtime_error(path + ": cannot write manipulation model: " + first_line(e.what_without_backtrace()));
-  }
-  std::error_code error;
-  std::filesystem::rename(temporary, path, error);
-  if (error) throw std::runtime_error(path + ": cannot write manipulation model: " + error.message());
+  if (metadata.created_at.empty()) metadata.created_at = model_archive::utc_now_iso8601();
+  model_archive::save(*model, format_tag, metadata.to_json().dump(), path, kind);
 }
 
 ManipulationModel load_manipulation_model(const std::string& path, ModelMetadata* metadata) {
   torch::serialize::InputArchive archive;
   const ModelMetadata stored = open_model_archive(archive, path);
   ManipulationModel model(stored.config);
-  load_parameters(model, archive, path);
+  model_archive::load_parameters(*model, archive, path, kind);
   model->eval();
   if (metadata != nullptr) *metadata = stored;
   return model;
@@ -299,7 +241,7 @@ void load_manipulation_model_into(ManipulationModel& model, const std::string& p
   if (!differences.empty()) {
     throw std::runtime_error(path + ": model config does not match: " + join(differences));
   }
-  load_parameters(model, archive, path);
+  model_archive::load_parameters(*model, archive, path, kind);
   if (metadata != nullptr) *metadata = stored;
 }
 

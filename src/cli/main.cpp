@@ -21,6 +21,7 @@
 #include "pickahead/experiments/box_and_blocks.hpp"
 #include "pickahead/experiments/grasp_rate.hpp"
 #include "pickahead/experiments/learning_curve.hpp"
+#include "pickahead/experiments/prediction_sequence.hpp"
 #include "pickahead/experiments/transition_eval.hpp"
 #include "pickahead/image/png_io.hpp"
 #include "pickahead/learning/collector.hpp"
@@ -265,6 +266,28 @@ int eval_transition_command(const std::string& db, const std::vector<std::string
   return 0;
 }
 
+int predict_command(const SceneOptions& scene, const std::string& manipulation_path, const std::string& transition_path,
+                    PredictionSequenceConfig config, const std::string& out, bool json) {
+  sim::SimRobot robot(scene.sim_config(!scene.no_sensor_model));
+  config.seed = scene.seed;
+  const PredictionSequence sequence = predict_sequence(robot, ManipulationModelHandle::load(manipulation_path),
+                                                       TransitionModelHandle::load(transition_path), config);
+  std::printf("%4s %-10s %9s %8s %7s %10s %12s %14s\n", "step", "primitive", "estimate", "sigma_a", "reward", "max sigma",
+              "L1 predicted", "L1 first image");
+  for (std::size_t t = 0; t < sequence.steps.size(); ++t) {
+    const PredictionStep& s = sequence.steps[t];
+    std::printf("%4zu %-10s %9.3f %8.4f %7.0f %7.1f mm %9.2f mm %11.2f mm\n", t + 1,
+                std::string(to_string(s.action.primitive)).c_str(), s.estimated_reward, s.sigma_a, s.true_reward,
+                1000 * s.max_sigma_m, s.l1_mm, s.l1_mm_nothing_changes);
+  }
+  if (!out.empty()) {
+    write_rgb_png(out, sequence.picture());
+    std::printf("wrote %s (rows: steps; columns: true image | predicted image | |error| 0-20 mm | sigma)\n", out.c_str());
+  }
+  if (json) std::cout << sequence.to_json().dump() << std::endl;
+  return 0;
+}
+
 int dataset_info_command(const std::string& db, bool json) {
   const Dataset dataset = Dataset::open(db, OpenMode::read_only);
   const DatasetStats stats = dataset.stats();
@@ -469,6 +492,22 @@ int main(int argc, char** argv) {
   eval_t->add_option("--seed", eval_t_config.seed, "seed of the latent samples")->capture_default_str();
   eval_t->add_flag("--json", eval_t_json, "print one JSON object on the last line");
 
+  // predict
+  auto* predict_cmd = app.add_subcommand("predict", "several actions ahead from one image: predicted vs true images");
+  SceneOptions predict_scene;
+  predict_scene.add_to(*predict_cmd, "mixed", 25);
+  std::string predict_manipulation = "models/manipulation.pt", predict_transition = "models/transition-bicycle.pt", predict_out;
+  PredictionSequenceConfig predict_config;
+  predict_config.policy.shifts = false;
+  bool predict_json = false;
+  predict_cmd->add_option("--model", predict_manipulation, "manipulation model M")->check(CLI::ExistingFile)->capture_default_str();
+  predict_cmd->add_option("--transition", predict_transition, "transition model T")->check(CLI::ExistingFile)->capture_default_str();
+  predict_cmd->add_option("--steps", predict_config.steps, "actions after the one image")->check(CLI::Range(1, 100))->capture_default_str();
+  predict_cmd->add_option("--samples", predict_config.samples, "N latent samples")->check(CLI::Range(2, 1000))->capture_default_str();
+  predict_cmd->add_option("--out", predict_out, "PNG picture of the sequence");
+  predict_cmd->add_flag("--no-sensor-model", predict_scene.no_sensor_model, "ideal depth images");
+  predict_cmd->add_flag("--json", predict_json, "print one JSON object on the last line");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -548,6 +587,9 @@ int main(int argc, char** argv) {
       std::printf("exported %lld actions and %lld images to %s\n", static_cast<long long>(summary.actions),
                   static_cast<long long>(summary.images), export_out.c_str());
       return 0;
+    }
+    if (predict_cmd->parsed()) {
+      return predict_command(predict_scene, predict_manipulation, predict_transition, predict_config, predict_out, predict_json);
     }
     if (eval_t->parsed()) return eval_transition_command(eval_t_db, eval_t_models, eval_t_out, eval_t_config, eval_t_json);
     if (eval_gr->parsed()) return eval_grasp_rate_command(eval_scene, eval_policy, eval_model, eval_config, eval_json);

@@ -15,6 +15,8 @@
 
 #include "pickahead/agent/transition_predictor.hpp"
 #include "pickahead/data/dataset.hpp"
+#include "pickahead/experiments/prediction_sequence.hpp"
+#include "pickahead/sim/sim_robot.hpp"
 #include "pickahead/learning/transition_pairs.hpp"
 #include "pickahead/learning/transition_training.hpp"
 
@@ -225,6 +227,45 @@ TEST(TrainTransition, ResumesAfterSigkillOfTheCommandAndEndsAsAnUninterruptedRun
   const auto ya = pa.predict(window, Primitive::grasp_050, 1.0);
   const auto yb = pb.predict(window, Primitive::grasp_050, 1.0);
   for (std::size_t p = 0; p < ya.sample_depths.size(); ++p) ASSERT_FLOAT_EQ(ya.sample_depths[p], yb.sample_depths[p]);
+}
+
+}  // namespace
+}  // namespace pickahead
+
+namespace pickahead {
+namespace {
+
+TEST(PredictSequence, PredictsSeveralStepsFromOneImageAndComparesWithTheTruth) {
+  sim::SimConfig sim_config;
+  sim_config.scene.object_set = "blocks";
+  sim_config.scene.object_count = 6;
+  sim_config.seed = 3;
+  sim::SimRobot robot(sim_config);
+  PredictionSequenceConfig config;
+  config.steps = 3;
+  config.samples = 4;
+  config.policy.shifts = false;
+  config.policy.empty_below_reward = 0.0;  // the untrained M's rewards are arbitrary
+  config.policy.maps.rotations = 2;
+  const PredictionSequence sequence =
+      predict_sequence(robot, ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 1),
+                       TransitionModelHandle::create(TransitionModelConfig::tiny(TransitionArchitecture::bicycle), 2), config);
+  ASSERT_EQ(sequence.steps.size(), 3u);
+  EXPECT_EQ(sequence.steps[0].sigma_a, 0.0) << "no uncertainty before the first prediction";
+  for (const PredictionStep& s : sequence.steps) {
+    EXPECT_NE(s.predicted.data(), sequence.measured.data());
+    EXPECT_GT(s.max_sigma_m, 0.0);
+    EXPECT_GT(s.l1_mm, 0.0);
+  }
+  // Sigma^2 only grows between measurements.
+  for (std::size_t p = 0; p < sequence.steps[0].variance_m2.size(); ++p) {
+    ASSERT_LE(sequence.steps[0].variance_m2[p], sequence.steps[2].variance_m2[p]);
+  }
+  const nlohmann::json json = sequence.to_json();
+  EXPECT_EQ(json.at("steps").size(), 3u);
+  EXPECT_TRUE(json.at("steps").at(1).contains("sigma_a"));
+  const RgbImage picture = sequence.picture();
+  EXPECT_EQ(picture.width, 4 * sequence.measured.width() + 3 * 2);
 }
 
 }  // namespace

@@ -20,27 +20,6 @@ std::vector<float> window_depths(const std::vector<float>& values, std::size_t i
   return w;
 }
 
-// Rows of the grid: successful grasps, failed grasps and shifts, spread over the pairs, in that order.
-std::vector<std::size_t> grid_rows(const TransitionPairs& pairs, int count) {
-  std::vector<std::size_t> success, failure, shift;
-  for (std::size_t i = 0; i < pairs.size(); ++i) {
-    const bool is_shift = pairs.primitive[i] >= grasp_primitive_count;
-    (is_shift ? shift : pairs.reward[i] >= success_reward_threshold ? success : failure).push_back(i);
-  }
-  const auto n = static_cast<std::size_t>(std::max(0, count));
-  const std::size_t n_shift = std::min(shift.size(), n / 4);
-  const std::size_t n_failure = std::min(failure.size(), n / 4);
-  const std::size_t n_success = std::min(success.size(), n - n_shift - n_failure);
-  std::vector<std::size_t> rows;
-  const auto take = [&](const std::vector<std::size_t>& from, std::size_t k) {
-    for (std::size_t j = 0; j < k; ++j) rows.push_back(from[j * from.size() / k]);
-  };
-  take(success, n_success);
-  take(failure, n_failure);
-  take(shift, n_shift);
-  return rows;
-}
-
 }  // namespace
 
 nlohmann::json TransitionEvalResult::to_json() const {
@@ -73,7 +52,7 @@ TransitionEvalResult evaluate_transition_models(const TransitionPairs& held_out,
   std::vector<TransitionPredictor> predictors;
   for (const auto& m : models) predictors.emplace_back(m.model, config.samples, config.seed);
 
-  const std::vector<std::size_t> rows = grid_rows(held_out, config.grid_examples);
+  const std::vector<std::size_t> rows = representative_pairs(held_out, config.grid_examples);
   std::vector<TransitionGridExample> examples;
   const auto timed = [&](std::size_t k, auto&& predict) {
     const auto start = std::chrono::steady_clock::now();

@@ -35,6 +35,26 @@ TransitionPairs TransitionPairs::subset(const std::vector<std::int64_t>& indices
   return out;
 }
 
+std::vector<std::size_t> representative_pairs(const TransitionPairs& pairs, int count) {
+  std::vector<std::size_t> success, failure, shift;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const bool is_shift = pairs.primitive[i] >= grasp_primitive_count;
+    (is_shift ? shift : pairs.reward[i] >= 0.5f ? success : failure).push_back(i);
+  }
+  const auto n = static_cast<std::size_t>(std::max(0, count));
+  const std::size_t n_shift = std::min(shift.size(), n / 4);
+  const std::size_t n_failure = std::min(failure.size(), n / 4);
+  const std::size_t n_success = std::min(success.size(), n - n_shift - n_failure);
+  std::vector<std::size_t> rows;
+  const auto take = [&](const std::vector<std::size_t>& from, std::size_t k) {
+    for (std::size_t j = 0; j < k; ++j) rows.push_back(from[j * from.size() / k]);
+  };
+  take(success, n_success);
+  take(failure, n_failure);
+  take(shift, n_shift);
+  return rows;
+}
+
 std::vector<float> transition_window(const OrthographicImage& image, const Pose& action_pose,
                                      const TransitionModelConfig& config) {
   std::vector<float> window = crop_window(image, action_window_pose(image, action_pose), transition_window_side_m,

@@ -321,10 +321,7 @@ void write_grid(const TransitionModelHandle& handle, const TransitionPairs& vali
   const TransitionModelConfig& c = handle.config();
   TransitionPredictor predictor(handle, std::max(2, config.grid_samples), config.seed);
   std::vector<TransitionGridExample> examples;
-  const std::size_t n = std::min<std::size_t>(validation.size(), static_cast<std::size_t>(config.grid_examples));
-  // Spread the examples over the validation set (it is in collection order).
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::size_t i = k * validation.size() / n;
+  for (const std::size_t i : representative_pairs(validation, config.grid_examples)) {
     const auto window = [&](const std::vector<float>& values) {
       std::vector<float> w(values.begin() + static_cast<std::ptrdiff_t>(i * window_values),
                            values.begin() + static_cast<std::ptrdiff_t>((i + 1) * window_values));

@@ -29,6 +29,10 @@ struct TransitionPairs {
   TransitionPairs subset(const std::vector<std::int64_t>& indices) const;
 };
 
+// Indices of up to `count` pairs for pictures: successful grasps (reward >= 0.5) first, then failed
+// grasps and shifts (a quarter each at most), each spread evenly over the pairs.
+std::vector<std::size_t> representative_pairs(const TransitionPairs& pairs, int count);
+
 // The before or after window of an action, as T sees it.
 std::vector<float> transition_window(const OrthographicImage& image, const Pose& action_pose,
                                      const TransitionModelConfig& config);

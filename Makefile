@@ -16,11 +16,16 @@ build: deps $(BUILD_DIR)/CMakeCache.txt
 	cmake --build $(BUILD_DIR) -j$(JOBS)
 
 # Main job: the Box and Blocks Test (40 cubes, 120 s of robot time) with the heuristic and with the
-# learned `single` policy on the shipped manipulation model.
+# learned `single` policy on the shipped manipulation model; then four actions predicted ahead from one
+# image with the shipped transition model, compared with the true images (picture: predict-sequence.png).
 demo: build
 	$(BUILD_DIR)/src/cli/pickahead run --policy heuristic --objects blocks --count 40 --seed 1 --duration 120
 	@if [ -f models/manipulation.pt ]; then \
 	  $(BUILD_DIR)/src/cli/pickahead run --policy single --model models/manipulation.pt --objects blocks --count 40 --seed 1 --duration 120; \
+	fi
+	@if [ -f models/manipulation.pt ] && [ -f models/transition-bicycle.pt ]; then \
+	  $(BUILD_DIR)/src/cli/pickahead predict --model models/manipulation.pt --transition models/transition-bicycle.pt \
+	    --objects mixed --count 25 --seed 1 --steps 4 --out predict-sequence.png; \
 	fi
 
 test: build

@@ -260,7 +260,8 @@ int eval_transition_command(const std::string& db, const std::vector<std::string
     std::ofstream(std::filesystem::path(out) / "transition-eval.json") << result.to_json().dump(2) << "\n";
     std::string labels;
     for (const auto& l : result.grid.column_labels) labels += (labels.empty() ? "" : " | ") + l;
-    std::printf("wrote %s (columns: %s) and transition-eval.json\n", grid.c_str(), labels.c_str());
+    std::printf("wrote %s (columns: %s; sigma blue 0 to red %.1f mm) and transition-eval.json\n", grid.c_str(),
+                labels.c_str(), 1000 * result.grid_sigma_max_m);
   }
   if (json) std::cout << result.to_json().dump() << std::endl;
   return 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <stdexcept>
 
 #include "pickahead/agent/transition_predictor.hpp"
@@ -29,7 +30,7 @@ nlohmann::json TransitionEvalResult::to_json() const {
     m["ms_per_prediction"] = ms_per_prediction[k];
     models[names[k]] = m;
   }
-  return {{"pairs", pairs}, {"models", models}};
+  return {{"pairs", pairs}, {"models", models}, {"grid_sigma_max_mm", 1000.0 * grid_sigma_max_m}};
 }
 
 TransitionEvalResult evaluate_transition_models(const TransitionPairs& held_out, const std::vector<NamedTransitionModel>& models,
@@ -94,7 +95,24 @@ TransitionEvalResult evaluate_transition_models(const TransitionPairs& held_out,
     result.reports.push_back(accumulators[k].result());
     result.ms_per_prediction.push_back(1000.0 * seconds[k] / static_cast<double>(n + rows.size()));
   }
-  if (!examples.empty()) result.grid = transition_grid(examples, result.names);
+  if (!examples.empty()) {
+    // One sigma scale for the grid, at the 99th percentile of all sigmas shown: a few extreme pixels
+    // (window corners outside the image) would otherwise leave everything else dark blue.
+    std::vector<float> sigmas;
+    for (const auto& e : examples) {
+      for (const auto& o : e.outputs) {
+        for (const float v : o.variance_m2) sigmas.push_back(std::sqrt(v));
+      }
+    }
+    TransitionGridOptions options;
+    if (!sigmas.empty()) {
+      const auto k = static_cast<std::ptrdiff_t>(0.99 * static_cast<double>(sigmas.size() - 1));
+      std::nth_element(sigmas.begin(), sigmas.begin() + k, sigmas.end());
+      if (sigmas[static_cast<std::size_t>(k)] > 0.0f) options.sigma_max_m = sigmas[static_cast<std::size_t>(k)];
+    }
+    result.grid = transition_grid(examples, result.names, options);
+    result.grid_sigma_max_m = options.sigma_max_m.value_or(0.0);
+  }
   return result;
 }
 

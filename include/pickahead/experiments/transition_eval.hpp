@@ -36,6 +36,7 @@ struct TransitionEvalResult {
   std::vector<TransitionMetricsReport> reports; // per name
   std::vector<double> ms_per_prediction;        // per name: wall time of one window prediction (N samples)
   TransitionGrid grid;
+  double grid_sigma_max_m = 0.0;                // sigma shown red in the grid (99th percentile of its sigmas)
 
   // {"pairs": n, "models": {name: to_json(report) + "ms_per_prediction"}}
   nlohmann::json to_json() const;

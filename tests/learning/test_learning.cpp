@@ -12,6 +12,7 @@
 #include <random>
 #include <thread>
 
+#include "learning_test_util.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/learning/collector.hpp"
 #include "pickahead/learning/manipulation_training.hpp"
@@ -19,12 +20,7 @@
 namespace pickahead {
 namespace {
 
-std::filesystem::path fresh_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("pickahead_learning_" + name + "_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+std::filesystem::path fresh_dir(const std::string& name) { return fresh_test_dir(name); }
 
 // Windows with a bright 10 px square in the centre are successful grasps, empty windows are not.
 TrainingSet synthetic_set(int n, std::uint64_t seed) {

@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pickahead/agent/transition_predictor.hpp"
+#include "learning_test_util.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/experiments/prediction_sequence.hpp"
 #include "pickahead/sim/sim_robot.hpp"
@@ -23,12 +24,7 @@
 namespace pickahead {
 namespace {
 
-std::filesystem::path fresh_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("pickahead_transition_" + name + "_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+std::filesystem::path fresh_dir(const std::string& name) { return fresh_test_dir("transition_" + name); }
 
 constexpr double floor_depth_m = 0.35;
 constexpr double cube_depth_m = 0.325;  // a 2.5 cm cube on the floor

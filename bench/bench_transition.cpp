@@ -2,6 +2,7 @@
 // 64 x 64 window in one batched pass, sigma_s^2 (eq. 5), and patching the window and the variance into
 // the bin image (eq. 2, 7). With models/transition-bicycle.pt when it exists (else the default
 // architecture, freshly initialised: the same cost). Arg: N.
+// BM_TransitionGenerator: the generator alone on a batch of N (nearly all of the above).
 // BM_PredictionStep: one whole step of the predict-instead-of-measure loop (DESIGN §5.6): T with N = 20
 // + patching, M's reward maps over 16 rotations on the predicted image, and the exact lower-confidence-
 // bound choice with sigma_a (eq. 6, 8).
@@ -54,6 +55,20 @@ void BM_TransitionPrediction(benchmark::State& state) {
                  std::to_string(scene.transition.config().generator_width));
 }
 BENCHMARK(BM_TransitionPrediction)->Arg(20)->Unit(benchmark::kMillisecond);
+
+// The generator alone on a batch of N windows (the part of BM_TransitionPrediction in the network).
+void BM_TransitionGenerator(benchmark::State& state) {
+  const PredictionScene& scene = prediction_scene();
+  const TransitionModelConfig& config = scene.transition.config();
+  const auto n = static_cast<std::size_t>(state.range(0));
+  TransitionBatch batch;
+  batch.before.assign(n * transition_window_px * transition_window_px, -0.3f);
+  batch.primitive.assign(n, 1);
+  batch.reward.assign(n, 1.0f);
+  if (config.uses_latent()) batch.z.assign(n * static_cast<std::size_t>(config.latent_size), 0.5f);
+  for (auto _ : state) benchmark::DoNotOptimize(scene.transition.generate(batch));
+}
+BENCHMARK(BM_TransitionGenerator)->Arg(20)->Unit(benchmark::kMillisecond);
 
 void BM_PredictionStep(benchmark::State& state) {
   const PredictionScene& scene = prediction_scene();

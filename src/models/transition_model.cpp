@@ -260,7 +260,7 @@ std::vector<float> TransitionModelHandle::generate(const TransitionBatch& batch)
                                 std::to_string(n * window_values) + "), " + std::to_string(batch.z.size()) +
                                 " latent values (expected " + std::to_string(z_values) + ")");
   }
-  c10::InferenceMode inference;  // cheaper than NoGradGuard: no version counters, no views tracked
+  c10::InferenceMode inference;  // no autograd bookkeeping at all (measured: as fast as NoGradGuard here)
   TransitionModel& model = impl_->model;
   const bool was_training = model->is_training();
   model->eval();

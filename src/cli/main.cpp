@@ -550,16 +550,11 @@ int main(int argc, char** argv) {
         ConfigReader reader(json, "transition_training");
         from_file.read(reader);
         reader.reject_unknown_fields();
-        if (train_t->count("--epochs") == 0) transition_training.epochs = from_file.epochs;
-        if (train_t->count("--steps-per-epoch") == 0) transition_training.max_steps_per_epoch = from_file.max_steps_per_epoch;
-        if (train_t->count("--batch") == 0) transition_training.batch_size = from_file.batch_size;
-        if (train_t->count("--seed") == 0) transition_training.seed = from_file.seed;
-        const auto keep = transition_training;
+        if (train_t->count("--epochs")) from_file.epochs = transition_training.epochs;
+        if (train_t->count("--steps-per-epoch")) from_file.max_steps_per_epoch = transition_training.max_steps_per_epoch;
+        if (train_t->count("--batch")) from_file.batch_size = transition_training.batch_size;
+        if (train_t->count("--seed")) from_file.seed = transition_training.seed;
         transition_training = from_file;
-        transition_training.epochs = keep.epochs;
-        transition_training.max_steps_per_epoch = keep.max_steps_per_epoch;
-        transition_training.batch_size = keep.batch_size;
-        transition_training.seed = keep.seed;
       }
       if (transition_output.grid_directory.empty()) transition_output.grid_directory = transition_output.model_path + "-grids";
       transition_output.provenance.dataset_id = transition_db;

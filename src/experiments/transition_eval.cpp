@@ -12,13 +12,10 @@ namespace pickahead {
 
 namespace {
 
-constexpr std::size_t window_values = transition_window_px * transition_window_px;
-
-std::vector<float> window_depths(const std::vector<float>& values, std::size_t i, const TransitionModelConfig& config) {
-  std::vector<float> w(values.begin() + static_cast<std::ptrdiff_t>(i * window_values),
-                       values.begin() + static_cast<std::ptrdiff_t>((i + 1) * window_values));
-  to_depths(w, config);
-  return w;
+// A window of T's values in depths (m).
+std::vector<float> in_depths(std::vector<float> window, const TransitionModelConfig& config) {
+  to_depths(window, config);
+  return window;
 }
 
 }  // namespace
@@ -62,8 +59,8 @@ TransitionEvalResult evaluate_transition_models(const TransitionPairs& held_out,
     return out;
   };
   const auto evaluate = [&](std::size_t i, TransitionGridExample* example) {
-    const std::vector<float> before = window_depths(held_out.before, i, value_range);
-    const std::vector<float> after = window_depths(held_out.after, i, value_range);
+    const std::vector<float> before = in_depths(held_out.before_window(i), value_range);
+    const std::vector<float> after = in_depths(held_out.after_window(i), value_range);
     const auto primitive = static_cast<Primitive>(held_out.primitive[i]);
     const double reward = held_out.reward[i];
     std::vector<PredictorOutput> outputs;

@@ -16,21 +16,18 @@ void TransitionPairs::append(const std::vector<float>& before_window, const std:
   action_id.push_back(action);
 }
 
-TransitionPairs TransitionPairs::subset(const std::vector<std::int64_t>& indices) const {
+std::vector<float> TransitionPairs::window(const std::vector<float>& windows, std::size_t i) {
   constexpr std::size_t values = transition_window_px * transition_window_px;
+  return {windows.begin() + static_cast<std::ptrdiff_t>(i * values),
+          windows.begin() + static_cast<std::ptrdiff_t>((i + 1) * values)};
+}
+
+TransitionPairs TransitionPairs::subset(const std::vector<std::int64_t>& indices) const {
   TransitionPairs out;
-  out.before.reserve(indices.size() * values);
-  out.after.reserve(indices.size() * values);
   for (const std::int64_t i : indices) {
     const auto k = static_cast<std::size_t>(i);
-    out.before.insert(out.before.end(), before.begin() + static_cast<std::ptrdiff_t>(k * values),
-                      before.begin() + static_cast<std::ptrdiff_t>((k + 1) * values));
-    out.after.insert(out.after.end(), after.begin() + static_cast<std::ptrdiff_t>(k * values),
-                     after.begin() + static_cast<std::ptrdiff_t>((k + 1) * values));
-    out.primitive.push_back(primitive[k]);
-    out.reward.push_back(reward[k]);
-    out.episode.push_back(episode[k]);
-    out.action_id.push_back(action_id[k]);
+    out.append(before_window(k), after_window(k), static_cast<Primitive>(primitive[k]), reward[k], episode[k],
+               action_id[k]);
   }
   return out;
 }

@@ -322,13 +322,10 @@ void write_grid(const TransitionModelHandle& handle, const TransitionPairs& vali
   TransitionPredictor predictor(handle, std::max(2, config.grid_samples), config.seed);
   std::vector<TransitionGridExample> examples;
   for (const std::size_t i : representative_pairs(validation, config.grid_examples)) {
-    const auto window = [&](const std::vector<float>& values) {
-      std::vector<float> w(values.begin() + static_cast<std::ptrdiff_t>(i * window_values),
-                           values.begin() + static_cast<std::ptrdiff_t>((i + 1) * window_values));
-      to_depths(w, c);
-      return w;
-    };
-    TransitionGridExample example{window(validation.before), window(validation.after), {}};
+    std::vector<float> before = validation.before_window(i), after = validation.after_window(i);
+    to_depths(before, c);
+    to_depths(after, c);
+    TransitionGridExample example{std::move(before), std::move(after), {}};
     const TransitionPrediction prediction =
         predictor.predict(example.before_m, static_cast<Primitive>(validation.primitive[i]), validation.reward[i]);
     example.outputs.push_back({prediction.most_probable, prediction.variance_m2});

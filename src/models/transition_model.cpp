@@ -232,12 +232,12 @@ TransitionModelHandle TransitionModelHandle::load(const std::string& path) {
 }
 
 TransitionModelHandle TransitionModelHandle::load(const std::string& path, TransitionArchitecture expected) {
-  const TransitionMetadata metadata = read_transition_metadata(path);
-  if (metadata.config.architecture != expected) {
-    throw std::runtime_error(path + ": a " + to_string(metadata.config.architecture) + " transition model, expected " +
+  TransitionModelHandle handle = load(path);
+  if (handle.config().architecture != expected) {
+    throw std::runtime_error(path + ": a " + to_string(handle.config().architecture) + " transition model, expected " +
                              to_string(expected));
   }
-  return load(path);
+  return handle;
 }
 
 void TransitionModelHandle::save(const std::string& path, TransitionMetadata metadata) const {

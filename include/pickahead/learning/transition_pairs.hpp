@@ -25,8 +25,14 @@ struct TransitionPairs {
   std::size_t size() const { return reward.size(); }
   void append(const std::vector<float>& before_window, const std::vector<float>& after_window, Primitive p,
               double reward_value, std::int64_t episode_id, std::int64_t action);
+  // Pair i's windows (a copy of its 64 x 64 values).
+  std::vector<float> before_window(std::size_t i) const { return window(before, i); }
+  std::vector<float> after_window(std::size_t i) const { return window(after, i); }
   // The pairs at `indices`, in that order.
   TransitionPairs subset(const std::vector<std::int64_t>& indices) const;
+
+ private:
+  static std::vector<float> window(const std::vector<float>& windows, std::size_t i);
 };
 
 // Indices of up to `count` pairs for pictures: successful grasps (reward >= 0.5) first, then failed

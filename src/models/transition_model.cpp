@@ -30,6 +30,66 @@ torch::Tensor with_condition(const torch::Tensor& x, const torch::Tensor& condit
   return torch::cat({x, map}, 1);
 }
 
+// Output pixel (2i + ry, 2j + rx) of a 4 x 4 stride-2 transposed convolution with padding 1 sums input
+// (i + dy - 1, j + dx - 1) times tap (ry + 3 - 2 dy, rx + 3 - 2 dx) for the taps inside the kernel: each
+// output phase is a 3 x 3 kernel with one zero row and column.
+torch::Tensor phase_tap_index() {
+  // Entry ry * 3 + dy: the kernel row of phase ry at 3 x 3 offset dy, or 4 (a zero row) when none.
+  // A normal tensor even when first built in InferenceMode: training saves it for backward.
+  const c10::InferenceMode normal_tensors(false);
+  std::vector<int64_t> index;
+  for (int phase = 0; phase < 2; ++phase) {
+    for (int offset = 0; offset < 3; ++offset) {
+      const int tap = phase + 3 - 2 * offset;
+      index.push_back(tap >= 0 && tap < kernel ? tap : kernel);
+    }
+  }
+  return torch::tensor(index, torch::kLong);
+}
+
+}  // namespace
+
+PhaseKernel phase_kernel(const torch::nn::ConvTranspose2dImpl& up) {
+  const auto& o = up.options;
+  const auto square = [](const auto& a, int64_t v) { return a->at(0) == v && a->at(1) == v; };
+  const auto* padding = c10::get_if<torch::ExpandingArray<2>>(&o.padding());
+  TORCH_CHECK(square(o.kernel_size(), kernel) && square(o.stride(), 2) && padding != nullptr && square(*padding, 1) &&
+                  square(o.output_padding(), 0) && square(o.dilation(), 1) && o.groups() == 1 && up.bias.defined(),
+              "phase_kernel: expected a 4 x 4 transposed convolution with stride 2, padding 1 and a bias");
+  static const torch::Tensor taps = phase_tap_index();
+  const torch::Tensor& w = up.weight;  // [in, out, 4, 4]
+  const int64_t in = w.size(0);
+  const int64_t out = w.size(1);
+  const torch::Tensor padded = torch::constant_pad_nd(w, {0, 1, 0, 1});  // [in, out, 5, 5], row/col 4 zero
+  PhaseKernel phases;
+  phases.weight = padded.index_select(2, taps).index_select(3, taps)  // [in, out, 2*3, 2*3]
+                      .view({in, out, 2, 3, 2, 3})
+                      .permute({1, 2, 4, 0, 3, 5})  // [out, ry, rx, in, dy, dx]
+                      .reshape({out * 4, in, 3, 3});
+  phases.bias = up.bias.repeat_interleave(4);
+  return phases;
+}
+
+torch::Tensor upsample_by_phases(const PhaseKernel& phases, const torch::Tensor& x) {
+  return torch::pixel_shuffle(torch::conv2d(x, phases.weight, phases.bias, 1, 1), 2);
+}
+
+const PhaseKernel& UNetGeneratorImpl::inference_kernel(std::size_t level) {
+  const torch::Tensor& weight = up_[level]->weight;
+  InferenceKernel& cached = inference_kernels_[level];
+  // The version counter moves with every in-place update (optimizer steps, load).
+  if (!cached.phases.weight.defined() || cached.weight_version != weight._version() ||
+      cached.bias_version != up_[level]->bias._version() || cached.weight_data != weight.data_ptr()) {
+    cached.phases = phase_kernel(*up_[level]);
+    cached.weight_version = weight._version();
+    cached.bias_version = up_[level]->bias._version();
+    cached.weight_data = weight.data_ptr();
+  }
+  return cached.phases;
+}
+
+namespace {
+
 int level_width(const TransitionModelConfig& config, int level) {
   return config.generator_width * std::min(1 << level, 8);
 }
@@ -75,6 +135,7 @@ UNetGeneratorImpl::UNetGeneratorImpl(const TransitionModelConfig& config) : conf
         "up" + std::to_string(i),
         torch::nn::ConvTranspose2d(torch::nn::ConvTranspose2dOptions(in, out, kernel).stride(2).padding(1))));
   }
+  inference_kernels_.resize(static_cast<std::size_t>(levels));
 }
 
 torch::Tensor UNetGeneratorImpl::forward(const torch::Tensor& before, const torch::Tensor& condition, bool keep_dropout) {
@@ -92,7 +153,9 @@ torch::Tensor UNetGeneratorImpl::forward(const torch::Tensor& before, const torc
   torch::Tensor y = skips.back();
   for (int i = levels - 1; i >= 0; --i) {
     const torch::Tensor input = i == levels - 1 ? y : torch::cat({y, skips[static_cast<std::size_t>(i)]}, 1);
-    y = up_[static_cast<std::size_t>(i)]->forward(torch::relu(input));
+    const auto level = static_cast<std::size_t>(i);
+    y = torch::GradMode::is_enabled() ? upsample_by_phases(phase_kernel(*up_[level]), torch::relu(input))
+                                      : upsample_by_phases(inference_kernel(level), torch::relu(input));
     if (i == 0) return torch::tanh(y);
     y = instance_norm(y);
     if (dropout_on) y = torch::dropout(y, config_.dropout, /*train=*/true);

@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <random>
 
 #include "pickahead/models/manipulation_model.hpp"
 #include "pickahead/models/transition_model.hpp"
@@ -19,6 +20,63 @@ torch::Tensor object_window() {
   torch::Tensor w = torch::full({1, 1, 64, 64}, -0.4f);
   w.index_put_({0, 0, torch::indexing::Slice(24, 40), torch::indexing::Slice(24, 40)}, 0.2f);
   return w;
+}
+
+// The generator's up levels: the phase form equals ConvTranspose2d, values and weight gradients, for
+// random widths, sizes and weights (fixed seed).
+TEST(TransitionModel, UpsampleByPhasesEqualsTransposedConvolution) {
+  torch::manual_seed(7);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> channels(1, 24);
+  std::uniform_int_distribution<int> side(1, 20);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int in = channels(rng);
+    const int out = channels(rng);
+    const int h = side(rng);
+    const int w = side(rng);
+    torch::nn::ConvTranspose2d up(torch::nn::ConvTranspose2dOptions(in, out, 4).stride(2).padding(1));
+    const auto x = torch::randn({2, in, h, w});
+    const auto expected = up->forward(x);
+    const auto found = upsample_by_phases(phase_kernel(*up), x);
+    ASSERT_EQ(found.sizes(), expected.sizes()) << "in " << in << " out " << out << " size " << h << " x " << w;
+    EXPECT_LT((found - expected).abs().max().item<float>(), 1e-5f) << "in " << in << " out " << out;
+
+    const auto probe = torch::randn_like(expected);
+    const auto expected_grad = torch::autograd::grad({(up->forward(x) * probe).sum()}, {up->weight, up->bias});
+    const auto found_grad = torch::autograd::grad({(upsample_by_phases(phase_kernel(*up), x) * probe).sum()}, {up->weight, up->bias});
+    for (std::size_t i = 0; i < 2; ++i) {
+      EXPECT_LT((found_grad[i] - expected_grad[i]).abs().max().item<float>(), 1e-4f) << "parameter " << i;
+    }
+  }
+  torch::nn::ConvTranspose2d other(torch::nn::ConvTranspose2dOptions(2, 2, 3).stride(2).padding(1));
+  EXPECT_THROW(phase_kernel(*other), c10::Error);
+}
+
+// Inference reuses the phase kernels; an optimizer step or a load must not leave them stale.
+TEST(TransitionModel, InferenceFollowsWeightUpdates) {
+  torch::manual_seed(3);
+  TransitionModel model(TransitionModelConfig::tiny(TransitionArchitecture::bicycle));
+  const auto before = torch::rand({2, 1, 64, 64}) * 2 - 1;
+  const auto condition = torch::cat({transition_condition(torch::tensor({1, 4}), torch::tensor({1.0f, 0.0f})),
+                                     torch::randn({2, model->config().latent_size})},
+                                    1);
+  const auto with_grad = [&] { return model->generator->forward(before, condition).detach(); };
+  const auto without_grad = [&] {
+    torch::NoGradGuard no_grad;
+    return model->generator->forward(before, condition);
+  };
+  EXPECT_TRUE(torch::allclose(without_grad(), with_grad(), 1e-5, 1e-5));
+  torch::optim::Adam optimizer(model->generator->parameters(), torch::optim::AdamOptions(0.1));
+  (model->generator->forward(before, condition) - 0.5).abs().mean().backward();
+  optimizer.step();
+  const auto updated = with_grad();
+  EXPECT_TRUE(torch::allclose(without_grad(), updated, 1e-5, 1e-5));
+  {
+    torch::NoGradGuard no_grad;
+    for (auto& p : model->generator->parameters()) p.mul_(0.5);
+  }
+  EXPECT_FALSE(torch::allclose(without_grad(), updated, 1e-3, 1e-3));
+  EXPECT_TRUE(torch::allclose(without_grad(), with_grad(), 1e-5, 1e-5));
 }
 
 TEST(TransitionModel, ShapesOfEveryNetwork) {

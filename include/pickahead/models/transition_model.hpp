@@ -17,6 +17,18 @@
 
 namespace pickahead {
 
+// up(x) for a ConvTranspose2d with a 4 x 4 kernel, stride 2 and padding 1, computed as one 3 x 3
+// convolution (padding 1) to the four output phases and pixel_shuffle: the same sums, but in LibTorch
+// 1.13's oneDNN convolution instead of its transposed path (im2col + col2im), which is 2-4x slower for
+// the generator's levels. phase_kernel is differentiable in up's parameters, so training and model files
+// stay those of the ConvTranspose2d.
+struct PhaseKernel {
+  torch::Tensor weight;  // [4 out, in, 3, 3], output channel 4 o + 2 ry + rx: phase (ry, rx) of channel o
+  torch::Tensor bias;    // [4 out]
+};
+PhaseKernel phase_kernel(const torch::nn::ConvTranspose2dImpl& up);
+torch::Tensor upsample_by_phases(const PhaseKernel& phases, const torch::Tensor& x);
+
 // U-Net generator (pix2pix's, with BicycleGAN's condition injection). Level i (0-based) is a 4 x 4
 // stride-2 convolution to width * min(2^i, 8) channels; the decoder mirrors it with transposed
 // convolutions and skip connections. LeakyReLU 0.2 down, ReLU up, instance normalisation everywhere but
@@ -33,6 +45,16 @@ struct UNetGeneratorImpl : torch::nn::Module {
   TransitionModelConfig config_;
   std::vector<torch::nn::Conv2d> down_;
   std::vector<torch::nn::ConvTranspose2d> up_;
+
+  // Without grad mode the phase kernels are reused until the weights change.
+  struct InferenceKernel {
+    PhaseKernel phases;
+    int64_t weight_version = 0;
+    int64_t bias_version = 0;
+    const void* weight_data = nullptr;
+  };
+  const PhaseKernel& inference_kernel(std::size_t level);
+  std::vector<InferenceKernel> inference_kernels_;
 };
 TORCH_MODULE(UNetGenerator);
 

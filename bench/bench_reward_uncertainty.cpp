@@ -103,5 +103,18 @@ void BM_RewardUncertainty(benchmark::State& state) {
 }
 BENCHMARK(BM_RewardUncertainty)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
+// The reward maps themselves (agent/reward_maps.hpp) with the shipped M over the same image: 16
+// rotations, every cell inside the image (the lower bound of any sigma_a for all cells, which needs at
+// least this one pass of M).
+void BM_RewardMaps(benchmark::State& state) {
+  const UncertaintyScene& scene = uncertainty_scene();
+  RewardMaps maps;
+  for (auto _ : state) maps = compute_reward_maps(scene.model, scene.image, scene.maps_config);
+  state.counters["canvas_px"] = maps.geometry.canvas_px;
+  state.counters["forward_ms"] = maps.timing.forward_ms;
+  state.counters["resample_ms"] = maps.timing.resample_ms;
+}
+BENCHMARK(BM_RewardMaps)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 }  // namespace pickahead

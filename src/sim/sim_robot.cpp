@@ -24,6 +24,8 @@ namespace {
 constexpr double gravity_m_per_s2 = 9.81;
 constexpr double park_x_m = 0.0, park_y_m = 0.6, park_z_m = 0.3;  // out of every camera view
 constexpr double finger_squeeze_m = -0.005;  // commanded past closed so the fingers keep squeezing
+constexpr double finger_rest_speed_m_per_s = 0.01;  // a closing finger slower than this has stopped
+constexpr double resting_check_s = 0.04;  // after the lift: objects slow at both ends of this pause sleep
 
 // MuJoCo reports errors through a global callback; turn them into exceptions on this thread and keep
 // warnings out of MUJOCO_LOG.TXT (blow-ups are detected from mjData's warning counters instead).
@@ -152,6 +154,46 @@ struct SimRobot::World {
       double nearest = 1e9;
       for (const auto& c : centers) nearest = std::min(nearest, std::hypot(p[0] - c[0], p[1] - c[1]));
       set_asleep(i, nearest > radius + objects[i].bounding_radius_m && object_speed(i) < rest_speed);
+    }
+  }
+
+  // Objects slower than rest_speed now (1) or not (0).
+  std::vector<std::uint8_t> slow_objects(double rest_speed) const {
+    std::vector<std::uint8_t> slow(objects.size(), 0);
+    for (std::size_t i = 0; i < objects.size(); ++i) slow[i] = object_speed(i) < rest_speed ? 1 : 0;
+    return slow;
+  }
+
+  // Puts to sleep every object at rest that the gripper does not hold. Objects linked to the gripper by
+  // a chain of contacts (what it holds, and whatever lies on that) stay awake, so nothing sleeps in the
+  // air. Once the gripper has lifted out of a pile, the pile's objects near the grasp need no simulating
+  // unless something moving touches them (step() wakes them then): carrying over a bin of 40 cubes
+  // costs about half as much per step. slow_before: slow_objects() some steps earlier; an object must
+  // be slow at both times (not at the top of a bounce, as in settle()).
+  void sleep_all_but_held(double rest_speed, const std::vector<std::uint8_t>& slow_before) {
+    std::vector<std::uint8_t> held(objects.size(), 0);
+    std::vector<int> frontier;
+    const auto hold = [&](int object) {
+      if (object < 0 || held[static_cast<std::size_t>(object)] != 0) return;
+      held[static_cast<std::size_t>(object)] = 1;
+      frontier.push_back(object);
+    };
+    for (int c = 0; c < data->ncon; ++c) {
+      const int g1 = data->contact[c].geom1, g2 = data->contact[c].geom2;
+      if (model->geom_group[g1] == group_gripper) hold(geom_object[g2]);
+      if (model->geom_group[g2] == group_gripper) hold(geom_object[g1]);
+    }
+    while (!frontier.empty()) {
+      const int carrier = frontier.back();
+      frontier.pop_back();
+      for (int c = 0; c < data->ncon; ++c) {
+        const int o1 = geom_object[data->contact[c].geom1], o2 = geom_object[data->contact[c].geom2];
+        if (o1 == carrier) hold(o2);
+        if (o2 == carrier) hold(o1);
+      }
+    }
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      if (held[i] == 0 && slow_before[i] != 0 && object_speed(i) < rest_speed) set_asleep(i, true);
     }
   }
 
@@ -317,6 +359,17 @@ class Stepper {
   void once() {
     if (!w_.step(physics_)) throw BlowUp{};
     ++steps_;
+    if (sleep_countdown_ > 0 && --sleep_countdown_ == 0) {
+      w_.sleep_all_but_held(physics_.settle_speed_m_per_s, slow_before_);
+    }
+  }
+
+  // In `seconds`, puts to sleep the objects that are slow then and now and not held (sleep_all_but_held).
+  // A pause this long tells resting objects from ones that just begin to tip over (a 0.01 s pause let
+  // one sleep that then fell 4 mm when woken).
+  void sleep_resting_objects_in(double seconds) {
+    slow_before_ = w_.slow_objects(physics_.settle_speed_m_per_s);
+    sleep_countdown_ = std::max(1, static_cast<int>(std::lround(seconds / m_->opt.timestep)));
   }
 
   // Moves the position targets of actuators `act` (with joint qpos addresses `qpos`) linearly to `goal`
@@ -351,9 +404,26 @@ class Stepper {
   mjData* d_;
   const PhysicsConfig& physics_;
   long long& steps_;
+  int sleep_countdown_ = 0;  // steps until sleep_resting_objects_in acts; 0 = nothing pending
+  std::vector<std::uint8_t> slow_before_;
 };
 
 }  // namespace
+
+double SimRobot::settle_all_awake() {
+  auto& w = *world_;
+  const std::vector<ObjectState> before = objects();
+  const std::vector<char> slept = w.asleep;
+  w.wake_all();
+  settle();
+  const std::vector<ObjectState> after = objects();
+  double largest = 0.0;
+  for (std::size_t i = 0; i < before.size(); ++i) {
+    if (slept[i] == 0) continue;
+    largest = std::max(largest, std::hypot(after[i].x - before[i].x, after[i].y - before[i].y, after[i].z - before[i].z));
+  }
+  return largest;
+}
 
 void SimRobot::settle() {
   auto& w = *world_;
@@ -667,11 +737,14 @@ Outcome SimRobot::execute_grasp(const Action& action) {
   const double down[3] = {pose.x, pose.y, pose.z};
   stepper.move(xyz_act, xyz_qpos, down, 3, physics.descend_speed_m_per_s);
 
-  // Close until the fingers stop.
+  // Close until each finger has stopped. (Their sum is no test: squeezing an object, both fingers creep
+  // into the soft contacts at about 5.6 mm/s each, which kept a grasp waiting the whole 0.2 s.)
   for (int k = 0; k < 2; ++k) w.data->ctrl[w.act_finger[k]] = finger_squeeze_m;
   stepper.run(0.02);
   for (int s = 0; s < static_cast<int>(0.2 / w.model->opt.timestep); ++s) {
-    if (std::abs(w.data->qvel[w.finger_dof[0]]) + std::abs(w.data->qvel[w.finger_dof[1]]) < 0.01) break;
+    if (std::max(std::abs(w.data->qvel[w.finger_dof[0]]), std::abs(w.data->qvel[w.finger_dof[1]])) < finger_rest_speed_m_per_s) {
+      break;
+    }
     stepper.once();
   }
 
@@ -679,6 +752,7 @@ Outcome SimRobot::execute_grasp(const Action& action) {
   const double up[3] = {pose.x, pose.y, physics.lift_height_m};
   stepper.move(xyz_act, xyz_qpos, up, 3, physics.lift_speed_m_per_s, 0.004);
   stepper.run(0.01);
+  stepper.sleep_resting_objects_in(resting_check_s);
 
   Outcome outcome;
   outcome.final_opening_m = w.opening();

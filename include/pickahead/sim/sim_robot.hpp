@@ -59,6 +59,10 @@ class SimRobot final : public Robot {
   // Drops `count` random objects of the set into `bin` (other objects are removed).
   void drop_objects(int bin, ObjectSet set, int count);
   std::vector<ObjectState> objects() const;
+  // Wakes every object (objects at rest away from an action sleep, see PhysicsConfig::awake_radius_m)
+  // and settles; returns the largest displacement of an object that slept, m: shows that nothing sleeps
+  // unsupported.
+  double settle_all_awake();
   int objects_in_bin(int bin) const;
   const SimStatistics& statistics() const { return statistics_; }
   const SimConfig& config() const { return config_; }

@@ -1,6 +1,8 @@
 #include "pickahead/agent/learned_policy.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <stdexcept>
 #include <vector>
 
@@ -13,6 +15,7 @@ namespace {
 constexpr int max_top_n = 10000;
 constexpr int max_attempts = 1000000;
 constexpr int max_height_evaluations_limit = 1000000;
+constexpr int max_remembered_failures = 1000;
 
 struct Candidate {
   float score = 0.0f;
@@ -42,8 +45,8 @@ MapIndex index_of_offset(const RewardMapGeometry& g, std::uint32_t flat) {
 class Validator {
  public:
   Validator(const RewardMaps& maps, const OrthographicImage& image, const BinGeometry& bin, int bin_index,
-            const LearnedPolicyConfig& config)
-      : maps_(maps), image_(image), bin_(bin), bin_index_(bin_index), config_(config) {
+            const LearnedPolicyConfig& config, const std::vector<Action>& failed_grasps)
+      : maps_(maps), image_(image), bin_(bin), bin_index_(bin_index), config_(config), failed_grasps_(failed_grasps) {
     const auto& g = maps.geometry;
     inside_.resize(static_cast<std::size_t>(g.rotations()) * g.rows * g.cols);
     for (int r = 0; r < g.rotations(); ++r) {
@@ -66,6 +69,7 @@ class Validator {
     action.primitive = index.primitive;
     action.bin = bin_index_;
     action.pose.z = 0.0;  // below the wall tops: the geometric check alone
+    if (repeats_failed_grasp(action, failed_grasps_, config_)) return std::nullopt;
     if (fingers_hit_wall(action, bin_, config_.wall_margin_m)) {
       if (height_evaluations_ >= config_.max_height_evaluations) return std::nullopt;
       ++height_evaluations_;
@@ -91,6 +95,7 @@ class Validator {
   const BinGeometry& bin_;
   int bin_index_;
   const LearnedPolicyConfig& config_;
+  const std::vector<Action>& failed_grasps_;
   std::vector<std::uint8_t> inside_;
   int height_evaluations_ = 0;
 };
@@ -201,6 +206,9 @@ void LearnedPolicyConfig::read(ConfigReader& reader) {
   reader.read("wall_margin_m", wall_margin_m, 0.0, 0.05);
   reader.read("max_height_evaluations", max_height_evaluations, 0, max_height_evaluations_limit);
   reader.read("random_attempts", random_attempts, 1, max_attempts);
+  reader.read("failed_grasp_radius_m", failed_grasp_radius_m, 0.0, 0.1);
+  reader.read("failed_grasp_angle_rad", failed_grasp_angle_rad, 0.0, std::numbers::pi / 2);
+  reader.read("remembered_failures", remembered_failures, 0, max_remembered_failures);
   reader.read_object("maps", [&](ConfigReader& r) { maps.read(r); });
 }
 
@@ -209,12 +217,26 @@ double expected_objects(const RewardMaps& maps, int rotation, int v, int u) {
          2.0 * maps.type_probability(rotation, GraspType::two_or_more, v, u);
 }
 
+bool repeats_failed_grasp(const Action& action, const std::vector<Action>& failed_grasps,
+                          const LearnedPolicyConfig& config) {
+  if (config.failed_grasp_radius_m <= 0.0 || !is_grasp(action.primitive)) return false;
+  for (const Action& failed : failed_grasps) {
+    if (failed.bin != action.bin || failed.primitive != action.primitive) continue;
+    if (std::hypot(failed.pose.x - action.pose.x, failed.pose.y - action.pose.y) > config.failed_grasp_radius_m) continue;
+    // Yaw difference modulo a half turn, in [0, pi / 2].
+    const double turn = std::abs(std::remainder(failed.pose.a - action.pose.a, std::numbers::pi));
+    if (turn <= config.failed_grasp_angle_rad) return true;
+  }
+  return false;
+}
+
 std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const OrthographicImage& image,
                                                const BinGeometry& bin, int bin_index,
-                                               const LearnedPolicyConfig& config, std::mt19937_64& rng) {
+                                               const LearnedPolicyConfig& config, std::mt19937_64& rng,
+                                               const std::vector<Action>& failed_grasps) {
   const auto& g = maps.geometry;
   if (g.rotations() == 0 || g.rows == 0 || g.cols == 0) return std::nullopt;
-  Validator validator(maps, image, bin, bin_index, config);
+  Validator validator(maps, image, bin, bin_index, config, failed_grasps);
   const int wanted = config.selection == ActionSelection::top_n ? std::max(1, config.top_n) : 1;
 
   // Step 2: the best valid grasp (by reward) and shift.
@@ -311,9 +333,26 @@ std::string LearnedPolicy::name() const {
 std::optional<Action> LearnedPolicy::choose(const OrthographicImage& image, const BinGeometry& bin, int bin_index,
                                             std::mt19937_64& rng) {
   last_maps_ = compute_reward_maps(model_, image, config_.maps);
-  last_decision_ = choose_from_maps(last_maps_, image, bin, bin_index, config_, rng);
+  last_decision_ = choose_from_maps(last_maps_, image, bin, bin_index, config_, rng, failed_grasps_);
   if (!last_decision_) return std::nullopt;
   return last_decision_->action;
+}
+
+void LearnedPolicy::observe(const Action& action, const Outcome& outcome) {
+  if (outcome.refused_collision || outcome.physics_reset) return;
+  if (is_grasp(action.primitive) && outcome.reward <= 0.0) {
+    failed_grasps_.push_back(action);
+    // Forget the oldest failure of this bin beyond the limit.
+    const auto in_bin = std::count_if(failed_grasps_.begin(), failed_grasps_.end(),
+                                      [&](const Action& a) { return a.bin == action.bin; });
+    if (in_bin > config_.remembered_failures) {
+      failed_grasps_.erase(std::find_if(failed_grasps_.begin(), failed_grasps_.end(),
+                                        [&](const Action& a) { return a.bin == action.bin; }));
+    }
+    return;
+  }
+  // A success or a shift changed the scene.
+  std::erase_if(failed_grasps_, [&](const Action& a) { return a.bin == action.bin; });
 }
 
 }  // namespace pickahead

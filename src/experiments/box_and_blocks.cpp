@@ -58,6 +58,7 @@ EpisodeResult run_episode(Robot& robot, Policy& policy, const EpisodeLimits& lim
         break;
       }
       const Outcome outcome = robot.execute(*action);
+      policy.observe(*action, outcome);
       result.objects_lost += outcome.objects_lost;
       result.physics_resets += outcome.physics_reset ? 1 : 0;
       if (outcome.refused_collision) {

@@ -48,6 +48,7 @@ GraspRateResult run_grasp_rate(Policy& policy, const GraspRateConfig& config) {
       const auto action = policy.choose(image, robot.bin(0), 0, rng);
       if (!action) break;
       const Outcome outcome = robot.execute(*action);
+      policy.observe(*action, outcome);
       if (outcome.refused_collision) continue;
       if (is_grasp(action->primitive)) {
         ++episode.attempts;

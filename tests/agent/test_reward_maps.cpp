@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <numbers>
 #include <random>
 #include <set>
 
@@ -254,9 +255,10 @@ struct HandMade {
     ADD_FAILURE() << "no wall cell found";
     return {};
   }
-  std::optional<PolicyDecision> choose(const LearnedPolicyConfig& config, std::uint64_t seed = 1) const {
+  std::optional<PolicyDecision> choose(const LearnedPolicyConfig& config, std::uint64_t seed = 1,
+                                       const std::vector<Action>& failed_grasps = {}) const {
     std::mt19937_64 rng(seed);
-    return choose_from_maps(maps, image, bin, 0, config, rng);
+    return choose_from_maps(maps, image, bin, 0, config, rng, failed_grasps);
   }
 };
 
@@ -286,6 +288,93 @@ TEST(LearnedPolicies, GreedyChoosesTheArgmaxAndSkipsWallsAndOutside) {
   EXPECT_DOUBLE_EQ(decision->action.pose.z, action_height(h.image, pose.x, pose.y, pose.a, best.primitive));
   EXPECT_EQ(decision->action.primitive, Primitive::grasp_050);
   EXPECT_FALSE(fingers_hit_wall(decision->action, h.bin));
+}
+
+// A failed grasp is not chosen again: neither its cell nor a neighbour within the radius at a yaw within
+// the angle (modulo a half turn). Other primitives at the same place, other bins, and cells just outside
+// the radius stay valid.
+TEST(LearnedPolicies, FailedGraspsAreNotRepeated) {
+  HandMade h;
+  const MapIndex best = h.central(5, Primitive::grasp_050, 3, -2);
+  const MapIndex neighbour = h.central(5, Primitive::grasp_050, 3, -1);  // 6.25 mm away
+  const MapIndex far = h.central(5, Primitive::grasp_050, 3, 0);         // 12.5 mm away
+  const MapIndex other_primitive = h.central(5, Primitive::grasp_070, 3, -2);
+  h.reward(best) = 0.95f;
+  h.reward(neighbour) = 0.94f;
+  h.reward(other_primitive) = 0.93f;
+  h.reward(far) = 0.92f;
+  LearnedPolicyConfig config;
+  const auto first = h.choose(config);
+  ASSERT_TRUE(first.has_value());
+  ASSERT_TRUE(same_index(first->index, best));
+
+  std::vector<Action> failed = {first->action};
+  const auto second = h.choose(config, 1, failed);
+  ASSERT_TRUE(second.has_value());
+  EXPECT_TRUE(same_index(second->index, other_primitive)) << "rotation " << second->index.rotation << " v "
+                                                          << second->index.v << " u " << second->index.u;
+  // The same failure turned by a half turn is the same grasp; in another bin it is another grasp.
+  failed.front().pose.a += std::numbers::pi;
+  EXPECT_TRUE(same_index(h.choose(config, 1, failed)->index, other_primitive));
+  failed.front().bin = 1;
+  EXPECT_TRUE(same_index(h.choose(config, 1, failed)->index, best));
+
+  failed = {first->action, second->action};
+  EXPECT_TRUE(same_index(h.choose(config, 1, failed)->index, far));
+  config.failed_grasp_radius_m = 0.0;  // off
+  EXPECT_TRUE(same_index(h.choose(config, 1, failed)->index, best));
+
+  config = {};
+  Action turned = first->action;
+  turned.pose.a += config.failed_grasp_angle_rad + 0.05;
+  EXPECT_FALSE(repeats_failed_grasp(first->action, {turned}, config));
+  turned.pose.a = first->action.pose.a + config.failed_grasp_angle_rad - 0.05;
+  EXPECT_TRUE(repeats_failed_grasp(first->action, {turned}, config));
+}
+
+// LearnedPolicy remembers failures per bin, forgets them at a success or a shift there, and keeps the
+// most recent remembered_failures.
+TEST(LearnedPolicies, PolicyRemembersFailuresUntilTheSceneChanges) {
+  const BinGeometry bin = test_bin();
+  const OrthographicImage image = bin_image(bin, test_blocks(bin));
+  LearnedPolicyConfig config;
+  config.maps.rotations = 4;
+  config.empty_below_reward = 0.0;
+  config.shift_below_grasp_reward = 0.0;  // always grasp
+  LearnedPolicy policy(ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 3), config);
+  std::mt19937_64 rng(4);
+  Outcome failure;
+  Outcome success;
+  success.reward = 1.0;
+  std::vector<Action> chosen;
+  for (int k = 0; k < 3; ++k) {
+    const auto action = policy.choose(image, bin, 0, rng);
+    ASSERT_TRUE(action.has_value());
+    for (const Action& before : chosen) {
+      EXPECT_FALSE(repeats_failed_grasp(*action, {before}, config)) << "grasp " << k << " repeats a failure";
+    }
+    chosen.push_back(*action);
+    policy.observe(*action, failure);
+  }
+  // A success in the other bin changes nothing here; one in this bin forgets.
+  Action elsewhere = chosen.front();
+  elsewhere.bin = 1;
+  policy.observe(elsewhere, success);
+  const auto still = policy.choose(image, bin, 0, rng);
+  ASSERT_TRUE(still.has_value());
+  EXPECT_FALSE(repeats_failed_grasp(*still, chosen, config));
+  policy.observe(chosen.back(), success);
+  const auto again = policy.choose(image, bin, 0, rng);
+  ASSERT_TRUE(again.has_value());
+  EXPECT_TRUE(repeats_failed_grasp(*again, {chosen.front()}, config)) << "the best grasp is chosen again";
+
+  // Only the most recent failures are kept: with 2, the first of three is chosen again.
+  config.remembered_failures = 2;
+  LearnedPolicy forgetful(ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 3), config);
+  for (int k = 0; k < 3; ++k) forgetful.observe(chosen[static_cast<std::size_t>(k)], failure);
+  const auto fourth = forgetful.choose(image, bin, 0, rng);
+  ASSERT_TRUE(fourth.has_value());
+  EXPECT_TRUE(repeats_failed_grasp(*fourth, {chosen.front()}, config));
 }
 
 TEST(LearnedPolicies, ShiftBelowThresholdAndEmptyBin) {

@@ -15,6 +15,10 @@
 //     as two, so E is a lower bound), only where the grasp is predicted to succeed, i.e. its reward is at
 //     least multiple_min_grasp_reward (ties by reward; with no such grasp it falls back to `single`).
 //     Shifts are scored by their reward.
+//     Grasps that failed on this bin since its last successful grasp or shift are not repeated: a cell
+//     of the same primitive within failed_grasp_radius_m and failed_grasp_angle_rad (modulo a half turn,
+//     the gripper's symmetry) of one counts as invalid. A failed grasp barely changes the image, so
+//     greedy would otherwise choose it again and again.
 //  5. Selection among the valid actions of that kind: greedy (the best score), top_n (uniformly among the
 //     N best), epsilon_greedy (with probability epsilon a uniformly random valid action of any allowed
 //     primitive, else greedy; the empty decision of step 3 is made first).
@@ -24,6 +28,7 @@
 #include <optional>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "pickahead/agent/policy.hpp"
 #include "pickahead/agent/reward_maps.hpp"
@@ -57,6 +62,10 @@ struct LearnedPolicyConfig {
   // beyond it such candidates are treated as hitting the wall (keeps a decision cheap for any network).
   int max_height_evaluations = 256;
   int random_attempts = 1000;  // epsilon_greedy: draws to find a valid random action before going greedy
+  // Not repeating failed grasps (step 4 of the header comment); radius 0 turns it off.
+  double failed_grasp_radius_m = 0.01;
+  double failed_grasp_angle_rad = 0.3;
+  int remembered_failures = 8;  // the most recent failed grasps kept per bin
   RewardMapConfig maps;
   ActionHeightRule height;  // not read from JSON: the robot's rule
 
@@ -79,10 +88,16 @@ struct PolicyDecision {
 double expected_objects(const RewardMaps& maps, int rotation, int v, int u);
 
 // The decision of the header comment on given maps; nothing when the bin looks empty (or no action is
-// valid).
+// valid). failed_grasps: grasps not to repeat (step 4).
 std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const OrthographicImage& image,
                                                const BinGeometry& bin, int bin_index,
-                                               const LearnedPolicyConfig& config, std::mt19937_64& rng);
+                                               const LearnedPolicyConfig& config, std::mt19937_64& rng,
+                                               const std::vector<Action>& failed_grasps = {});
+
+// True when `action` repeats one of `failed_grasps` in the sense of step 4 (same bin and primitive, near
+// in position and yaw modulo a half turn).
+bool repeats_failed_grasp(const Action& action, const std::vector<Action>& failed_grasps,
+                          const LearnedPolicyConfig& config);
 
 class LearnedPolicy final : public Policy {
  public:
@@ -91,6 +106,8 @@ class LearnedPolicy final : public Policy {
   std::string name() const override;
   std::optional<Action> choose(const OrthographicImage& image, const BinGeometry& bin, int bin_index,
                                std::mt19937_64& rng) override;
+  // Remembers failed grasps (forgotten at a successful grasp or a shift in the same bin).
+  void observe(const Action& action, const Outcome& outcome) override;
 
   const LearnedPolicyConfig& config() const { return config_; }
   LearnedPolicyConfig& config() { return config_; }  // e.g. to lower epsilon during collection
@@ -103,6 +120,7 @@ class LearnedPolicy final : public Policy {
   LearnedPolicyConfig config_;
   std::optional<PolicyDecision> last_decision_;
   RewardMaps last_maps_;
+  std::vector<Action> failed_grasps_;  // of every bin, most recent last
 };
 
 }  // namespace pickahead

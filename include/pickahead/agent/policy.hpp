@@ -21,6 +21,8 @@ class Policy {
   // bin is empty.
   virtual std::optional<Action> choose(const OrthographicImage& image, const BinGeometry& bin, int bin_index,
                                        std::mt19937_64& rng) = 0;
+  // What became of an executed action (chosen by this policy or not); policies with memory use it.
+  virtual void observe(const Action& /*action*/, const Outcome& /*outcome*/) {}
 };
 
 // True when nothing inside the bin's inner area rises more than `min_object_height_m` above the floor

@@ -78,14 +78,23 @@ int render(const SceneOptions& scene, const std::string& out, const std::string&
   return 0;
 }
 
-// Baselines by name; "single" and "multiple" are the learned policies on a model file.
-std::unique_ptr<Policy> make_policy(const std::string& name, const std::string& model_path) {
+// Baselines by name; "single" and "multiple" are the learned policies on a model file, with settings
+// from a LearnedPolicyConfig JSON file when given (its objective is the policy's name).
+std::unique_ptr<Policy> make_policy(const std::string& name, const std::string& model_path,
+                                    const std::string& policy_config_path) {
   if (name == "single" || name == "multiple") {
     if (model_path.empty()) throw ConfigError("--policy " + name + " needs --model FILE");
     LearnedPolicyConfig config;
+    if (!policy_config_path.empty()) {
+      const nlohmann::json json = read_json_file(policy_config_path);
+      ConfigReader reader(json, policy_config_path);
+      config.read(reader);
+      reader.reject_unknown_fields();
+    }
     config.objective = grasp_objective_from_string(name);
     return std::make_unique<LearnedPolicy>(ManipulationModelHandle::load(model_path), config);
   }
+  if (!policy_config_path.empty()) throw ConfigError("--policy-config is for --policy single|multiple, not " + name);
   return make_baseline_policy(name);
 }
 
@@ -103,15 +112,15 @@ std::string progress_bar(long long done, long long total, int width = 30) {
   return "[" + std::string(static_cast<std::size_t>(filled), '#') + std::string(static_cast<std::size_t>(width - filled), '.') + "]";
 }
 
-int run(const SceneOptions& scene, const std::string& policy_name, const std::string& model_path, double duration_s,
-        int repeat, bool json) {
+int run(const SceneOptions& scene, const std::string& policy_name, const std::string& model_path,
+        const std::string& policy_config_path, double duration_s, int repeat, bool json) {
   std::vector<EpisodeResult> episodes;
   for (int r = 0; r < repeat; ++r) {
     SceneOptions options = scene;
     options.seed = scene.seed + static_cast<std::uint64_t>(r);
     // Experiments run with the camera's sensor model on (noise, missing pixels at edges).
     sim::SimRobot robot(options.sim_config(!scene.no_sensor_model));
-    auto policy = make_policy(policy_name, model_path);
+    auto policy = make_policy(policy_name, model_path, policy_config_path);
     std::mt19937_64 rng(options.seed ^ 0x9e3779b97f4a7c15ULL);
     EpisodeLimits limits;
     limits.duration_s = duration_s;
@@ -314,10 +323,10 @@ int dataset_info_command(const std::string& db, bool json) {
 }
 
 int eval_grasp_rate_command(const SceneOptions& scene, const std::string& policy_name, const std::string& model_path,
-                            GraspRateConfig config, bool json) {
+                            const std::string& policy_config_path, GraspRateConfig config, bool json) {
   config.sim = scene.sim_config(!scene.no_sensor_model);
   config.seed = scene.seed;
-  auto policy = make_policy(policy_name, model_path);
+  auto policy = make_policy(policy_name, model_path, policy_config_path);
   const GraspRateResult result = run_grasp_rate(*policy, config);
   const nlohmann::json j = result.to_json();
   std::printf("%s on %s (%d objects, %d grasps without replacement, %d episodes from seed %llu): grasp rate %.1f %% "
@@ -362,6 +371,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"random", "heuristic", "single", "multiple"}))
       ->capture_default_str();
   run_cmd->add_option("--model", run_model, "manipulation model for --policy single|multiple")->check(CLI::ExistingFile);
+  std::string run_policy_config;
+  run_cmd->add_option("--policy-config", run_policy_config, "JSON file with learned-policy settings (docs/config.md)")
+      ->check(CLI::ExistingFile);
   run_cmd->add_option("--duration", duration_s, "robot time in seconds")->check(CLI::Range(1.0, 1e7))->capture_default_str();
   run_cmd->add_option("--repeat", repeat, "episodes with seeds seed, seed+1, ...; prints mean +- standard error")
       ->check(CLI::Range(1, 10000))
@@ -473,6 +485,9 @@ int main(int argc, char** argv) {
   eval_gr->add_option("--policy", eval_policy, "policy")
       ->check(CLI::IsMember({"random", "heuristic", "single", "multiple"}))->capture_default_str();
   eval_gr->add_option("--model", eval_model, "manipulation model")->check(CLI::ExistingFile);
+  std::string eval_policy_config;
+  eval_gr->add_option("--policy-config", eval_policy_config, "JSON file with learned-policy settings (docs/config.md)")
+      ->check(CLI::ExistingFile);
   eval_gr->add_option("--grasps", eval_config.grasps, "objects to take out per episode")->check(CLI::Range(1, 500))->capture_default_str();
   eval_gr->add_option("--episodes", eval_config.episodes, "episodes (seeds seed, seed+1, ...)")->check(CLI::Range(1, 100000))->capture_default_str();
   eval_gr->add_flag("--no-sensor-model", eval_scene.no_sensor_model, "ideal depth images");
@@ -521,7 +536,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (render_cmd->parsed()) return render(render_scene, render_out, render_color, render_sensor);
-    if (run_cmd->parsed()) return run(run_scene, policy, run_model, duration_s, repeat, json);
+    if (run_cmd->parsed()) return run(run_scene, policy, run_model, run_policy_config, duration_s, repeat, json);
     if (collect_cmd->parsed()) {
       if (!collect_model_config.empty()) {
         collect_config.model = ManipulationModelConfig::from_json(read_json_file(collect_model_config));
@@ -588,7 +603,7 @@ int main(int argc, char** argv) {
       return predict_command(predict_scene, predict_manipulation, predict_transition, predict_config, predict_out, predict_json);
     }
     if (eval_t->parsed()) return eval_transition_command(eval_t_db, eval_t_models, eval_t_out, eval_t_config, eval_t_json);
-    if (eval_gr->parsed()) return eval_grasp_rate_command(eval_scene, eval_policy, eval_model, eval_config, eval_json);
+    if (eval_gr->parsed()) return eval_grasp_rate_command(eval_scene, eval_policy, eval_model, eval_policy_config, eval_config, eval_json);
   } catch (const ConfigError& e) {
     std::cerr << "pickahead: configuration error: " << e.what() << std::endl;
     return 2;

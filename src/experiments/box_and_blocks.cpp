@@ -34,6 +34,7 @@ EpisodeResult run_episode(Robot& robot, Policy& policy, const EpisodeLimits& lim
   const auto start = std::chrono::steady_clock::now();
   const RobotTimeModel& time = robot.time_model();
   const double t0 = robot.robot_time_s();
+  policy.reset();
   auto elapsed = [&] { return robot.robot_time_s() - t0; };
   EpisodeResult result;
   result.policy = policy.name();

@@ -41,6 +41,7 @@ GraspRateResult run_grasp_rate(Policy& policy, const GraspRateConfig& config) {
     sim.seed = config.seed + static_cast<std::uint64_t>(e);
     sim::SimRobot robot(sim);
     std::mt19937_64 rng(sim.seed ^ 0x2545f4914f6cdd1dULL);
+    policy.reset();
     GraspRateEpisode episode;
     episode.seed = sim.seed;
     for (int a = 0; a < config.max_actions && episode.successes < config.grasps; ++a) {

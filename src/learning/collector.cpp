@@ -180,6 +180,7 @@ CollectSummary collect(const CollectConfig& input, const std::function<void(cons
     sim.seed = config.seed * 1000003ULL + episode_counter;
     sim::SimRobot robot(sim);
     std::mt19937_64 rng(sim.seed ^ 0x5851f42d4c957f2dULL);
+    policy.reset();
     const std::int64_t episode = dataset.begin_episode({config.object_set, config.object_count, sim.seed, "epsilon_greedy"});
     ++episode_counter;
     int bin = 0, step = 0, empty_in_a_row = 0;
@@ -222,6 +223,8 @@ CollectSummary collect(const CollectConfig& input, const std::function<void(cons
       if (is_shift(action->primitive)) {
         record.outcome.reward = shift_reward(model, image, after, *action, config.shift_reward_radius_m, greedy.maps);
       }
+      // Random actions too: a failed grasp is not repeated by the greedy one (learned_policy.hpp).
+      policy.observe(*action, record.outcome);
       record.estimated_reward = estimate;
       record.cumulative_robot_time_s = robot.robot_time_s();
       record.policy = used_policy;

@@ -368,6 +368,14 @@ TEST(LearnedPolicies, PolicyRemembersFailuresUntilTheSceneChanges) {
   ASSERT_TRUE(again.has_value());
   EXPECT_TRUE(repeats_failed_grasp(*again, {chosen.front()}, config)) << "the best grasp is chosen again";
 
+  // A new scene forgets everything.
+  const auto first_again = policy.choose(image, bin, 0, rng);
+  for (const Action& a : chosen) policy.observe(a, failure);
+  policy.reset();
+  const auto after_reset = policy.choose(image, bin, 0, rng);
+  ASSERT_TRUE(after_reset.has_value());
+  EXPECT_TRUE(repeats_failed_grasp(*after_reset, {*first_again}, config));
+
   // Only the most recent failures are kept: with 2, the first of three is chosen again.
   config.remembered_failures = 2;
   LearnedPolicy forgetful(ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 3), config);

@@ -108,6 +108,7 @@ class LearnedPolicy final : public Policy {
                                std::mt19937_64& rng) override;
   // Remembers failed grasps (forgotten at a successful grasp or a shift in the same bin).
   void observe(const Action& action, const Outcome& outcome) override;
+  void reset() override { failed_grasps_.clear(); }
 
   const LearnedPolicyConfig& config() const { return config_; }
   LearnedPolicyConfig& config() { return config_; }  // e.g. to lower epsilon during collection

@@ -23,6 +23,8 @@ class Policy {
                                        std::mt19937_64& rng) = 0;
   // What became of an executed action (chosen by this policy or not); policies with memory use it.
   virtual void observe(const Action& /*action*/, const Outcome& /*outcome*/) {}
+  // A new scene: forget what was observed.
+  virtual void reset() {}
 };
 
 // True when nothing inside the bin's inner area rises more than `min_object_height_m` above the floor

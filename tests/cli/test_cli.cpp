@@ -73,6 +73,16 @@ TEST(Cli, BadConfigFileNamesTheField) {
   const Result r = run("render --count 1 --out /dev/null --config " + path.string());
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("camera.pixel_densty"), std::string::npos) << r.output;
+
+  // Learned-policy settings: named before the model file is even read.
+  const auto policy = temp_dir() / "policy.json";
+  std::ofstream(policy) << R"({"failed_grasp_radius_m": -1})";
+  const Result p = run("eval grasp-rate --policy single --model " + policy.string() + " --policy-config " + policy.string());
+  EXPECT_EQ(p.exit_code, 2) << p.output;
+  EXPECT_NE(p.output.find("failed_grasp_radius_m"), std::string::npos) << p.output;
+  const Result baseline = run("run --policy heuristic --policy-config " + policy.string());
+  EXPECT_EQ(baseline.exit_code, 2) << baseline.output;
+  EXPECT_NE(baseline.output.find("--policy-config"), std::string::npos) << baseline.output;
 }
 
 TEST(Cli, RunPrintsOneJsonObjectLastAndIsReproducible) {

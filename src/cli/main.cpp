@@ -145,9 +145,9 @@ int collect_command(CollectConfig config, const SceneOptions& scene, bool json) 
   config.object_count = scene.count;
   config.seed = scene.seed;
   config.sim = scene.sim_config(!scene.no_sensor_model);
-  std::fprintf(stderr, "collecting into %s: %d actions (%d random, epsilon 0 at %d), retraining every %d\n",
+  std::fprintf(stderr, "collecting into %s: %d actions (%d random, epsilon 0 at %d), retraining every %d (%s)\n",
                config.db_path.c_str(), config.actions, config.scaled_random_actions(), config.scaled_epsilon_zero_at(),
-               config.retrain_every);
+               config.retrain_every, config.background_training ? "beside the collection" : "inline");
   const bool tty = isatty(fileno(stderr));
   const CollectSummary summary = collect(config, [&](const CollectProgress& p) {
     if (!p.event.empty()) std::fprintf(stderr, "%s[%lld] %s\n", tty ? "\r\033[K" : "", static_cast<long long>(p.actions), p.event.c_str());
@@ -173,10 +173,18 @@ std::string command_line(int argc, char** argv) {
 }
 
 int train_manipulation_command(const std::string& db, const std::string& out, ManipulationTrainingConfig training,
-                               const std::string& init, const std::string& command, bool json) {
+                               const std::string& init, const std::string& model_config_path,
+                               const std::string& command, bool json) {
+  if (!init.empty() && !model_config_path.empty()) {
+    throw ConfigError("train manipulation: --init " + init + " and --model-config " + model_config_path +
+                      " both set the architecture; give one");
+  }
   const Dataset dataset = Dataset::open(db, OpenMode::read_only);
+  const ManipulationModelConfig config = model_config_path.empty()
+                                             ? ManipulationModelConfig{}
+                                             : ManipulationModelConfig::from_json(read_json_file(model_config_path));
   ManipulationModelHandle model =
-      init.empty() ? ManipulationModelHandle::create(ManipulationModelConfig{}, training.seed) : ManipulationModelHandle::load(init);
+      init.empty() ? ManipulationModelHandle::create(config, training.seed) : ManipulationModelHandle::load(init);
   std::fprintf(stderr, "loading training windows from %s ...\n", db.c_str());
   const TrainingSet data = training_set_from_dataset(dataset, model.config());
   std::fprintf(stderr, "%zu windows; training (batch %d, Adam %.0e, at most %d epochs)\n", data.size(),
@@ -406,6 +414,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1e-7, 1.0))->capture_default_str();
   collect_cmd->add_option("--steps-per-epoch", collect_config.training.max_steps_per_epoch, "cap per epoch (0: full pass)")
       ->check(CLI::Range(0, 100000000))->capture_default_str();
+  bool inline_training = false;
+  collect_cmd->add_flag("--inline-training", inline_training,
+                        "retrain between actions (the robot waits) instead of beside the collection, one interval behind");
   std::string collect_model_config;
   collect_cmd->add_option("--model-config", collect_model_config, "JSON file with the architecture of M (widths)")
       ->check(CLI::ExistingFile);
@@ -424,6 +435,9 @@ int main(int argc, char** argv) {
   train_m->add_option("--db", train_db, "SQLite dataset")->required()->check(CLI::ExistingFile);
   train_m->add_option("--out", train_out, "model file to write")->required();
   train_m->add_option("--init", train_init, "start from this model (warm start)")->check(CLI::ExistingFile);
+  std::string train_model_config;
+  train_m->add_option("--model-config", train_model_config, "JSON file with the architecture of M (widths), without --init")
+      ->check(CLI::ExistingFile);
   train_m->add_option("--epochs", train_config.max_epochs, "at most this many epochs")->check(CLI::Range(1, 100000))->capture_default_str();
   train_m->add_option("--patience", train_config.patience, "early stopping patience")->check(CLI::Range(1, 100000))->capture_default_str();
   train_m->add_option("--batch", train_config.batch_size, "batch size")->check(CLI::Range(2, 4096))->capture_default_str();
@@ -541,10 +555,12 @@ int main(int argc, char** argv) {
       if (!collect_model_config.empty()) {
         collect_config.model = ManipulationModelConfig::from_json(read_json_file(collect_model_config));
       }
+      collect_config.background_training = !inline_training;
       return collect_command(collect_config, collect_scene, collect_json);
     }
     if (train_m->parsed()) {
-      return train_manipulation_command(train_db, train_out, train_config, train_init, command_line(argc, argv), train_json);
+      return train_manipulation_command(train_db, train_out, train_config, train_init, train_model_config,
+                                        command_line(argc, argv), train_json);
     }
     if (train_t->parsed()) {
       const auto architecture = transition_architecture_from_string(transition_architecture);

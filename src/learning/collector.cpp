@@ -5,11 +5,14 @@
 #include <cmath>
 #include <deque>
 #include <filesystem>
+#include <future>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 
 #include "pickahead/agent/reward_maps.hpp"
 #include "pickahead/data/dataset.hpp"
+#include "pickahead/models/torch_runtime.hpp"
 #include "pickahead/robot/gripper.hpp"
 #include "pickahead/sim/sim_robot.hpp"
 
@@ -44,6 +47,7 @@ nlohmann::json CollectConfig::to_json() const {
           {"random_actions", scaled_random_actions()},
           {"epsilon_zero_at", scaled_epsilon_zero_at()},
           {"retrain_every", retrain_every},
+          {"background_training", background_training},
           {"episode_actions", episode_actions},
           {"random_shift_probability", random_shift_probability},
           {"shift_reward_radius_m", shift_reward_radius_m},
@@ -114,6 +118,78 @@ void save_checkpoint(const ManipulationModelHandle& model, const CollectConfig& 
   std::filesystem::rename(temporary, config.model_path);
 }
 
+// The first `count` samples of a training set (the windows of the first `count` actions).
+TrainingSet training_prefix(const TrainingSet& all, std::size_t count) {
+  constexpr auto window_values = static_cast<std::ptrdiff_t>(manipulation_window_px) * manipulation_window_px;
+  const auto n = static_cast<std::ptrdiff_t>(count);
+  TrainingSet prefix;
+  prefix.windows.assign(all.windows.begin(), all.windows.begin() + n * window_values);
+  prefix.primitive.assign(all.primitive.begin(), all.primitive.begin() + n);
+  prefix.reward.assign(all.reward.begin(), all.reward.begin() + n);
+  prefix.type.assign(all.type.begin(), all.type.begin() + n);
+  prefix.episode.assign(all.episode.begin(), all.episode.begin() + n);
+  return prefix;
+}
+
+// One retraining of M: on a copy of the model and of the first `actions` windows, in a second thread
+// (background) or right away.
+class Retraining {
+ public:
+  struct Result {
+    ManipulationModelHandle model;
+    TrainingReport report;
+    std::int64_t actions = 0;  // windows it was trained on
+  };
+
+  Retraining(const ManipulationModelHandle& acting, const TrainingSet& all, std::int64_t actions,
+             ManipulationTrainingConfig config, bool background)
+      : actions_(actions) {
+    config.seed += static_cast<std::uint64_t>(actions);
+    auto work = [model = acting.clone(), data = training_prefix(all, static_cast<std::size_t>(actions)), config,
+                 actions]() {
+      Result result{model, train_manipulation(model, data, config), actions};
+      return result;
+    };
+    if (background) {
+      future_ = std::async(std::launch::async, std::move(work));
+    } else {
+      std::promise<Result> done;
+      try {
+        done.set_value(work());
+      } catch (...) {
+        done.set_exception(std::current_exception());
+      }
+      future_ = done.get_future();
+    }
+  }
+  ~Retraining() {
+    if (future_.valid()) future_.wait();  // never leave the thread running past its inputs
+  }
+  Retraining(const Retraining&) = delete;
+  Retraining& operator=(const Retraining&) = delete;
+
+  std::int64_t actions() const { return actions_; }
+  Result finish() { return future_.get(); }  // waits; rethrows what the training threw
+
+ private:
+  std::int64_t actions_ = 0;
+  std::future<Result> future_;
+};
+
+// Halves LibTorch's threads for the lifetime of the object (both collection threads then get their share).
+class SharedTorchThreads {
+ public:
+  explicit SharedTorchThreads(bool share) : previous_(torch_threads()) {
+    if (share) configure_torch_threads(std::max(1, previous_ / 2));
+  }
+  ~SharedTorchThreads() { configure_torch_threads(previous_); }
+  SharedTorchThreads(const SharedTorchThreads&) = delete;
+  SharedTorchThreads& operator=(const SharedTorchThreads&) = delete;
+
+ private:
+  int previous_ = 1;
+};
+
 }  // namespace
 
 CollectSummary collect(const CollectConfig& input, const std::function<void(const CollectProgress&)>& on_progress) {
@@ -145,6 +221,35 @@ CollectSummary collect(const CollectConfig& input, const std::function<void(cons
     model = ManipulationModelHandle::create(config.model, config.seed);
   }
   TrainingSet training = training_set_from_dataset(dataset, model.config());
+  if (static_cast<std::int64_t>(training.size()) != summary.actions_before) {
+    throw std::runtime_error("collect: " + config.db_path + " holds " + std::to_string(summary.actions_before) +
+                             " actions but " + std::to_string(training.size()) + " training windows");
+  }
+  const SharedTorchThreads threads(config.background_training);
+  std::optional<Retraining> retraining;
+  const auto start_retraining = [&](std::int64_t actions) {
+    retraining.emplace(model, training, actions, config.training, config.background_training);
+  };
+  // Waits for the running retraining, swaps its model in and writes the checkpoint; the event text.
+  const auto finish_retraining = [&]() -> std::string {
+    Retraining::Result result = retraining->finish();
+    retraining.reset();
+    model.copy_weights_from(result.model);
+    trained_at = result.actions;
+    ++retrainings;
+    save_checkpoint(model, config, trained_at, retrainings, result.report);
+    char text[160];
+    std::snprintf(text, sizeof text, "retrained on %lld windows: validation loss %.3f, accuracy %.1f %% (epoch %d)",
+                  static_cast<long long>(result.actions), result.report.best_validation_loss,
+                  100 * result.report.best_validation_accuracy, result.report.best_epoch);
+    return text;
+  };
+  // Resuming: the retraining of the last boundary that a stop lost, on the same windows as before.
+  const auto boundary = [&](std::int64_t actions) { return actions / config.retrain_every * config.retrain_every; };
+  if (boundary(summary.actions_before) > trained_at && summary.actions_before < config.actions) {
+    start_retraining(boundary(summary.actions_before));
+    if (!config.background_training) finish_retraining();
+  }
 
   LearnedPolicyConfig greedy = config.policy;
   greedy.selection = ActionSelection::greedy;
@@ -245,18 +350,15 @@ CollectSummary collect(const CollectConfig& input, const std::function<void(cons
       ++n;
       ++step;
       std::string event;
-      if (n - trained_at >= config.retrain_every || n == config.actions) {
-        ManipulationTrainingConfig training_config = config.training;
-        training_config.seed = config.seed + static_cast<std::uint64_t>(n);
-        const TrainingReport report = train_manipulation(model, training, training_config);
-        trained_at = n;
-        ++retrainings;
-        save_checkpoint(model, config, n, retrainings, report);
-        char text[160];
-        std::snprintf(text, sizeof text, "retrained on %zu windows: validation loss %.3f, accuracy %.1f %% (epoch %d)",
-                      training.size(), report.best_validation_loss, 100 * report.best_validation_accuracy,
-                      report.best_epoch);
-        event = text;
+      if (n == config.actions) {
+        // The last retraining in the foreground, on everything.
+        if (retraining) event = finish_retraining();
+        start_retraining(n);
+        event = finish_retraining();
+      } else if (n % config.retrain_every == 0) {
+        if (retraining) event = finish_retraining();
+        start_retraining(n);
+        if (!config.background_training) event = finish_retraining();
       }
       report_progress(event);
     }

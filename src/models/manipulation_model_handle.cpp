@@ -46,6 +46,36 @@ void ManipulationModelHandle::save(const std::string& path, ModelMetadata metada
   save_manipulation_model(model, std::move(metadata), path);
 }
 
+ManipulationModelHandle ManipulationModelHandle::clone() const {
+  const auto& impl = checked(impl_, "clone");
+  ManipulationModel copy(impl.model->config());
+  ManipulationModelHandle handle = make_handle(copy, impl.metadata);
+  handle.copy_weights_from(*this);
+  if (impl.model->is_training()) {
+    copy->train();
+  } else {
+    copy->eval();
+  }
+  return handle;
+}
+
+void ManipulationModelHandle::copy_weights_from(const ManipulationModelHandle& source) {
+  auto& target = checked(impl_, "copy_weights_from");
+  const auto& from = checked(source.impl_, "copy_weights_from");
+  const auto differences = config_differences(target.model->config(), from.model->config());
+  if (!differences.empty()) {
+    std::string text;
+    for (const auto& d : differences) text += (text.empty() ? "" : "; ") + d;
+    throw std::invalid_argument("ManipulationModelHandle::copy_weights_from: the configs differ: " + text);
+  }
+  torch::NoGradGuard no_grad;
+  const auto copy_all = [](const std::vector<torch::Tensor>& to, const std::vector<torch::Tensor>& values) {
+    for (std::size_t i = 0; i < to.size(); ++i) to[i].copy_(values[i]);
+  };
+  copy_all(target.model->parameters(), from.model->parameters());
+  copy_all(target.model->buffers(), from.model->buffers());
+}
+
 const ManipulationModelConfig& ManipulationModelHandle::config() const { return checked(impl_, "config").model->config(); }
 
 const ModelMetadata& ManipulationModelHandle::metadata() const { return checked(impl_, "metadata").metadata; }

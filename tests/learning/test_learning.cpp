@@ -127,6 +127,55 @@ TEST(Collect, TinyCollectionLeavesAConsistentDatasetAndCheckpoint) {
   std::filesystem::remove_all(dir);
 }
 
+// The retraining at 8 actions runs beside the collection and is swapped in at 16; the last one (at 20)
+// runs in the foreground, so the final checkpoint has seen everything.
+TEST(Collect, BackgroundRetrainingIsSwappedInOneIntervalLater) {
+  const auto dir = fresh_dir("background");
+  const CollectConfig config = tiny_collection(dir, 20);
+  ASSERT_TRUE(config.background_training);
+  std::vector<std::pair<std::int64_t, std::string>> events;
+  const CollectSummary summary = collect(config, [&](const CollectProgress& p) {
+    if (!p.event.empty()) events.emplace_back(p.actions, p.event);
+  });
+  EXPECT_EQ(summary.retrainings, 3);
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(events[0].first, 16);
+  EXPECT_NE(events[0].second.find("retrained on 8 windows"), std::string::npos) << events[0].second;
+  EXPECT_EQ(events[1].first, 20);
+  EXPECT_NE(events[1].second.find("retrained on 20 windows"), std::string::npos) << events[1].second;
+  EXPECT_EQ(ManipulationModelHandle::load(config.db_path + ".model.pt").metadata().extra["actions_at_training"], 20);
+  std::filesystem::remove_all(dir);
+}
+
+// Two threads, but nothing depends on their timing: the same seed gives the same actions, outcomes and
+// final model; retraining in between (inline) acts with fresher models and gives another run.
+TEST(Collect, BackgroundRetrainingIsReproducible) {
+  const auto run = [](const std::string& name, bool background) {
+    const auto dir = fresh_dir(name);
+    CollectConfig config = tiny_collection(dir, 24);
+    config.background_training = background;
+    collect(config);
+    const Dataset dataset = Dataset::open(config.db_path, OpenMode::read_only);
+    std::vector<double> values;
+    for (const ActionRecord& a : dataset.actions()) {
+      values.insert(values.end(), {a.action.pose.x, a.action.pose.y, a.action.pose.z, a.action.pose.a,
+                                   static_cast<double>(index_of(a.action.primitive)), a.outcome.reward});
+    }
+    const auto model = ManipulationModelHandle::load(config.db_path + ".model.pt");
+    const std::vector<float> windows(3 * 32 * 32, 0.4f);
+    const WindowPrediction prediction = model.predict_windows(windows);
+    values.insert(values.end(), prediction.rewards.begin(), prediction.rewards.end());
+    std::filesystem::remove_all(dir);
+    return values;
+  };
+  const auto first = run("reproducible-a", true);
+  const auto second = run("reproducible-b", true);
+  const auto inline_run = run("reproducible-inline", false);
+  ASSERT_EQ(first.size(), second.size());
+  for (std::size_t i = 0; i < first.size(); ++i) EXPECT_EQ(first[i], second[i]) << "value " << i;
+  EXPECT_NE(first, inline_run);
+}
+
 TEST(Collect, ResumesAfterSigkillOfTheCommand) {
   const auto dir = fresh_dir("kill");
   const std::string db = (dir / "data.db").string();

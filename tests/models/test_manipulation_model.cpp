@@ -302,6 +302,41 @@ TEST(ManipulationModel, LossFallsOnSyntheticData) {
   EXPECT_GT(accuracy, 0.95);
 }
 
+TEST(ManipulationModelHandle, CloneIsIndependentAndCopyWeightsMakesTheSameNetwork) {
+  ManipulationModelHandle original = ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 2);
+  randomize_batch_norm(torch_module(original));
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<float> depth(0.0f, 1.0f);
+  std::vector<float> windows(4 * 32 * 32);
+  for (float& w : windows) w = depth(rng);
+  const auto before = original.predict_windows(windows).rewards;
+
+  ManipulationModelHandle copy = original.clone();
+  EXPECT_EQ(copy.predict_windows(windows).rewards, before);
+  EXPECT_FALSE(torch_module(copy)->is_training());
+  {
+    torch::NoGradGuard no_grad;
+    for (auto& p : torch_module(copy)->parameters()) p.add_(0.05);
+  }
+  const auto changed = copy.predict_windows(windows).rewards;
+  EXPECT_NE(changed, before);
+  EXPECT_EQ(original.predict_windows(windows).rewards, before) << "the clone shares nothing with the original";
+
+  const ManipulationModelHandle shared = original;  // copies of a handle see the copied weights
+  original.copy_weights_from(copy);
+  EXPECT_EQ(shared.predict_windows(windows).rewards, changed);
+
+  ManipulationModelConfig other = ManipulationModelConfig::tiny();
+  other.conv_channels[0] += 1;
+  try {
+    original.copy_weights_from(ManipulationModelHandle::create(other, 2));
+    ADD_FAILURE() << "copied weights between different configs";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("conv"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ManipulationModelHandle().clone(), std::logic_error);
+}
+
 TEST(ManipulationModel, LossUsesOnlyTheExecutedChannel) {
   torch::manual_seed(6);
   const auto logits = torch::zeros({4, 6, 1, 1}, torch::requires_grad());

@@ -3,6 +3,15 @@
 // epsilon-greedy with epsilon falling linearly to zero, M retrained periodically on all data so far (warm
 // start), every action stored with its before and after images. Resumable: the dataset and the last
 // checkpoint are the state; a killed run continues where it stopped, losing at most the action in flight.
+//
+// Background training (the default). As in the paper, where M trained on another computer while the
+// robot kept collecting, the retraining at action k * E (E = retrain_every) runs in a second thread on a
+// copy of M and of the first k * E windows, while the robot acts with the model trained at (k - 1) * E.
+// At action (k + 1) * E the collection waits for it if needed, swaps it in, writes the checkpoint and
+// starts the next one. Nothing depends on timing: a run is the same for a seed, and a resumed run
+// restarts the lost retraining from the checkpoint on the same windows. The two threads split LibTorch's
+// threads; the acting thread draws nothing from LibTorch's random generator (training reseeds it).
+// The last retraining (at `actions`) runs in the foreground, so the final checkpoint has seen all data.
 
 #include <cstdint>
 #include <functional>
@@ -27,6 +36,7 @@ struct CollectConfig {
   int random_actions = 4000;    // purely random actions at the start
   int epsilon_zero_at = 30000;  // epsilon falls linearly from 1 after the random phase to 0 here
   int retrain_every = 500;      // actions between retrainings of M
+  bool background_training = true;  // retrain beside the collection (header comment), else in between
   int episode_actions = 300;    // a fresh scene (new objects) after this many actions
   double random_shift_probability = 0.1;  // share of shifts among random actions (the paper: ~6 %)
   double shift_reward_radius_m = 0.065;   // shift reward: best grasp reward within a 0.13 m square

@@ -41,6 +41,13 @@ class ManipulationModelHandle {
   // Writes the network with the given metadata (its config is replaced by this network's config).
   void save(const std::string& path, ModelMetadata metadata) const;
 
+  // A separate network with the same config, weights, BatchNorm statistics, mode and metadata (e.g. to
+  // train in another thread while this one acts).
+  ManipulationModelHandle clone() const;
+  // Copies the weights and BatchNorm statistics of `source` (same config, else std::invalid_argument naming
+  // the differences) into this network, which every copy of this handle sees.
+  void copy_weights_from(const ManipulationModelHandle& source);
+
   bool empty() const { return impl_ == nullptr; }
   const ManipulationModelConfig& config() const;
   const ModelMetadata& metadata() const;

@@ -23,6 +23,7 @@
 #include "pickahead/experiments/learning_curve.hpp"
 #include "pickahead/experiments/prediction_sequence.hpp"
 #include "pickahead/experiments/transition_eval.hpp"
+#include "pickahead/image/colormap.hpp"
 #include "pickahead/image/png_io.hpp"
 #include "pickahead/learning/collector.hpp"
 #include "pickahead/learning/manipulation_training.hpp"
@@ -174,7 +175,7 @@ std::string command_line(int argc, char** argv) {
 
 int train_manipulation_command(const std::string& db, const std::string& out, ManipulationTrainingConfig training,
                                const std::string& init, const std::string& model_config_path,
-                               const std::string& command, bool json) {
+                               const std::string& teacher_path, const std::string& command, bool json) {
   if (!init.empty() && !model_config_path.empty()) {
     throw ConfigError("train manipulation: --init " + init + " and --model-config " + model_config_path +
                       " both set the architecture; give one");
@@ -190,17 +191,23 @@ int train_manipulation_command(const std::string& db, const std::string& out, Ma
   std::fprintf(stderr, "%zu windows; training (batch %d, Adam %.0e, at most %d epochs)\n", data.size(),
                training.batch_size, training.learning_rate, training.max_epochs);
   const auto start = std::chrono::steady_clock::now();
+  const ManipulationModelHandle teacher =
+      teacher_path.empty() ? ManipulationModelHandle{} : ManipulationModelHandle::load(teacher_path);
+  if (!teacher.empty()) {
+    std::fprintf(stderr, "distilling from %s (weight %.2f)\n", teacher_path.c_str(), training.distillation_weight);
+  }
   const TrainingReport report = train_manipulation(model, data, training, [&](const EpochReport& e) {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::fprintf(stderr, "epoch %3d/%d  train loss %.4f  validation loss %.4f  accuracy %.1f %%  %.1f s  ETA <= %s\n",
                  e.epoch, training.max_epochs, e.train_loss, e.validation_loss, 100 * e.validation_accuracy, e.seconds,
                  format_duration(elapsed / e.epoch * (training.max_epochs - e.epoch)).c_str());
-  });
+  }, teacher);
   ModelMetadata metadata;
   metadata.config = model.config();
   metadata.dataset_id = db;
   metadata.training_command = command;
   metadata.extra = {{"training", report.to_json()}, {"dataset_actions", dataset.action_count()}};
+  if (!teacher.empty()) metadata.extra["teacher"] = teacher_path;
   model.save(out, metadata);
   std::printf("wrote %s: best epoch %d, validation loss %.4f, accuracy %.1f %% (%zu train / %zu validation windows)\n",
               out.c_str(), report.best_epoch, report.best_validation_loss, 100 * report.best_validation_accuracy,
@@ -330,12 +337,66 @@ int dataset_info_command(const std::string& db, bool json) {
   return 0;
 }
 
+// Failed grasps of the grasp-rate experiment as pictures (one each and a grid) and a JSON list.
+class FailureLog {
+ public:
+  explicit FailureLog(std::string dir) : dir_(std::move(dir)) {
+    if (!dir_.empty()) std::filesystem::create_directories(dir_);
+  }
+  void add(const GraspAttempt& attempt) {
+    if (dir_.empty() || attempt.outcome.reward > 0.5) return;
+    const std::string name = "failure-" + std::to_string(attempt.episode_seed) + "-" +
+                             std::to_string(attempt.action_index) + ".png";
+    RgbImage picture = grasp_picture(*attempt.image, attempt.action);
+    write_rgb_png((std::filesystem::path(dir_) / name).string(), picture);
+    pictures_.push_back(std::move(picture));
+    const Pose& p = attempt.action.pose;
+    list_.push_back({{"picture", name},
+                     {"seed", attempt.episode_seed},
+                     {"action_index", attempt.action_index},
+                     {"primitive", std::string(to_string(attempt.action.primitive))},
+                     {"x_m", p.x}, {"y_m", p.y}, {"z_m", p.z}, {"a_rad", p.a},
+                     {"estimated_reward", attempt.estimated_reward ? nlohmann::json(*attempt.estimated_reward) : nlohmann::json()},
+                     {"final_opening_m", attempt.outcome.final_opening_m},
+                     {"objects_lost", attempt.outcome.objects_lost}});
+  }
+  // Writes failures.json and failures.png (rows of `per_row`); returns how many failures there were.
+  std::size_t finish(int per_row = 8) const {
+    if (dir_.empty()) return 0;
+    std::ofstream(std::filesystem::path(dir_) / "failures.json") << list_.dump(1) << "\n";
+    if (pictures_.empty()) return 0;
+    std::vector<RgbImage> rows;
+    for (std::size_t i = 0; i < pictures_.size(); i += static_cast<std::size_t>(per_row)) {
+      std::vector<RgbImage> row(pictures_.begin() + static_cast<std::ptrdiff_t>(i),
+                                pictures_.begin() + static_cast<std::ptrdiff_t>(std::min(pictures_.size(), i + per_row)));
+      while (row.size() < static_cast<std::size_t>(per_row)) {  // white fill keeps the rows equally wide
+        row.push_back({row.front().width, row.front().height,
+                       std::vector<std::uint8_t>(row.front().rgb.size(), 255)});
+      }
+      rows.push_back(hconcat(row));
+    }
+    write_rgb_png((std::filesystem::path(dir_) / "failures.png").string(), vconcat(rows));
+    return pictures_.size();
+  }
+
+ private:
+  std::string dir_;
+  std::vector<RgbImage> pictures_;
+  nlohmann::json list_ = nlohmann::json::array();
+};
+
 int eval_grasp_rate_command(const SceneOptions& scene, const std::string& policy_name, const std::string& model_path,
-                            const std::string& policy_config_path, GraspRateConfig config, bool json) {
+                            const std::string& policy_config_path, GraspRateConfig config,
+                            const std::string& failures_dir, bool json) {
   config.sim = scene.sim_config(!scene.no_sensor_model);
   config.seed = scene.seed;
   auto policy = make_policy(policy_name, model_path, policy_config_path);
+  FailureLog failures(failures_dir);
+  config.on_grasp = [&](const GraspAttempt& attempt) { failures.add(attempt); };
   const GraspRateResult result = run_grasp_rate(*policy, config);
+  if (!failures_dir.empty()) {
+    std::fprintf(stderr, "%zu failed grasps: %s/failures.png and failures.json\n", failures.finish(), failures_dir.c_str());
+  }
   const nlohmann::json j = result.to_json();
   std::printf("%s on %s (%d objects, %d grasps without replacement, %d episodes from seed %llu): grasp rate %.1f %% "
               "(%d / %d), per episode %.1f +- %.1f %%\n",
@@ -435,7 +496,12 @@ int main(int argc, char** argv) {
   train_m->add_option("--db", train_db, "SQLite dataset")->required()->check(CLI::ExistingFile);
   train_m->add_option("--out", train_out, "model file to write")->required();
   train_m->add_option("--init", train_init, "start from this model (warm start)")->check(CLI::ExistingFile);
-  std::string train_model_config;
+  std::string train_model_config, train_teacher;
+  train_m->add_option("--teacher", train_teacher, "distil from this model (soft targets on all outputs)")
+      ->check(CLI::ExistingFile);
+  train_m->add_option("--distillation-weight", train_config.distillation_weight,
+                      "share of the loss on the teacher's outputs (with --teacher)")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
   train_m->add_option("--model-config", train_model_config, "JSON file with the architecture of M (widths), without --init")
       ->check(CLI::ExistingFile);
   train_m->add_option("--epochs", train_config.max_epochs, "at most this many epochs")->check(CLI::Range(1, 100000))->capture_default_str();
@@ -505,6 +571,8 @@ int main(int argc, char** argv) {
   eval_gr->add_option("--grasps", eval_config.grasps, "objects to take out per episode")->check(CLI::Range(1, 500))->capture_default_str();
   eval_gr->add_option("--episodes", eval_config.episodes, "episodes (seeds seed, seed+1, ...)")->check(CLI::Range(1, 100000))->capture_default_str();
   eval_gr->add_flag("--no-sensor-model", eval_scene.no_sensor_model, "ideal depth images");
+  std::string eval_failures;
+  eval_gr->add_option("--failures", eval_failures, "write a picture of every failed grasp, a grid and a JSON list here");
   eval_gr->add_flag("--json", eval_json, "print one JSON object on the last line");
 
   auto* eval_t = eval_cmd->add_subcommand("transition", "transition models vs baselines on held-out pairs");
@@ -560,7 +628,7 @@ int main(int argc, char** argv) {
     }
     if (train_m->parsed()) {
       return train_manipulation_command(train_db, train_out, train_config, train_init, train_model_config,
-                                        command_line(argc, argv), train_json);
+                                        train_teacher, command_line(argc, argv), train_json);
     }
     if (train_t->parsed()) {
       const auto architecture = transition_architecture_from_string(transition_architecture);
@@ -619,7 +687,8 @@ int main(int argc, char** argv) {
       return predict_command(predict_scene, predict_manipulation, predict_transition, predict_config, predict_out, predict_json);
     }
     if (eval_t->parsed()) return eval_transition_command(eval_t_db, eval_t_models, eval_t_out, eval_t_config, eval_t_json);
-    if (eval_gr->parsed()) return eval_grasp_rate_command(eval_scene, eval_policy, eval_model, eval_policy_config, eval_config, eval_json);
+    if (eval_gr->parsed()) return eval_grasp_rate_command(eval_scene, eval_policy, eval_model, eval_policy_config, eval_config,
+                                                           eval_failures, eval_json);
   } catch (const ConfigError& e) {
     std::cerr << "pickahead: configuration error: " << e.what() << std::endl;
     return 2;

@@ -23,6 +23,7 @@ void ManipulationTrainingConfig::read(ConfigReader& reader) {
   reader.read("augment_half_turn", augment_half_turn);
   reader.read("type_weight", type_weight, 0.0, 100.0);
   reader.read("max_steps_per_epoch", max_steps_per_epoch, 0, 100000000);
+  reader.read("distillation_weight", distillation_weight, 0.0, 1.0);
 }
 
 nlohmann::json ManipulationTrainingConfig::to_json() const {
@@ -30,7 +31,7 @@ nlohmann::json ManipulationTrainingConfig::to_json() const {
           {"max_epochs", max_epochs},          {"patience", patience},
           {"validation_fraction", validation_fraction}, {"augment_half_turn", augment_half_turn},
           {"type_weight", type_weight},        {"max_steps_per_epoch", max_steps_per_epoch},
-          {"seed", seed}};
+          {"distillation_weight", distillation_weight}, {"seed", seed}};
 }
 
 nlohmann::json TrainingReport::to_json() const {
@@ -67,12 +68,26 @@ Batch gather(const TrainingSet& data, const torch::Tensor& windows, const std::v
           type.index_select(0, index)};
 }
 
+// The teacher's eval-mode outputs on a batch, without gradients.
+ManipulationOutput teacher_outputs(const ManipulationModelHandle& teacher, const torch::Tensor& x) {
+  torch::NoGradGuard no_grad;
+  ManipulationModel& module = torch_module(teacher);
+  module->eval();
+  return module->forward(x);
+}
+
 }  // namespace
 
 TrainingReport train_manipulation(const ManipulationModelHandle& handle, const TrainingSet& data,
                                   const ManipulationTrainingConfig& config,
-                                  const std::function<void(const EpochReport&)>& on_epoch) {
+                                  const std::function<void(const EpochReport&)>& on_epoch,
+                                  const ManipulationModelHandle& teacher) {
   if (data.size() == 0) throw std::invalid_argument("train_manipulation: the training set is empty");
+  if (!teacher.empty() && teacher.config().window_side_m != handle.config().window_side_m) {
+    throw std::invalid_argument("train_manipulation: the teacher sees windows of " +
+                                std::to_string(teacher.config().window_side_m) + " m, the model of " +
+                                std::to_string(handle.config().window_side_m) + " m");
+  }
   torch::manual_seed(config.seed);
   ManipulationModel& model = torch_module(handle);
   const auto n = static_cast<std::int64_t>(data.size());
@@ -90,6 +105,18 @@ TrainingReport train_manipulation(const ManipulationModelHandle& handle, const T
   loss_config.type_weight = config.type_weight;
   std::mt19937_64 rng(config.seed + 1);
 
+  // The labels' loss, mixed with the teacher's when there is one (training and validation alike, so that
+  // early stopping follows what is optimised).
+  const auto batch_loss = [&](const ManipulationOutput& output, const Batch& batch) {
+    torch::Tensor loss = manipulation_loss(output, batch.primitive, batch.reward, batch.type, loss_config).total;
+    if (teacher.empty()) return loss;
+    const ManipulationOutput soft = teacher_outputs(teacher, batch.x);
+    const torch::Tensor matched =
+        torch::binary_cross_entropy_with_logits(output.reward_logits, soft.rewards()) +
+        config.type_weight * -(soft.type_probabilities() * torch::log_softmax(output.type_logits, 1)).sum(1).mean();
+    return (1.0 - config.distillation_weight) * loss + config.distillation_weight * matched;
+  };
+
   auto evaluate = [&](const std::vector<std::int64_t>& indices, double& loss, double& accuracy) {
     torch::NoGradGuard no_grad;
     model->eval();
@@ -98,8 +125,7 @@ TrainingReport train_manipulation(const ManipulationModelHandle& handle, const T
       const std::size_t e = std::min(indices.size(), b + 256);
       const Batch batch = gather(data, windows, indices, b, e);
       const ManipulationOutput out = model->forward(batch.x);
-      total += manipulation_loss(out, batch.primitive, batch.reward, batch.type, loss_config).total.item<double>() *
-               static_cast<double>(e - b);
+      total += batch_loss(out, batch).item<double>() * static_cast<double>(e - b);
       const auto predicted = out.rewards().flatten(1).gather(1, batch.primitive.unsqueeze(1)).squeeze(1);
       correct += (predicted.gt(0.5) == batch.reward.gt(0.5)).sum().item<double>();
     }
@@ -136,11 +162,10 @@ TrainingReport train_manipulation(const ManipulationModelHandle& handle, const T
         batch.x = torch::where(turn.view({-1, 1, 1, 1}), turned, batch.x);
       }
       optimizer.zero_grad();
-      const ManipulationLoss loss =
-          manipulation_loss(model->forward(batch.x), batch.primitive, batch.reward, batch.type, loss_config);
-      loss.total.backward();
+      const torch::Tensor loss = batch_loss(model->forward(batch.x), batch);
+      loss.backward();
       optimizer.step();
-      loss_sum += loss.total.item<double>();
+      loss_sum += loss.item<double>();
       ++steps;
     }
     EpochReport r;

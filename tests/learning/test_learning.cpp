@@ -66,6 +66,56 @@ TEST(TrainManipulation, ValidationLossFallsAndTheBestEpochIsKept) {
   }
 }
 
+// With the whole loss on the teacher (distillation weight 1) the student never sees a label, yet it learns
+// what the teacher learned, on every channel.
+TEST(TrainManipulation, DistillationLearnsTheTeachersOutputsWithoutLabels) {
+  const TrainingSet data = synthetic_set(128, 1);
+  ManipulationModelConfig tiny = ManipulationModelConfig::tiny();
+  tiny.dropout = 0.1;
+  tiny.batch_norm_momentum = 0.1;
+  ManipulationTrainingConfig config;
+  config.max_epochs = 25;
+  config.patience = 25;
+  config.learning_rate = 3e-3;
+  config.seed = 5;
+  ManipulationModelHandle teacher = ManipulationModelHandle::create(tiny, 3);
+  train_manipulation(teacher, data, config);
+
+  ManipulationModelConfig narrower = tiny;
+  narrower.conv_channels[0] += 2;  // another architecture than the teacher's
+  ManipulationModelHandle student = ManipulationModelHandle::create(narrower, 8);
+  TrainingSet unlabelled = data;
+  for (float& r : unlabelled.reward) r = 0.5f;  // labels that carry nothing
+  for (auto& t : unlabelled.type) t = -1;
+  config.distillation_weight = 1.0;
+  config.max_epochs = 12;
+  config.patience = 12;
+  config.batch_size = 8;  // more steps per epoch
+  const ManipulationModelHandle untrained = student.clone();
+  train_manipulation(student, unlabelled, config, {}, teacher);
+
+  const auto taught = teacher.predict_windows(data.windows);
+  const auto learned = student.predict_windows(data.windows);
+  const auto before = untrained.predict_windows(data.windows);
+  const auto mean_difference = [&](const WindowPrediction& p) {
+    double sum = 0.0;
+    for (std::size_t k = 0; k < p.rewards.size(); ++k) sum += std::abs(p.rewards[k] - taught.rewards[k]);
+    return sum / static_cast<double>(p.rewards.size());
+  };
+  EXPECT_LT(mean_difference(learned), 0.5 * mean_difference(before))
+      << mean_difference(learned) << " vs " << mean_difference(before) << " before";
+  int ranked = 0;
+  for (int i = 0; i + 1 < 32; i += 2) {
+    ranked += learned.reward(i, Primitive::grasp_050) > learned.reward(i + 1, Primitive::grasp_050) ? 1 : 0;
+  }
+  EXPECT_GE(ranked, 15) << "windows with an object above empty ones, of 16 pairs";
+
+  ManipulationModelConfig other_window = tiny;
+  other_window.window_side_m = 0.12;
+  EXPECT_THROW(train_manipulation(ManipulationModelHandle::create(other_window, 1), data, config, {}, teacher),
+               std::invalid_argument);
+}
+
 TEST(TrainManipulation, RefusesAnEmptySet) {
   ManipulationModelHandle model = ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 3);
   EXPECT_THROW(train_manipulation(model, TrainingSet{}, {}), std::invalid_argument);

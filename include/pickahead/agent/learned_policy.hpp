@@ -114,6 +114,10 @@ class LearnedPolicy final : public Policy {
   LearnedPolicyConfig& config() { return config_; }  // e.g. to lower epsilon during collection
   // The last decision (nothing if the last call found the bin empty) and the maps it was made on.
   const std::optional<PolicyDecision>& last_decision() const { return last_decision_; }
+  std::optional<double> last_estimated_reward() const override {
+    if (!last_decision_) return std::nullopt;
+    return last_decision_->estimated_reward;
+  }
   const RewardMaps& last_maps() const { return last_maps_; }
 
  private:

@@ -25,6 +25,8 @@ class Policy {
   virtual void observe(const Action& /*action*/, const Outcome& /*outcome*/) {}
   // A new scene: forget what was observed.
   virtual void reset() {}
+  // The reward the policy expected of its last chosen action, when it estimates one.
+  virtual std::optional<double> last_estimated_reward() const { return std::nullopt; }
 };
 
 // True when nothing inside the bin's inner area rises more than `min_object_height_m` above the floor

@@ -4,15 +4,28 @@
 // grasps / grasp attempts. Shifts are allowed and counted, but are not attempts.
 
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "pickahead/agent/policy.hpp"
+#include "pickahead/image/png_io.hpp"
 #include "pickahead/sim/sim_config.hpp"
 
 namespace pickahead {
+
+// One executed grasp of the experiment, for logging and pictures of what went wrong.
+struct GraspAttempt {
+  std::uint64_t episode_seed = 0;
+  int action_index = 0;                   // in the episode, counting refused and shift actions
+  const OrthographicImage* image = nullptr;  // the image the policy chose from
+  Action action;
+  Outcome outcome;
+  std::optional<double> estimated_reward;  // the policy's, when it has one
+};
 
 struct GraspRateConfig {
   int grasps = 15;        // objects to take out per episode
@@ -20,6 +33,7 @@ struct GraspRateConfig {
   int episodes = 20;
   std::uint64_t seed = 0; // episode e uses seed + e
   sim::SimConfig sim;     // object set, count and sensor model come from here
+  std::function<void(const GraspAttempt&)> on_grasp;  // optional: called after every executed grasp
 };
 
 struct GraspRateEpisode {
@@ -41,5 +55,10 @@ struct GraspRateResult {
 };
 
 GraspRateResult run_grasp_rate(Policy& policy, const GraspRateConfig& config);
+
+// A picture of a grasp: the depth image around it, turned so that the fingers close horizontally, in
+// grey, with the two fingers at the pre-shaped opening drawn as red outlines and the gripper centre in
+// green. `side_m` square, `size_px` pixels.
+RgbImage grasp_picture(const OrthographicImage& image, const Action& grasp, double side_m = 0.12, int size_px = 120);
 
 }  // namespace pickahead

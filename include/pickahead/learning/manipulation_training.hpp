@@ -27,6 +27,9 @@ struct ManipulationTrainingConfig {
   // Cap on optimizer steps per epoch (0 = a full pass): keeps periodic retraining during collection
   // bounded while the data grows.
   int max_steps_per_epoch = 0;
+  // With a teacher (train_manipulation's `teacher`): the share of the loss that matches the teacher's
+  // rewards on all six channels and its type probabilities; the rest is the loss on the labels.
+  double distillation_weight = 0.8;
   std::uint64_t seed = 0;
 
   void read(ConfigReader& reader);
@@ -52,9 +55,16 @@ struct TrainingReport {
 };
 
 // Trains `model` in place (warm start from its current weights); at the end it holds the weights of the
-// epoch with the lowest validation loss and is in eval mode. Throws std::invalid_argument for an empty set.
+// epoch with the lowest validation loss (on the labels) and is in eval mode. Throws std::invalid_argument
+// for an empty set.
+//
+// Distillation: with a non-empty `teacher` (e.g. a wider M), every training window, after augmentation,
+// also gets the teacher's eval-mode outputs as soft targets for all six reward channels and the type
+// head, a much richer signal than the one executed primitive's label (Hinton et al. 2015). A narrower,
+// faster M can so learn what a wider one learned from the same data.
 TrainingReport train_manipulation(const ManipulationModelHandle& model, const TrainingSet& data,
                                   const ManipulationTrainingConfig& config,
-                                  const std::function<void(const EpochReport&)>& on_epoch = {});
+                                  const std::function<void(const EpochReport&)>& on_epoch = {},
+                                  const ManipulationModelHandle& teacher = {});
 
 }  // namespace pickahead

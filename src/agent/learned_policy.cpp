@@ -16,6 +16,7 @@ constexpr int max_top_n = 10000;
 constexpr int max_attempts = 1000000;
 constexpr int max_height_evaluations_limit = 1000000;
 constexpr int max_remembered_failures = 1000;
+constexpr int max_neighbourhood_cells = 8;
 
 struct Candidate {
   float score = 0.0f;
@@ -151,6 +152,24 @@ bool single_score(int, int, int, int, float reward, Candidate& c) {
   return true;
 }
 
+// The reward statistic over the k-neighbourhood of a cell (clipped at the map's border).
+float neighbourhood_reward(const RewardMaps& maps, int r, int p, int v, int u, int k, bool minimum) {
+  const auto& g = maps.geometry;
+  float sum = 0.0f, lowest = 1.0f;
+  int count = 0;
+  for (int dv = -k; dv <= k; ++dv) {
+    for (int du = -k; du <= k; ++du) {
+      const int vv = v + dv, uu = u + du;
+      if (vv < 0 || uu < 0 || vv >= g.rows || uu >= g.cols) continue;
+      const float reward = maps.rewards[maps.offset(r, p, primitive_count, vv, uu)];
+      sum += reward;
+      lowest = std::min(lowest, reward);
+      ++count;
+    }
+  }
+  return minimum ? lowest : sum / static_cast<float>(count);
+}
+
 }  // namespace
 
 std::string to_string(GraspObjective objective) {
@@ -209,6 +228,12 @@ void LearnedPolicyConfig::read(ConfigReader& reader) {
   reader.read("failed_grasp_radius_m", failed_grasp_radius_m, 0.0, 0.1);
   reader.read("failed_grasp_angle_rad", failed_grasp_angle_rad, 0.0, std::numbers::pi / 2);
   reader.read("remembered_failures", remembered_failures, 0, max_remembered_failures);
+  reader.read("grasp_neighbourhood_cells", grasp_neighbourhood_cells, 0, max_neighbourhood_cells);
+  reader.read("grasp_neighbourhood_statistic", grasp_neighbourhood_statistic);
+  if (grasp_neighbourhood_statistic != "mean" && grasp_neighbourhood_statistic != "min") {
+    throw ConfigError("grasp_neighbourhood_statistic: expected \"mean\" or \"min\", got \"" +
+                      grasp_neighbourhood_statistic + "\"");
+  }
   reader.read_object("maps", [&](ConfigReader& r) { maps.read(r); });
 }
 
@@ -239,13 +264,21 @@ std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const Ort
   Validator validator(maps, image, bin, bin_index, config, failed_grasps);
   const int wanted = config.selection == ActionSelection::top_n ? std::max(1, config.top_n) : 1;
 
-  // Step 2: the best valid grasp (by reward) and shift.
-  const auto grasps = collect(maps, validator, 0, grasp_primitive_count, single_score);
+  // Step 2: the best valid grasp (by reward, or its neighbourhood's) and shift.
+  const int k = config.grasp_neighbourhood_cells;
+  const bool minimum = config.grasp_neighbourhood_statistic == "min";
+  const auto grasp_score = [&](int r, int p, int v, int u, float reward, Candidate& c) {
+    c.score = k > 0 ? neighbourhood_reward(maps, r, p, v, u, k, minimum) : reward;
+    c.tie = reward;
+    return true;
+  };
+  const auto grasps = collect(maps, validator, 0, grasp_primitive_count, grasp_score);
   const auto best_grasps = best_valid(grasps, maps, validator, config.objective == GraspObjective::single ? wanted : 1);
   std::vector<Found> best_shifts;
   if (config.shifts) best_shifts = best_valid(collect(maps, validator, grasp_primitive_count, primitive_count, single_score),
                                               maps, validator, wanted);
-  const double g_best = best_grasps.empty() ? 0.0 : best_grasps.front().candidate.score;
+  // The thresholds below compare rewards: the best-scored grasp's own reward.
+  const double g_best = best_grasps.empty() ? 0.0 : best_grasps.front().candidate.tie;
   const double s_best = best_shifts.empty() ? 0.0 : best_shifts.front().candidate.score;
 
   // Step 3: grasp, shift or empty.

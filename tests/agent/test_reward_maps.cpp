@@ -290,6 +290,38 @@ TEST(LearnedPolicies, GreedyChoosesTheArgmaxAndSkipsWallsAndOutside) {
   EXPECT_FALSE(fingers_hit_wall(decision->action, h.bin));
 }
 
+// A lone peak loses against a broad plateau once grasps score their neighbourhood; the decision still
+// reports the chosen cell's own reward, and the shift threshold compares that reward.
+TEST(LearnedPolicies, NeighbourhoodScoresPreferBroadOptima) {
+  HandMade h;
+  const MapIndex peak = h.central(3, Primitive::grasp_070, -5, 4);
+  h.reward(peak) = 0.97f;
+  const MapIndex plateau = h.central(9, Primitive::grasp_050, 4, -3);
+  for (int dv = -1; dv <= 1; ++dv) {
+    for (int du = -1; du <= 1; ++du) h.reward(h.central(9, Primitive::grasp_050, 4 + dv, -3 + du)) = 0.8f;
+  }
+  h.reward(plateau) = 0.9f;
+  LearnedPolicyConfig config;
+  EXPECT_TRUE(same_index(h.choose(config)->index, peak));
+  config.grasp_neighbourhood_cells = 1;
+  for (const std::string statistic : {"mean", "min"}) {
+    config.grasp_neighbourhood_statistic = statistic;
+    const auto decision = h.choose(config);
+    ASSERT_TRUE(decision.has_value());
+    EXPECT_TRUE(same_index(decision->index, plateau)) << statistic;
+    EXPECT_FLOAT_EQ(static_cast<float>(decision->estimated_reward), 0.9f) << statistic;
+    EXPECT_TRUE(is_grasp(decision->action.primitive)) << statistic << ": the 0.9 reward is above the shift threshold";
+  }
+  nlohmann::json bad = {{"grasp_neighbourhood_statistic", "median"}};
+  ConfigReader reader(bad, "policy");
+  try {
+    config.read(reader);
+    ADD_FAILURE() << "an unknown statistic was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("grasp_neighbourhood_statistic"), std::string::npos) << e.what();
+  }
+}
+
 // A failed grasp is not chosen again: neither its cell nor a neighbour within the radius at a yaw within
 // the angle (modulo a half turn). Other primitives at the same place, other bins, and cells just outside
 // the radius stay valid.

@@ -66,6 +66,11 @@ struct LearnedPolicyConfig {
   double failed_grasp_radius_m = 0.01;
   double failed_grasp_angle_rad = 0.3;
   int remembered_failures = 8;  // the most recent failed grasps kept per bin
+  // Robust grasp scores: a grasp cell scores the mean (or min) reward of its primitive over the
+  // (2k + 1) x (2k + 1) cells around it at its rotation (k = grasp_neighbourhood_cells; 0: its own
+  // reward), so that grasps whose success hangs on a few millimetres rank below broad optima.
+  int grasp_neighbourhood_cells = 0;
+  std::string grasp_neighbourhood_statistic = "mean";  // "mean" | "min"
   RewardMapConfig maps;
   ActionHeightRule height;  // not read from JSON: the robot's rule
 

@@ -163,6 +163,11 @@ int collect_command(CollectConfig config, const SceneOptions& scene, bool json) 
   std::printf("collected %lld -> %lld actions in %.1f s, %d retrainings, grasp rate of this run %.1f %%\n",
               static_cast<long long>(summary.actions_before), static_cast<long long>(summary.actions_after),
               summary.wall_time_s, summary.retrainings, 100 * summary.grasp_rate);
+  const CollectTiming& t = summary.timing;
+  std::printf("time: policy %.1f s, robot (simulation) %.1f s, shift rewards %.1f s, dataset %.1f s, retraining %.1f s "
+              "(%s)\n",
+              t.policy_s, t.robot_s, t.shift_reward_s, t.dataset_s, t.retraining_s,
+              config.background_training ? "waiting at the swaps" : "inline");
   if (json) std::cout << summary.to_json().dump() << std::endl;
   return 0;
 }

@@ -58,8 +58,17 @@ nlohmann::json CollectConfig::to_json() const {
 }
 
 nlohmann::json CollectSummary::to_json() const {
-  return {{"actions_before", actions_before}, {"actions_after", actions_after}, {"retrainings", retrainings},
-          {"wall_time_s", wall_time_s},       {"grasp_rate", grasp_rate}};
+  return {{"actions_before", actions_before},
+          {"actions_after", actions_after},
+          {"retrainings", retrainings},
+          {"wall_time_s", wall_time_s},
+          {"grasp_rate", grasp_rate},
+          {"time_s",
+           {{"policy", timing.policy_s},
+            {"robot", timing.robot_s},
+            {"shift_reward", timing.shift_reward_s},
+            {"dataset", timing.dataset_s},
+            {"retraining", timing.retraining_s}}}};
 }
 
 double shift_reward(const ManipulationModelHandle& model, const OrthographicImage& before,
@@ -130,6 +139,13 @@ TrainingSet training_prefix(const TrainingSet& all, std::size_t count) {
   prefix.episode.assign(all.episode.begin(), all.episode.begin() + n);
   return prefix;
 }
+
+// Adds the seconds of its lifetime to `total`.
+struct AddElapsed {
+  double& total;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  ~AddElapsed() { total += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
+};
 
 // One retraining of M: on a copy of the model and of the first `actions` windows, in a second thread
 // (background) or right away.
@@ -303,7 +319,10 @@ CollectSummary collect(const CollectConfig& input, const std::function<void(cons
       } else if (unit(rng) < epsilon) {
         action = random_action(image, geometry, bin, config.random_shift_probability, rng);
       } else {
-        action = policy.choose(image, geometry, bin, rng);
+        {
+          const AddElapsed timer(summary.timing.policy_s);
+          action = policy.choose(image, geometry, bin, rng);
+        }
         if (action) {
           estimate = policy.last_decision()->estimated_reward;
           used_policy = "greedy";
@@ -312,20 +331,29 @@ CollectSummary collect(const CollectConfig& input, const std::function<void(cons
       if (!action) {  // this bin is empty (for the policy): go to the other one
         if (++empty_in_a_row >= robot.bin_count()) break;
         bin = (bin + 1) % robot.bin_count();
-        image = robot.take_image(bin);
+        {
+          const AddElapsed timer(summary.timing.robot_s);
+          image = robot.take_image(bin);
+        }
         before_id = 0;
         continue;
       }
       empty_in_a_row = 0;
-      const Outcome outcome = robot.execute(*action);
-      if (outcome.refused_collision) continue;  // no robot time, nothing learned: choose again
-      const OrthographicImage after = robot.take_image(bin);
+      Outcome outcome;
+      OrthographicImage after;
+      {
+        const AddElapsed timer(summary.timing.robot_s);
+        outcome = robot.execute(*action);
+        if (outcome.refused_collision) continue;  // no robot time, nothing learned: choose again
+        after = robot.take_image(bin);
+      }
       ActionRecord record;
       record.episode_id = episode;
       record.step = step;
       record.action = *action;
       record.outcome = outcome;
       if (is_shift(action->primitive)) {
+        const AddElapsed timer(summary.timing.shift_reward_s);
         record.outcome.reward = shift_reward(model, image, after, *action, config.shift_reward_radius_m, greedy.maps);
       }
       // Random actions too: a failed grasp is not repeated by the greedy one (learned_policy.hpp).
@@ -334,11 +362,14 @@ CollectSummary collect(const CollectConfig& input, const std::function<void(cons
       record.cumulative_robot_time_s = robot.robot_time_s();
       record.policy = used_policy;
       record.epsilon = epsilon;
-      const RecordedIds ids = before_id != 0 ? dataset.record_action(record, before_id, after)
-                                             : dataset.record_action(record, image, after);
-      before_id = ids.image_after_id;
-      training.append(action_window(image, action->pose, model.config()), action->primitive, record.outcome.reward,
-                      grasp_type_label(action->primitive, record.outcome), episode);
+      {
+        const AddElapsed timer(summary.timing.dataset_s);
+        const RecordedIds ids = before_id != 0 ? dataset.record_action(record, before_id, after)
+                                               : dataset.record_action(record, image, after);
+        before_id = ids.image_after_id;
+        training.append(action_window(image, action->pose, model.config()), action->primitive, record.outcome.reward,
+                        grasp_type_label(action->primitive, record.outcome), episode);
+      }
       if (is_grasp(action->primitive)) {
         const int success = outcome.reward > 0.5 ? 1 : 0;
         recent.push_back(success);
@@ -350,6 +381,7 @@ CollectSummary collect(const CollectConfig& input, const std::function<void(cons
       ++n;
       ++step;
       std::string event;
+      const AddElapsed timer(summary.timing.retraining_s);
       if (n == config.actions) {
         // The last retraining in the foreground, on everything.
         if (retraining) event = finish_retraining();

@@ -160,6 +160,12 @@ TEST(Collect, TinyCollectionLeavesAConsistentDatasetAndCheckpoint) {
   EXPECT_EQ(summary.actions_after, 20);
   EXPECT_EQ(progress_calls, 20);
   EXPECT_EQ(summary.retrainings, 3);  // at 8, 16 and the last action
+  const CollectTiming& t = summary.timing;
+  EXPECT_GT(t.robot_s, 0.0);
+  EXPECT_GT(t.dataset_s, 0.0);
+  EXPECT_GT(t.retraining_s, 0.0);  // the last retraining runs in the foreground
+  EXPECT_LE(t.policy_s + t.robot_s + t.shift_reward_s + t.dataset_s + t.retraining_s, summary.wall_time_s);
+  EXPECT_TRUE(summary.to_json()["time_s"].contains("robot"));
   const Dataset dataset = Dataset::open(config.db_path, OpenMode::read_only);
   EXPECT_EQ(dataset.action_count(), 20);
   EXPECT_EQ(dataset.integrity_check(), "ok");

@@ -64,12 +64,22 @@ struct CollectProgress {
   std::string event;             // e.g. "retrained: validation loss 0.41" (empty for a plain action)
 };
 
+// Where a collection's wall time went, in seconds (the rest: loading the dataset, scene set-up).
+struct CollectTiming {
+  double policy_s = 0.0;        // the greedy policy's decisions (reward maps and choice)
+  double robot_s = 0.0;         // executing actions and taking images (the simulation)
+  double shift_reward_s = 0.0;  // reward maps before and after each shift
+  double dataset_s = 0.0;       // storing actions and images, and their training windows
+  double retraining_s = 0.0;    // inline retrainings, or waiting for background ones at the swaps
+};
+
 struct CollectSummary {
   std::int64_t actions_before = 0;  // in the dataset when this run started (resume)
   std::int64_t actions_after = 0;
   int retrainings = 0;
   double wall_time_s = 0.0;
   double grasp_rate = 0.0;          // of this run's grasps
+  CollectTiming timing;
   nlohmann::json to_json() const;
 };
 

@@ -372,8 +372,10 @@ std::optional<Action> LearnedPolicy::choose(const OrthographicImage& image, cons
 }
 
 void LearnedPolicy::observe(const Action& action, const Outcome& outcome) {
-  if (outcome.refused_collision || outcome.physics_reset) return;
-  if (is_grasp(action.primitive) && outcome.reward <= 0.0) {
+  if (outcome.refused_collision) return;
+  // A grasp after which the simulation was restored left the scene as it was: a failure not to repeat
+  // (choosing it again on the same scene would blow up the same way, and did, 33 times in a row).
+  if (is_grasp(action.primitive) && (outcome.reward <= 0.0 || outcome.physics_reset)) {
     failed_grasps_.push_back(action);
     // Forget the oldest failure of this bin beyond the limit.
     const auto in_bin = std::count_if(failed_grasps_.begin(), failed_grasps_.end(),
@@ -384,6 +386,7 @@ void LearnedPolicy::observe(const Action& action, const Outcome& outcome) {
     }
     return;
   }
+  if (outcome.physics_reset) return;  // a shift undone by the restore changed nothing
   // A success or a shift changed the scene.
   std::erase_if(failed_grasps_, [&](const Action& a) { return a.bin == action.bin; });
 }

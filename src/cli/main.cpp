@@ -363,7 +363,8 @@ class FailureLog {
                      {"x_m", p.x}, {"y_m", p.y}, {"z_m", p.z}, {"a_rad", p.a},
                      {"estimated_reward", attempt.estimated_reward ? nlohmann::json(*attempt.estimated_reward) : nlohmann::json()},
                      {"final_opening_m", attempt.outcome.final_opening_m},
-                     {"objects_lost", attempt.outcome.objects_lost}});
+                     {"objects_lost", attempt.outcome.objects_lost},
+                     {"physics_reset", attempt.outcome.physics_reset}});
   }
   // Writes failures.json and failures.png (rows of `per_row`); returns how many failures there were.
   std::size_t finish(int per_row = 8) const {

@@ -30,7 +30,7 @@ nlohmann::json GraspRateResult::to_json() const {
   for (const auto& e : episodes) {
     rates.push_back(e.grasp_rate());
     runs.push_back({{"seed", e.seed}, {"attempts", e.attempts}, {"successes", e.successes}, {"shifts", e.shifts},
-                    {"picks", e.picks}, {"grasp_rate", e.grasp_rate()}});
+                    {"picks", e.picks}, {"physics_resets", e.physics_resets}, {"grasp_rate", e.grasp_rate()}});
   }
   const MeanStderr m = mean_stderr(rates);
   return {{"policy", policy},       {"episodes", episodes.size()},      {"attempts", attempts()},
@@ -56,6 +56,7 @@ GraspRateResult run_grasp_rate(Policy& policy, const GraspRateConfig& config) {
       const Outcome outcome = robot.execute(*action);
       policy.observe(*action, outcome);
       if (outcome.refused_collision) continue;
+      episode.physics_resets += outcome.physics_reset ? 1 : 0;
       if (is_grasp(action->primitive)) {
         ++episode.attempts;
         episode.successes += outcome.reward > 0.5 ? 1 : 0;

@@ -417,6 +417,36 @@ TEST(LearnedPolicies, PolicyRemembersFailuresUntilTheSceneChanges) {
   EXPECT_TRUE(repeats_failed_grasp(*fourth, {chosen.front()}, config));
 }
 
+// After a physics reset the simulation restored the scene: the grasp, even one that "held" something
+// as the sim left it, is not tried again, and a reset shift does not make the policy forget.
+TEST(LearnedPolicies, GraspsUndoneByAPhysicsResetAreNotRepeated) {
+  const BinGeometry bin = test_bin();
+  const OrthographicImage image = bin_image(bin, test_blocks(bin));
+  LearnedPolicyConfig config;
+  config.maps.rotations = 4;
+  config.empty_below_reward = 0.0;
+  config.shift_below_grasp_reward = 0.0;
+  LearnedPolicy policy(ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 3), config);
+  std::mt19937_64 rng(4);
+  const auto first = policy.choose(image, bin, 0, rng);
+  ASSERT_TRUE(first.has_value());
+  Outcome reset;
+  reset.physics_reset = true;
+  reset.reward = 1.0;
+  policy.observe(*first, reset);
+  const auto second = policy.choose(image, bin, 0, rng);
+  ASSERT_TRUE(second.has_value());
+  EXPECT_FALSE(repeats_failed_grasp(*second, {*first}, config));
+  Action shift = *second;
+  shift.primitive = Primitive::shift_x;
+  Outcome shift_reset;
+  shift_reset.physics_reset = true;
+  policy.observe(shift, shift_reset);
+  const auto third = policy.choose(image, bin, 0, rng);
+  ASSERT_TRUE(third.has_value());
+  EXPECT_FALSE(repeats_failed_grasp(*third, {*first}, config));
+}
+
 TEST(LearnedPolicies, ShiftBelowThresholdAndEmptyBin) {
   HandMade h;
   const MapIndex grasp = h.central(1, Primitive::grasp_070);

@@ -42,6 +42,7 @@ struct GraspRateEpisode {
   int successes = 0;
   int shifts = 0;
   int picks = 0;
+  int physics_resets = 0;  // actions after which the simulation was restored (counted as they came)
   double grasp_rate() const { return attempts ? static_cast<double>(successes) / attempts : 0.0; }
 };
 

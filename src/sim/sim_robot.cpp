@@ -91,6 +91,8 @@ struct SimRobot::World {
   // State at the start of an action, for recovery from a blow-up.
   std::vector<double> saved_qpos, saved_qvel, saved_ctrl;
   double saved_time = 0.0;
+  std::vector<char> saved_asleep;         // which objects slept, and where
+  std::vector<double> saved_sleep_qpos;
 
   ~World() {
     if (data != nullptr) mj_deleteData(data);
@@ -113,15 +115,26 @@ struct SimRobot::World {
     saved_qvel.assign(data->qvel, data->qvel + model->nv);
     saved_ctrl.assign(data->ctrl, data->ctrl + model->nu);
     saved_time = data->time;
+    saved_asleep = asleep;
+    saved_sleep_qpos = sleep_qpos;
   }
+  // Back to the saved state, sleepers included, with the objects at rest. In one novel scene a thin rod
+  // spun about its own axis at 207 rad/s (just above the blow-up bound) when an action began; restoring
+  // that velocity made the first step of every later action blow up again (33 resets in a row). Objects
+  // are meant to rest between actions, so the restore stops them.
   void restore() {
-    wake_all();
     std::copy(saved_qpos.begin(), saved_qpos.end(), data->qpos);
     std::copy(saved_qvel.begin(), saved_qvel.end(), data->qvel);
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      std::fill(data->qvel + object_dof[i], data->qvel + object_dof[i] + 6, 0.0);
+    }
     std::copy(saved_ctrl.begin(), saved_ctrl.end(), data->ctrl);
     data->time = saved_time;
+    for (std::size_t i = 0; i < objects.size(); ++i) set_asleep(i, saved_asleep[i] != 0);
+    sleep_qpos = saved_sleep_qpos;
     for (auto& w : data->warning) w.number = 0;
     mj_forward(model, data);
+    for (auto& w : data->warning) w.number = 0;
   }
 
   static constexpr int awake_contype = 1, awake_conaffinity = 3, asleep_contype = 2, asleep_conaffinity = 0;

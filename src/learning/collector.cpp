@@ -199,6 +199,8 @@ class SharedTorchThreads {
     if (share) configure_torch_threads(std::max(1, previous_ / 2));
   }
   ~SharedTorchThreads() { configure_torch_threads(previous_); }
+  // All threads again, e.g. for the last retraining, which nothing runs beside.
+  void unshare() { configure_torch_threads(previous_); }
   SharedTorchThreads(const SharedTorchThreads&) = delete;
   SharedTorchThreads& operator=(const SharedTorchThreads&) = delete;
 
@@ -241,7 +243,7 @@ CollectSummary collect(const CollectConfig& input, const std::function<void(cons
     throw std::runtime_error("collect: " + config.db_path + " holds " + std::to_string(summary.actions_before) +
                              " actions but " + std::to_string(training.size()) + " training windows");
   }
-  const SharedTorchThreads threads(config.background_training);
+  SharedTorchThreads threads(config.background_training);
   std::optional<Retraining> retraining;
   const auto start_retraining = [&](std::int64_t actions) {
     retraining.emplace(model, training, actions, config.training, config.background_training);
@@ -383,8 +385,9 @@ CollectSummary collect(const CollectConfig& input, const std::function<void(cons
       std::string event;
       const AddElapsed timer(summary.timing.retraining_s);
       if (n == config.actions) {
-        // The last retraining in the foreground, on everything.
+        // The last retraining in the foreground, on everything, with all threads.
         if (retraining) event = finish_retraining();
+        threads.unshare();
         start_retraining(n);
         event = finish_retraining();
       } else if (n % config.retrain_every == 0) {

@@ -438,6 +438,16 @@ double SimRobot::settle_all_awake() {
   return largest;
 }
 
+void SimRobot::set_object_velocity(std::size_t index, const std::array<double, 6>& velocity) {
+  auto& w = *world_;
+  if (index >= w.objects.size()) {
+    throw std::out_of_range("set_object_velocity: object " + std::to_string(index) + " of " +
+                            std::to_string(w.objects.size()));
+  }
+  w.set_asleep(index, false);
+  std::copy(velocity.begin(), velocity.end(), w.data->qvel + w.object_dof[index]);
+}
+
 void SimRobot::settle() {
   auto& w = *world_;
   Stepper stepper(w, config_.physics, statistics_.physics_steps);

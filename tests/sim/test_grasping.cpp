@@ -170,5 +170,37 @@ TEST(SimGrasp, ObjectsLeftInAPileRestWhereTheySleep) {
   EXPECT_GE(picked, 8);
 }
 
+// A blow-up is undone and does not come back: in a novel scene a rod spun about its own axis just above
+// the blow-up bound when an action began; the restore used to put that spin back, and every later action
+// of the scene blew up at its first step.
+TEST(SimRecovery, ABlowUpIsUndoneWithTheObjectsAtRest) {
+  SimConfig config = empty_scene_config();
+  SimRobot robot(config);
+  const BinGeometry b = robot.bin(0);
+  std::mt19937_64 rng(7);
+  robot.place_objects(0, {{make_object("block", rng), b.center_x_m - 0.04, b.center_y_m - 0.08, 0.0},
+                          {make_object("block", rng), b.center_x_m + 0.02, b.center_y_m + 0.06, 0.3}});
+  const auto before = robot.objects();
+  const double bound_rad_per_s = 10 * config.physics.max_object_speed_m_per_s;
+  robot.set_object_velocity(0, {0, 0, 0, 0, 0, 1.25 * bound_rad_per_s});
+  const Action grasp = action_at(robot, 0, before[1].x, before[1].y, before[1].yaw, Primitive::grasp_050);
+  const Outcome blown = robot.execute(grasp);
+  ASSERT_TRUE(blown.physics_reset);
+  const auto restored = robot.objects();
+  ASSERT_EQ(restored.size(), before.size());
+  // Positions as objects() reports them (the body frames of the last step: one step of resting
+  // contact, some micrometres, behind the restored state).
+  constexpr double tolerance_m = 1e-4;
+  for (std::size_t i = 0; i < before.size(); ++i) {
+    EXPECT_NEAR(restored[i].x, before[i].x, tolerance_m) << i;
+    EXPECT_NEAR(restored[i].y, before[i].y, tolerance_m) << i;
+    EXPECT_NEAR(restored[i].z, before[i].z, tolerance_m) << i;
+  }
+  const Outcome again = robot.execute(grasp);
+  EXPECT_FALSE(again.physics_reset) << "the restore kept the spin";
+  EXPECT_GT(again.reward, 0.5);
+  EXPECT_THROW(robot.set_object_velocity(2, {}), std::out_of_range);
+}
+
 }  // namespace
 }  // namespace pickahead::sim

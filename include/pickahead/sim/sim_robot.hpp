@@ -2,6 +2,7 @@
 // A MuJoCo simulation of the bins, the objects, a parallel-jaw gripper like the Franka Hand and an
 // orthographic top-down depth camera, behind the Robot interface.
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -63,6 +64,10 @@ class SimRobot final : public Robot {
   // and settles; returns the largest displacement of an object that slept, m: shows that nothing sleeps
   // unsupported.
   double settle_all_awake();
+  // Sets the velocity of object `index` (objects() order) as MuJoCo's free joint holds it: linear m/s in
+  // the world frame, then angular rad/s in the body frame; wakes it. E.g. to reproduce a numerical spin.
+  // Throws std::out_of_range for a bad index.
+  void set_object_velocity(std::size_t index, const std::array<double, 6>& velocity);
   int objects_in_bin(int bin) const;
   const SimStatistics& statistics() const { return statistics_; }
   const SimConfig& config() const { return config_; }

@@ -158,8 +158,7 @@ class Retraining {
   };
 
   Retraining(const ManipulationModelHandle& acting, const TrainingSet& all, std::int64_t actions,
-             ManipulationTrainingConfig config, bool background)
-      : actions_(actions) {
+             ManipulationTrainingConfig config, bool background) {
     config.seed += static_cast<std::uint64_t>(actions);
     auto work = [model = acting.clone(), data = training_prefix(all, static_cast<std::size_t>(actions)), config,
                  actions]() {
@@ -184,11 +183,9 @@ class Retraining {
   Retraining(const Retraining&) = delete;
   Retraining& operator=(const Retraining&) = delete;
 
-  std::int64_t actions() const { return actions_; }
   Result finish() { return future_.get(); }  // waits; rethrows what the training threw
 
  private:
-  std::int64_t actions_ = 0;
   std::future<Result> future_;
 };
 

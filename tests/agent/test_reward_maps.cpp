@@ -366,13 +366,19 @@ TEST(LearnedPolicies, FailedGraspsAreNotRepeated) {
 
 // LearnedPolicy remembers failures per bin, forgets them at a success or a shift there, and keeps the
 // most recent remembered_failures.
-TEST(LearnedPolicies, PolicyRemembersFailuresUntilTheSceneChanges) {
-  const BinGeometry bin = test_bin();
-  const OrthographicImage image = bin_image(bin, test_blocks(bin));
+// A cheap learned-policy config that always grasps (never shifts, never calls the bin empty).
+LearnedPolicyConfig always_grasping_config() {
   LearnedPolicyConfig config;
   config.maps.rotations = 4;
   config.empty_below_reward = 0.0;
-  config.shift_below_grasp_reward = 0.0;  // always grasp
+  config.shift_below_grasp_reward = 0.0;
+  return config;
+}
+
+TEST(LearnedPolicies, PolicyRemembersFailuresUntilTheSceneChanges) {
+  const BinGeometry bin = test_bin();
+  const OrthographicImage image = bin_image(bin, test_blocks(bin));
+  LearnedPolicyConfig config = always_grasping_config();
   LearnedPolicy policy(ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 3), config);
   std::mt19937_64 rng(4);
   Outcome failure;
@@ -422,10 +428,7 @@ TEST(LearnedPolicies, PolicyRemembersFailuresUntilTheSceneChanges) {
 TEST(LearnedPolicies, GraspsUndoneByAPhysicsResetAreNotRepeated) {
   const BinGeometry bin = test_bin();
   const OrthographicImage image = bin_image(bin, test_blocks(bin));
-  LearnedPolicyConfig config;
-  config.maps.rotations = 4;
-  config.empty_below_reward = 0.0;
-  config.shift_below_grasp_reward = 0.0;
+  const LearnedPolicyConfig config = always_grasping_config();
   LearnedPolicy policy(ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 3), config);
   std::mt19937_64 rng(4);
   const auto first = policy.choose(image, bin, 0, rng);

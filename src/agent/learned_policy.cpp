@@ -188,10 +188,20 @@ std::string to_string(ActionSelection selection) {
   }
 }
 
+std::string to_string(NeighbourhoodStatistic statistic) {
+  return statistic == NeighbourhoodStatistic::mean ? "mean" : "min";
+}
+
 GraspObjective grasp_objective_from_string(const std::string& name) {
   if (name == "single") return GraspObjective::single;
   if (name == "multiple") return GraspObjective::multiple;
   throw std::invalid_argument("unknown grasp objective \"" + name + "\" (expected single or multiple)");
+}
+
+NeighbourhoodStatistic neighbourhood_statistic_from_string(const std::string& name) {
+  if (name == "mean") return NeighbourhoodStatistic::mean;
+  if (name == "min") return NeighbourhoodStatistic::min;
+  throw std::invalid_argument("unknown neighbourhood statistic \"" + name + "\" (expected mean or min)");
 }
 
 ActionSelection action_selection_from_string(const std::string& name) {
@@ -229,10 +239,12 @@ void LearnedPolicyConfig::read(ConfigReader& reader) {
   reader.read("failed_grasp_angle_rad", failed_grasp_angle_rad, 0.0, std::numbers::pi / 2);
   reader.read("remembered_failures", remembered_failures, 0, max_remembered_failures);
   reader.read("grasp_neighbourhood_cells", grasp_neighbourhood_cells, 0, max_neighbourhood_cells);
-  reader.read("grasp_neighbourhood_statistic", grasp_neighbourhood_statistic);
-  if (grasp_neighbourhood_statistic != "mean" && grasp_neighbourhood_statistic != "min") {
-    throw ConfigError("grasp_neighbourhood_statistic: expected \"mean\" or \"min\", got \"" +
-                      grasp_neighbourhood_statistic + "\"");
+  std::string statistic_name = to_string(grasp_neighbourhood_statistic);
+  reader.read("grasp_neighbourhood_statistic", statistic_name);
+  try {
+    grasp_neighbourhood_statistic = neighbourhood_statistic_from_string(statistic_name);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(reader.field_path("grasp_neighbourhood_statistic") + ": " + e.what());
   }
   reader.read_object("maps", [&](ConfigReader& r) { maps.read(r); });
 }
@@ -266,7 +278,7 @@ std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const Ort
 
   // Step 2: the best valid grasp (by reward, or its neighbourhood's) and shift.
   const int k = config.grasp_neighbourhood_cells;
-  const bool minimum = config.grasp_neighbourhood_statistic == "min";
+  const bool minimum = config.grasp_neighbourhood_statistic == NeighbourhoodStatistic::min;
   const auto grasp_score = [&](int r, int p, int v, int u, float reward, Candidate& c) {
     c.score = k > 0 ? neighbourhood_reward(maps, r, p, v, u, k, minimum) : reward;
     c.tie = reward;

@@ -304,8 +304,9 @@ TEST(LearnedPolicies, NeighbourhoodScoresPreferBroadOptima) {
   LearnedPolicyConfig config;
   EXPECT_TRUE(same_index(h.choose(config)->index, peak));
   config.grasp_neighbourhood_cells = 1;
-  for (const std::string statistic : {"mean", "min"}) {
-    config.grasp_neighbourhood_statistic = statistic;
+  for (const NeighbourhoodStatistic value : {NeighbourhoodStatistic::mean, NeighbourhoodStatistic::min}) {
+    config.grasp_neighbourhood_statistic = value;
+    const std::string statistic = to_string(value);
     const auto decision = h.choose(config);
     ASSERT_TRUE(decision.has_value());
     EXPECT_TRUE(same_index(decision->index, plateau)) << statistic;

@@ -41,12 +41,15 @@ namespace pickahead {
 
 enum class GraspObjective : std::uint8_t { single, multiple };
 enum class ActionSelection : std::uint8_t { greedy, top_n, epsilon_greedy };
+enum class NeighbourhoodStatistic : std::uint8_t { mean, min };
 
 std::string to_string(GraspObjective objective);
 std::string to_string(ActionSelection selection);
+std::string to_string(NeighbourhoodStatistic statistic);
 // Throw std::invalid_argument naming the value for unknown names.
 GraspObjective grasp_objective_from_string(const std::string& name);
 ActionSelection action_selection_from_string(const std::string& name);
+NeighbourhoodStatistic neighbourhood_statistic_from_string(const std::string& name);
 
 struct LearnedPolicyConfig {
   GraspObjective objective = GraspObjective::single;
@@ -70,7 +73,7 @@ struct LearnedPolicyConfig {
   // (2k + 1) x (2k + 1) cells around it at its rotation (k = grasp_neighbourhood_cells; 0: its own
   // reward), so that grasps whose success hangs on a few millimetres rank below broad optima.
   int grasp_neighbourhood_cells = 0;
-  std::string grasp_neighbourhood_statistic = "mean";  // "mean" | "min"
+  NeighbourhoodStatistic grasp_neighbourhood_statistic = NeighbourhoodStatistic::mean;
   RewardMapConfig maps;
   ActionHeightRule height;  // not read from JSON: the robot's rule
 

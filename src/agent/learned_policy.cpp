@@ -211,21 +211,25 @@ ActionSelection action_selection_from_string(const std::string& name) {
   throw std::invalid_argument("unknown action selection \"" + name + "\" (expected greedy, top_n or epsilon_greedy)");
 }
 
+namespace {
+
+// Reads an enum field by name; an unknown name is a ConfigError naming the field's path.
+template <typename Enum, typename FromString>
+void read_named(ConfigReader& reader, const char* field, Enum& value, FromString&& from_string) {
+  std::string name = to_string(value);
+  reader.read(field, name);
+  try {
+    value = from_string(name);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(reader.field_path(field) + ": " + e.what());
+  }
+}
+
+}  // namespace
+
 void LearnedPolicyConfig::read(ConfigReader& reader) {
-  std::string objective_name = to_string(objective);
-  reader.read("objective", objective_name);
-  try {
-    objective = grasp_objective_from_string(objective_name);
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(reader.field_path("objective") + ": " + e.what());
-  }
-  std::string selection_name = to_string(selection);
-  reader.read("selection", selection_name);
-  try {
-    selection = action_selection_from_string(selection_name);
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(reader.field_path("selection") + ": " + e.what());
-  }
+  read_named(reader, "objective", objective, grasp_objective_from_string);
+  read_named(reader, "selection", selection, action_selection_from_string);
   reader.read("top_n", top_n, 1, max_top_n);
   reader.read("epsilon", epsilon, 0.0, 1.0);
   reader.read("shifts", shifts);
@@ -239,13 +243,7 @@ void LearnedPolicyConfig::read(ConfigReader& reader) {
   reader.read("failed_grasp_angle_rad", failed_grasp_angle_rad, 0.0, std::numbers::pi / 2);
   reader.read("remembered_failures", remembered_failures, 0, max_remembered_failures);
   reader.read("grasp_neighbourhood_cells", grasp_neighbourhood_cells, 0, max_neighbourhood_cells);
-  std::string statistic_name = to_string(grasp_neighbourhood_statistic);
-  reader.read("grasp_neighbourhood_statistic", statistic_name);
-  try {
-    grasp_neighbourhood_statistic = neighbourhood_statistic_from_string(statistic_name);
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(reader.field_path("grasp_neighbourhood_statistic") + ": " + e.what());
-  }
+  read_named(reader, "grasp_neighbourhood_statistic", grasp_neighbourhood_statistic, neighbourhood_statistic_from_string);
   reader.read_object("maps", [&](ConfigReader& r) { maps.read(r); });
 }
 

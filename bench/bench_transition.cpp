@@ -48,7 +48,7 @@ void BM_TransitionPrediction(benchmark::State& state) {
   const PredictionScene& scene = prediction_scene();
   TransitionPredictor predictor(scene.transition, static_cast<int>(state.range(0)), 1);
   for (auto _ : state) {
-    PredictedState predicted = PredictedState::from_measurement(scene.image);
+    Observation predicted = Observation::measured(scene.image, 0, BinGeometry{});
     benchmark::DoNotOptimize(predictor.apply(predicted, scene.action, 1.0));
   }
   state.SetLabel(to_string(scene.transition.config().architecture) + " width " +
@@ -75,7 +75,7 @@ void BM_PredictionStep(benchmark::State& state) {
   TransitionPredictor predictor(scene.transition, 20, 1);
   const RewardMapConfig maps_config;  // 16 rotations
   for (auto _ : state) {
-    PredictedState predicted = PredictedState::from_measurement(scene.image);
+    Observation predicted = Observation::measured(scene.image, 0, BinGeometry{});
     predictor.apply(predicted, scene.action, 1.0);
     const RewardMaps maps = compute_reward_maps(scene.manipulation, predicted.image, maps_config);
     benchmark::DoNotOptimize(lower_confidence_bound_choice(maps, scene.manipulation, predicted.image,

@@ -36,23 +36,33 @@ bool bin_looks_empty(const OrthographicImage& image, const BinGeometry& bin, dou
   return above < 20;
 }
 
-std::optional<Action> RandomPolicy::choose(const OrthographicImage& image, const BinGeometry& bin, int bin_index,
-                                           std::mt19937_64& rng) {
+std::optional<Action> Policy::choose(const OrthographicImage& image, const BinGeometry& bin, int bin_index,
+                                     std::mt19937_64& rng) {
+  const auto choice = decide(Observation::measured(image, bin_index, bin), rng);
+  if (!choice) return std::nullopt;
+  return choice->action;
+}
+
+std::optional<Choice> RandomPolicy::decide(const Observation& observation, std::mt19937_64& rng) {
+  const OrthographicImage& image = observation.image;
+  const BinGeometry& bin = observation.bin_geometry;
   std::uniform_real_distribution<double> unit(-0.5, 0.5);
   std::uniform_int_distribution<int> grasp(0, grasp_primitive_count - 1);
   Action action;
-  action.bin = bin_index;
+  action.bin = observation.bin;
   action.pose.x = bin.center_x_m + unit(rng) * bin.inner_size_x_m;
   action.pose.y = bin.center_y_m + unit(rng) * bin.inner_size_y_m;
   action.pose.a = unit(rng) * std::numbers::pi;  // the gripper is symmetric under a half turn
   action.primitive = primitive_from_index(grasp(rng));
   action.pose.z = action_height(image, action.pose.x, action.pose.y, action.pose.a, action.primitive);
-  return action;
+  return Choice{action, std::nullopt, std::nullopt};
 }
 
-std::optional<Action> HeuristicPolicy::choose(const OrthographicImage& image, const BinGeometry& bin, int bin_index,
-                                              std::mt19937_64& rng) {
+std::optional<Choice> HeuristicPolicy::decide(const Observation& observation, std::mt19937_64& rng) {
   (void)rng;  // deterministic
+  const OrthographicImage& image = observation.image;
+  const BinGeometry& bin = observation.bin_geometry;
+  const int bin_index = observation.bin;
   const auto& c = config_;
   // Height map on a coarse grid over the bin's inner area.
   const int nx = static_cast<int>(bin.inner_size_x_m / c.grid_m), ny = static_cast<int>(bin.inner_size_y_m / c.grid_m);
@@ -144,16 +154,10 @@ std::optional<Action> HeuristicPolicy::choose(const OrthographicImage& image, co
       }
     }
   }
-  if (best) return best->action;
-  if (bin_looks_empty(image, bin, c.min_object_height_m)) return std::nullopt;
-  // Objects are there but no clean grasp (e.g. only in corners): nothing; the caller moves on.
-  return std::nullopt;
-}
-
-std::unique_ptr<Policy> make_baseline_policy(const std::string& name) {
-  if (name == "random") return std::make_unique<RandomPolicy>();
-  if (name == "heuristic") return std::make_unique<HeuristicPolicy>();
-  throw std::invalid_argument("unknown policy '" + name + "' (expected random or heuristic)");
+  // Nothing when the bin is empty, and when objects are there but without a clean grasp (e.g. only in
+  // corners): the caller moves on.
+  if (!best) return std::nullopt;
+  return Choice{best->action, std::nullopt, std::nullopt};
 }
 
 }  // namespace pickahead

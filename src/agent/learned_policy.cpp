@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "pickahead/agent/reward_uncertainty.hpp"
 #include "pickahead/robot/gripper.hpp"
 
 namespace pickahead {
@@ -17,6 +18,7 @@ constexpr int max_attempts = 1000000;
 constexpr int max_height_evaluations_limit = 1000000;
 constexpr int max_remembered_failures = 1000;
 constexpr int max_neighbourhood_cells = 8;
+constexpr double max_lcb_alpha = 1000.0;
 
 struct Candidate {
   float score = 0.0f;
@@ -105,6 +107,9 @@ struct Found {
   MapIndex index;
   Action action;
   Candidate candidate;
+  std::optional<float> sigma;  // sigma_a, settled only with an ActionUncertainty
+  double lower_bound = 0.0;    // score - alpha sigma_a (the score without uncertainty)
+  double reward_lower_bound = 0.0;  // the cell's own reward - alpha sigma_a (its reward without uncertainty)
 };
 
 // Candidates of the given primitives over the cells inside the bin; `score` maps (index, reward) to
@@ -131,19 +136,72 @@ std::vector<Candidate> collect(const RewardMaps& maps, const Validator& validato
   return candidates;
 }
 
-// Pops candidates best first until `wanted` valid ones are found.
+// sigma_a of found[from..] in one call of the uncertainty, and their lower bounds.
+void settle(std::vector<Found>& found, std::size_t from, const RewardMaps& maps, const ActionUncertainty& uncertainty) {
+  std::vector<MapIndex> cells;
+  for (std::size_t i = from; i < found.size(); ++i) cells.push_back(found[i].index);
+  if (cells.empty()) return;
+  const std::vector<float> variances = uncertainty.variance_of(cells);
+  if (variances.size() != cells.size()) {
+    throw std::logic_error("ActionUncertainty::variance_of returned " + std::to_string(variances.size()) +
+                           " variances for " + std::to_string(cells.size()) + " cells");
+  }
+  for (std::size_t i = from; i < found.size(); ++i) {
+    Found& f = found[i];
+    f.sigma = std::sqrt(std::max(0.0f, variances[i - from]));
+    f.lower_bound = f.candidate.score - uncertainty.alpha * *f.sigma;
+    f.reward_lower_bound = maps.reward(f.index) - uncertainty.alpha * *f.sigma;
+  }
+}
+
+// Pops candidates best first until `wanted` valid ones are found (the header comment's steps 2 and 4).
+// With an uncertainty: until the `wanted` best lower bounds are proven (the next candidate's score, an
+// upper bound of its lower bound, is not above the wanted-th best), or, with `accept`, until `wanted`
+// candidates that `accept` takes are found (in score order).
 std::vector<Found> best_valid(std::vector<Candidate> candidates, const RewardMaps& maps, Validator& validator,
-                              int wanted) {
+                              int wanted, const ActionUncertainty* uncertainty = nullptr,
+                              const std::function<bool(const Found&)>& accept = {}) {
+  const auto wanted_count = static_cast<std::size_t>(wanted);
   std::vector<Found> found;
   std::make_heap(candidates.begin(), candidates.end(), heap_less);
   auto end = candidates.end();
-  while (end != candidates.begin() && static_cast<int>(found.size()) < wanted) {
-    std::pop_heap(candidates.begin(), end, heap_less);
-    --end;
-    const Candidate& c = *end;
-    const MapIndex index = index_of_offset(maps.geometry, c.flat);
-    if (auto action = validator.valid_action(index)) found.push_back({index, *action, c});
+  // Pops until `count` valid candidates are found or none are left.
+  const auto pop_valid = [&](std::size_t count) {
+    while (end != candidates.begin() && found.size() < count) {
+      std::pop_heap(candidates.begin(), end, heap_less);
+      --end;
+      const Candidate& c = *end;
+      const MapIndex index = index_of_offset(maps.geometry, c.flat);
+      if (auto action = validator.valid_action(index)) {
+        const double reward = maps.reward(index);
+        found.push_back({index, *action, c, std::nullopt, c.score, reward});
+      }
+    }
+  };
+  if (uncertainty == nullptr) {
+    pop_valid(wanted_count);
+    return found;
   }
+  std::size_t block = static_cast<std::size_t>(std::max(1, uncertainty->initial_candidates));
+  while (true) {
+    const std::size_t from = found.size();
+    pop_valid(from + block);
+    settle(found, from, maps, *uncertainty);
+    if (accept) {
+      std::erase_if(found, [&](const Found& f) { return !accept(f); });
+      if (found.size() >= wanted_count) break;
+    } else {
+      // Stable: equal lower bounds keep the order of their scores.
+      std::stable_sort(found.begin(), found.end(), [](const Found& a, const Found& b) { return a.lower_bound > b.lower_bound; });
+      if (found.size() >= wanted_count && end != candidates.begin() &&
+          candidates.front().score <= found[wanted_count - 1].lower_bound) {
+        break;
+      }
+    }
+    if (end == candidates.begin()) break;
+    block *= 2;
+  }
+  if (found.size() > wanted_count) found.resize(wanted_count);
   return found;
 }
 
@@ -244,6 +302,8 @@ void LearnedPolicyConfig::read(ConfigReader& reader) {
   reader.read("remembered_failures", remembered_failures, 0, max_remembered_failures);
   reader.read("grasp_neighbourhood_cells", grasp_neighbourhood_cells, 0, max_neighbourhood_cells);
   read_named(reader, "grasp_neighbourhood_statistic", grasp_neighbourhood_statistic, neighbourhood_statistic_from_string);
+  reader.read("lcb_alpha", lcb_alpha, 0.0, max_lcb_alpha);
+  reader.read("lcb_initial_candidates", lcb_initial_candidates, 1, max_top_n);
   reader.read_object("maps", [&](ConfigReader& r) { maps.read(r); });
 }
 
@@ -268,7 +328,8 @@ bool repeats_failed_grasp(const Action& action, const std::vector<Action>& faile
 std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const OrthographicImage& image,
                                                const BinGeometry& bin, int bin_index,
                                                const LearnedPolicyConfig& config, std::mt19937_64& rng,
-                                               const std::vector<Action>& failed_grasps) {
+                                               const std::vector<Action>& failed_grasps,
+                                               const ActionUncertainty* uncertainty) {
   const auto& g = maps.geometry;
   if (g.rotations() == 0 || g.rows == 0 || g.cols == 0) return std::nullopt;
   Validator validator(maps, image, bin, bin_index, config, failed_grasps);
@@ -283,13 +344,16 @@ std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const Ort
     return true;
   };
   const auto grasps = collect(maps, validator, 0, grasp_primitive_count, grasp_score);
-  const auto best_grasps = best_valid(grasps, maps, validator, config.objective == GraspObjective::single ? wanted : 1);
+  const auto best_grasps =
+      best_valid(grasps, maps, validator, config.objective == GraspObjective::single ? wanted : 1, uncertainty);
   std::vector<Found> best_shifts;
-  if (config.shifts) best_shifts = best_valid(collect(maps, validator, grasp_primitive_count, primitive_count, single_score),
-                                              maps, validator, wanted);
-  // The thresholds below compare rewards: the best-scored grasp's own reward.
-  const double g_best = best_grasps.empty() ? 0.0 : best_grasps.front().candidate.tie;
-  const double s_best = best_shifts.empty() ? 0.0 : best_shifts.front().candidate.score;
+  if (config.shifts) {
+    best_shifts = best_valid(collect(maps, validator, grasp_primitive_count, primitive_count, single_score), maps,
+                             validator, wanted, uncertainty);
+  }
+  // The thresholds below compare rewards (lower bounds with an uncertainty): the best-ranked grasp's own.
+  const double g_best = best_grasps.empty() ? 0.0 : best_grasps.front().reward_lower_bound;
+  const double s_best = best_shifts.empty() ? 0.0 : best_shifts.front().reward_lower_bound;
 
   // Step 3: grasp, shift or empty.
   bool shift = false;
@@ -313,8 +377,11 @@ std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const Ort
       c.tie = reward;
       return true;
     };
-    ranked = best_valid(collect(maps, validator, 0, grasp_primitive_count, multiple_score), maps, validator, wanted);
-    if (ranked.empty()) ranked = best_valid(grasps, maps, validator, wanted);
+    // With an uncertainty a grasp counts as succeeding when its lower bound reaches the threshold.
+    const auto succeeds = [&](const Found& f) { return f.reward_lower_bound >= config.multiple_min_grasp_reward; };
+    ranked = best_valid(collect(maps, validator, 0, grasp_primitive_count, multiple_score), maps, validator, wanted,
+                        uncertainty, uncertainty ? std::function<bool(const Found&)>(succeeds) : nullptr);
+    if (ranked.empty()) ranked = best_valid(grasps, maps, validator, wanted, uncertainty);
   } else {
     ranked = best_grasps;
   }
@@ -347,7 +414,7 @@ std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const Ort
           c.score = maps.reward(index);
           c.flat = static_cast<std::uint32_t>(
               maps.offset(index.rotation, index_of(index.primitive), primitive_count, index.v, index.u));
-          random_choice = Found{index, *action, c};
+          random_choice = Found{index, *action, c, std::nullopt, c.score, c.score};
         }
       }
       if (random_choice) {
@@ -356,10 +423,18 @@ std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const Ort
       }
     }
   }
+  if (uncertainty != nullptr && !chosen->sigma) {  // an explored action: its sigma_a too
+    std::vector<Found> one{*chosen};
+    settle(one, 0, maps, *uncertainty);
+    random_choice = one.front();
+    chosen = &*random_choice;
+  }
   decision.index = chosen->index;
   decision.action = chosen->action;
   decision.estimated_reward = maps.reward(chosen->index);
   decision.score = chosen->candidate.score;
+  if (chosen->sigma) decision.sigma = *chosen->sigma;
+  decision.lower_bound = chosen->reward_lower_bound;
   return decision;
 }
 
@@ -373,12 +448,23 @@ std::string LearnedPolicy::name() const {
   return config_.selection == ActionSelection::greedy ? base : base + "_" + to_string(config_.selection);
 }
 
-std::optional<Action> LearnedPolicy::choose(const OrthographicImage& image, const BinGeometry& bin, int bin_index,
-                                            std::mt19937_64& rng) {
-  last_maps_ = compute_reward_maps(model_, image, config_.maps);
-  last_decision_ = choose_from_maps(last_maps_, image, bin, bin_index, config_, rng, failed_grasps_);
+std::optional<Choice> LearnedPolicy::decide(const Observation& observation, std::mt19937_64& rng) {
+  last_maps_ = compute_reward_maps(model_, observation.image, config_.maps);
+  std::optional<ActionUncertainty> uncertainty;
+  if (observation.has_variance()) {
+    uncertainty = ActionUncertainty{config_.lcb_alpha, config_.lcb_initial_candidates,
+                                    [&](const std::vector<MapIndex>& cells) {
+                                      return reward_variance_exact(model_, last_maps_.geometry, observation.image,
+                                                                   observation.variance_m2, config_.maps, cells);
+                                    }};
+  }
+  last_decision_ = choose_from_maps(last_maps_, observation.image, observation.bin_geometry, observation.bin, config_,
+                                    rng, failed_grasps_, uncertainty ? &*uncertainty : nullptr);
   if (!last_decision_) return std::nullopt;
-  return last_decision_->action;
+  Choice choice{last_decision_->action, last_decision_->estimated_reward, std::nullopt};
+  // A measured image has no variance: sigma_a is 0, not unknown.
+  choice.estimated_sigma = last_decision_->sigma.value_or(0.0);
+  return choice;
 }
 
 void LearnedPolicy::observe(const Action& action, const Outcome& outcome) {

@@ -325,13 +325,19 @@ std::vector<float> input_variance_window(const OrthographicImage& image, const s
   return VarianceSampler(image, variance, model).window(pose, side_m, size_px);
 }
 
+std::vector<float> reward_variance_exact(const ManipulationModelHandle& model, const RewardMapGeometry& geometry,
+                                         const OrthographicImage& image, const std::vector<float>& variance,
+                                         const RewardMapConfig& config, const std::vector<MapIndex>& cells) {
+  ManipulationModel& module = torch_module(model);
+  const VarianceSampler sampler(image, variance, module->config());
+  return exact_variances(module, image, geometry, sampler, config, cells);
+}
+
 std::vector<float> reward_variance_exact(const ManipulationModelHandle& model, const OrthographicImage& image,
                                          const std::vector<float>& variance, const RewardMapConfig& config,
                                          const std::vector<MapIndex>& cells) {
-  ManipulationModel& module = torch_module(model);
-  const RewardMapGeometry g = reward_map_geometry(image, module->config(), config);
-  const VarianceSampler sampler(image, variance, module->config());
-  return exact_variances(module, image, g, sampler, config, cells);
+  return reward_variance_exact(model, reward_map_geometry(image, model.config(), config), image, variance, config,
+                               cells);
 }
 
 std::vector<float> reward_variance_brute_force(const ManipulationModelHandle& model, const OrthographicImage& image,
@@ -371,15 +377,13 @@ LowerBoundChoice lower_confidence_bound_choice(const RewardMaps& maps, const Man
                                 std::to_string(config.initial_candidates));
   }
   ManipulationModel& module = torch_module(model);
-  const RewardMapGeometry g = reward_map_geometry(image, module->config(), map_config);
-  const auto& mg = maps.geometry;
+  // The maps carry their geometry: the one compute_reward_maps used for this image and map config.
+  const RewardMapGeometry& g = maps.geometry;
   const std::size_t plane = static_cast<std::size_t>(g.rows) * static_cast<std::size_t>(g.cols);
   const std::size_t total = plane * primitive_count * static_cast<std::size_t>(g.rotations());
-  if (mg.rows != g.rows || mg.cols != g.cols || mg.angles != g.angles || maps.rewards.size() != total) {
-    throw std::invalid_argument("lower_confidence_bound_choice: the maps (" + std::to_string(mg.rotations()) + " x " +
-                                std::to_string(mg.rows) + " x " + std::to_string(mg.cols) +
-                                ") are not those of this image and map config (" + std::to_string(g.rotations()) +
-                                " x " + std::to_string(g.rows) + " x " + std::to_string(g.cols) + ")");
+  if (maps.rewards.size() != total) {
+    throw std::invalid_argument("lower_confidence_bound_choice: the maps hold " + std::to_string(maps.rewards.size()) +
+                                " rewards, their geometry " + std::to_string(total));
   }
   if (allowed != nullptr && allowed->size() != total) {
     throw std::invalid_argument("lower_confidence_bound_choice: allowed mask has " + std::to_string(allowed->size()) +

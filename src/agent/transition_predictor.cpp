@@ -11,17 +11,6 @@ namespace {
 constexpr std::size_t window_values = transition_window_px * transition_window_px;
 }  // namespace
 
-PredictedState PredictedState::from_measurement(const OrthographicImage& measured) {
-  PredictedState state;
-  state.image = measured;
-  state.variance_m2.assign(measured.data().size(), 0.0f);
-  return state;
-}
-
-double PredictedState::max_variance_m2() const {
-  return variance_m2.empty() ? 0.0 : *std::max_element(variance_m2.begin(), variance_m2.end());
-}
-
 TransitionPredictor::TransitionPredictor(TransitionModelHandle model, int samples, std::uint64_t seed)
     : model_(std::move(model)), samples_(samples), rng_(seed) {
   if (model_.empty()) throw std::invalid_argument("TransitionPredictor: no transition model");
@@ -81,7 +70,8 @@ TransitionPrediction TransitionPredictor::predict(const std::vector<float>& wind
   return out;
 }
 
-TransitionPrediction TransitionPredictor::apply(PredictedState& state, const Action& action, double reward) {
+TransitionPrediction TransitionPredictor::apply(Observation& state, const Action& action, double reward) {
+  if (state.variance_m2.empty()) state.variance_m2.assign(state.image.data().size(), 0.0f);
   if (state.variance_m2.size() != state.image.data().size()) {
     throw std::invalid_argument("TransitionPredictor::apply: the state's variance has " +
                                 std::to_string(state.variance_m2.size()) + " pixels, its image " +
@@ -98,8 +88,19 @@ TransitionPrediction TransitionPredictor::apply(PredictedState& state, const Act
                prediction.most_probable, PatchMode::replace, &measured);
   patch_window(state.image, state.variance_m2, pose, transition_window_side_m, transition_window_px,
                prediction.variance_m2, PatchMode::add);
-  ++state.steps_since_measurement;
+  state.source = ImageSource::predicted;
+  ++state.steps_since_image;
   return prediction;
+}
+
+std::optional<Observation> TransitionStatePredictor::predict(const Observation& before, const Choice& choice,
+                                                            const Outcome& outcome) {
+  if (before.steps_since_image + 1 > rule_.max_predicted_steps) return std::nullopt;
+  const bool measured = rule_.condition_on_outcome && is_grasp(choice.action.primitive);
+  const double reward = measured ? outcome.reward : choice.estimated_reward.value_or(outcome.reward);
+  Observation after = before;
+  last_ = predictor_.apply(after, choice.action, reward);
+  return after;
 }
 
 }  // namespace pickahead

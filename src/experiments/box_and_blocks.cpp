@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
-#include "pickahead/robot/gripper.hpp"
+#include "pickahead/agent/acting_loop.hpp"
 
 namespace pickahead {
 
@@ -21,6 +21,7 @@ nlohmann::json EpisodeResult::to_json() const {
           {"grasp_rate", grasp_rate()},
           {"shifts", shifts},
           {"images", images},
+          {"predicted_actions", predicted_actions},
           {"refused", refused},
           {"bin_switches", bin_switches},
           {"objects_lost", objects_lost},
@@ -32,53 +33,24 @@ nlohmann::json EpisodeResult::to_json() const {
 
 EpisodeResult run_episode(Robot& robot, Policy& policy, const EpisodeLimits& limits, std::mt19937_64& rng) {
   const auto start = std::chrono::steady_clock::now();
-  const RobotTimeModel& time = robot.time_model();
-  const double t0 = robot.robot_time_s();
-  policy.reset();
-  auto elapsed = [&] { return robot.robot_time_s() - t0; };
+  LoopSettings settings;
+  settings.duration_s = limits.duration_s;
+  settings.max_refusals_per_image = limits.max_refusals_per_image;
+  const LoopResult loop = run_acting_loop(robot, policy, settings, rng);
   EpisodeResult result;
   result.policy = policy.name();
   result.duration_s = limits.duration_s;
-  int bin = 0, empty_bins_in_a_row = 0;
-  while (elapsed() + time.image_s <= limits.duration_s) {
-    const OrthographicImage image = robot.take_image(bin);
-    ++result.images;
-    const BinGeometry geometry = robot.bin(bin);
-    std::optional<Action> action;
-    if (!bin_looks_empty(image, geometry)) action = policy.choose(image, geometry, bin, rng);
-    if (!action) {
-      if (++empty_bins_in_a_row >= robot.bin_count()) break;  // every bin is empty
-      bin = (bin + 1) % robot.bin_count();
-      ++result.bin_switches;
-      continue;
-    }
-    empty_bins_in_a_row = 0;
-    for (int refusals = 0; action && refusals <= limits.max_refusals_per_image; ++refusals) {
-      if (elapsed() + time.cost_of(action->primitive) > limits.duration_s) {
-        action.reset();
-        break;
-      }
-      const Outcome outcome = robot.execute(*action);
-      policy.observe(*action, outcome);
-      result.objects_lost += outcome.objects_lost;
-      result.physics_resets += outcome.physics_reset ? 1 : 0;
-      if (outcome.refused_collision) {
-        ++result.refused;
-        action = policy.choose(image, geometry, bin, rng);
-        continue;
-      }
-      if (is_grasp(action->primitive)) {
-        ++result.grasp_attempts;
-        result.grasp_successes += outcome.reward > 0.5 ? 1 : 0;
-        result.picks += outcome.objects_moved_to_other_bin;
-      } else {
-        ++result.shifts;
-      }
-      break;
-    }
-    if (!action && elapsed() + time.image_s + time.grasp_s > limits.duration_s) break;
-  }
-  result.robot_time_s = elapsed();
+  result.picks = loop.picks;
+  result.grasp_attempts = loop.grasp_attempts;
+  result.grasp_successes = loop.grasp_successes;
+  result.shifts = loop.shifts;
+  result.images = loop.images;
+  result.predicted_actions = loop.predicted_actions;
+  result.refused = loop.refused;
+  result.bin_switches = loop.bin_switches;
+  result.objects_lost = loop.objects_lost;
+  result.physics_resets = loop.physics_resets;
+  result.robot_time_s = loop.robot_time_s;
   result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

@@ -1,12 +1,12 @@
 #include "pickahead/experiments/grasp_rate.hpp"
 
-#include "pickahead/experiments/box_and_blocks.hpp"
 #include <algorithm>
 #include <cmath>
 
+#include "pickahead/agent/acting_loop.hpp"
+#include "pickahead/experiments/box_and_blocks.hpp"
 #include "pickahead/image/colormap.hpp"
 #include "pickahead/robot/gripper.hpp"
-#include "pickahead/sim/sim_robot.hpp"
 
 namespace pickahead {
 
@@ -38,36 +38,45 @@ nlohmann::json GraspRateResult::to_json() const {
           {"grasp_rate_stderr", m.stderr_}, {"runs", runs}};
 }
 
-GraspRateResult run_grasp_rate(Policy& policy, const GraspRateConfig& config) {
+namespace {
+
+// Hands every executed grasp to GraspRateConfig::on_grasp.
+class GraspReporter final : public LoopObserver {
+ public:
+  GraspReporter(const GraspRateConfig& config, std::uint64_t seed) : config_(config), seed_(seed) {}
+  void on_step(const Step& step) override {
+    if (!config_.on_grasp || !is_grasp(step.choice.action.primitive)) return;
+    config_.on_grasp({seed_, step.index, &step.before->image, step.choice.action, step.outcome,
+                      step.choice.estimated_reward});
+  }
+
+ private:
+  const GraspRateConfig& config_;
+  std::uint64_t seed_;
+};
+
+}  // namespace
+
+GraspRateResult run_grasp_rate(const RobotFactory& robots, Policy& policy, const GraspRateConfig& config) {
   GraspRateResult result;
   result.policy = policy.name();
+  LoopSettings settings;
+  settings.bins = {0};  // without replacement: the grasped objects stay in the other bin
+  settings.max_actions = config.max_actions;
+  settings.stop_after_grasp_successes = config.grasps;
   for (int e = 0; e < config.episodes; ++e) {
-    sim::SimConfig sim = config.sim;
-    sim.seed = config.seed + static_cast<std::uint64_t>(e);
-    sim::SimRobot robot(sim);
-    std::mt19937_64 rng(sim.seed ^ 0x2545f4914f6cdd1dULL);
-    policy.reset();
+    const std::uint64_t seed = config.seed + static_cast<std::uint64_t>(e);
+    const std::unique_ptr<Robot> robot = robots.make(seed);
+    std::mt19937_64 rng(seed ^ 0x2545f4914f6cdd1dULL);
+    GraspReporter reporter(config, seed);
+    const LoopResult loop = run_acting_loop(*robot, policy, settings, rng, &reporter);
     GraspRateEpisode episode;
-    episode.seed = sim.seed;
-    for (int a = 0; a < config.max_actions && episode.successes < config.grasps; ++a) {
-      const OrthographicImage image = robot.take_image(0);
-      const auto action = policy.choose(image, robot.bin(0), 0, rng);
-      if (!action) break;
-      const Outcome outcome = robot.execute(*action);
-      policy.observe(*action, outcome);
-      if (outcome.refused_collision) continue;
-      episode.physics_resets += outcome.physics_reset ? 1 : 0;
-      if (is_grasp(action->primitive)) {
-        ++episode.attempts;
-        episode.successes += outcome.reward > 0.5 ? 1 : 0;
-        episode.picks += outcome.objects_moved_to_other_bin;
-        if (config.on_grasp) {
-          config.on_grasp({sim.seed, a, &image, *action, outcome, policy.last_estimated_reward()});
-        }
-      } else {
-        ++episode.shifts;
-      }
-    }
+    episode.seed = seed;
+    episode.attempts = loop.grasp_attempts;
+    episode.successes = loop.grasp_successes;
+    episode.shifts = loop.shifts;
+    episode.picks = loop.picks;
+    episode.physics_resets = loop.physics_resets;
     result.episodes.push_back(episode);
   }
   return result;

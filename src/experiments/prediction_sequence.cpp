@@ -4,7 +4,9 @@
 #include <cmath>
 #include <random>
 
-#include "pickahead/agent/reward_uncertainty.hpp"
+#include <stdexcept>
+
+#include "pickahead/agent/acting_loop.hpp"
 #include "pickahead/image/colormap.hpp"
 
 namespace pickahead {
@@ -38,6 +40,7 @@ nlohmann::json PredictionSequence::to_json() const {
                    {"a_rad", s.action.pose.a},
                    {"estimated_reward", s.estimated_reward},
                    {"sigma_a", s.sigma_a},
+                   {"steps_since_image", s.steps_since_image},
                    {"true_reward", s.true_reward},
                    {"max_sigma_mm", 1000.0 * s.max_sigma_m},
                    {"l1_mm", s.l1_mm},
@@ -63,35 +66,54 @@ RgbImage PredictionSequence::picture() const {
   return rows.empty() ? RgbImage{} : vconcat(rows);
 }
 
+namespace {
+
+// Records each step with the true image after it, which the robot takes beside the loop's prediction.
+class SequenceRecorder final : public LoopObserver {
+ public:
+  SequenceRecorder(Robot& robot, PredictionSequence& sequence) : robot_(robot), sequence_(sequence) {}
+  void on_image(const Observation& measured) override {
+    if (sequence_.measured.empty()) sequence_.measured = measured.image;
+  }
+  void on_step(const Step& step) override {
+    if (step.after == nullptr) throw std::logic_error("predict_sequence: the loop made no state after a step");
+    PredictionStep s;
+    s.action = step.choice.action;
+    s.estimated_reward = step.choice.estimated_reward.value_or(0.0);
+    s.sigma_a = step.choice.estimated_sigma.value_or(0.0);
+    s.true_reward = step.outcome.reward;
+    s.steps_since_image = step.before->steps_since_image;
+    s.truth = robot_.take_image(step.before->bin);
+    s.predicted = step.after->image;
+    s.variance_m2 = step.after->variance_m2;
+    if (s.variance_m2.empty()) s.variance_m2.assign(s.predicted.data().size(), 0.0f);
+    s.max_sigma_m = std::sqrt(step.after->max_variance_m2());
+    s.l1_mm = mean_abs_difference_mm(s.predicted, s.truth);
+    s.l1_mm_nothing_changes = mean_abs_difference_mm(sequence_.measured, s.truth);
+    sequence_.steps.push_back(std::move(s));
+  }
+
+ private:
+  Robot& robot_;
+  PredictionSequence& sequence_;
+};
+
+}  // namespace
+
 PredictionSequence predict_sequence(Robot& robot, const ManipulationModelHandle& manipulation,
                                     const TransitionModelHandle& transition, const PredictionSequenceConfig& config) {
   PredictionSequence sequence;
-  sequence.measured = robot.take_image(config.bin);
-  PredictedState state = PredictedState::from_measurement(sequence.measured);
-  TransitionPredictor predictor(transition, config.samples, config.seed);
+  LearnedPolicy policy(manipulation, config.policy);
+  TransitionPredictor transition_predictor(transition, config.samples, config.seed);
+  // T is conditioned on M's estimate, as without a new image the robot knows nothing better (paper III-B).
+  TransitionStatePredictor predictor(transition_predictor, {config.steps, false});
+  SequenceRecorder recorder(robot, sequence);
+  LoopSettings settings;
+  settings.bins = {config.bin};
+  settings.max_actions = config.steps;
+  settings.observe_after_last_action = true;  // the prediction after the last step is the point
   std::mt19937_64 rng(config.seed);
-  const BinGeometry bin = robot.bin(config.bin);
-  for (int t = 0; t < config.steps; ++t) {
-    const RewardMaps maps = compute_reward_maps(manipulation, state.image, config.policy.maps);
-    const auto decision = choose_from_maps(maps, state.image, bin, config.bin, config.policy, rng);
-    if (!decision) break;
-    PredictionStep step;
-    step.action = decision->action;
-    step.estimated_reward = decision->estimated_reward;
-    const std::vector<float> sigma2 =
-        reward_variance_exact(manipulation, state.image, state.variance_m2, config.policy.maps, {decision->index});
-    step.sigma_a = std::sqrt(std::max(0.0f, sigma2.front()));
-    // T is conditioned on M's estimate, as without a new image the robot knows nothing better (paper III-B).
-    predictor.apply(state, step.action, step.estimated_reward);
-    step.true_reward = robot.execute(step.action).reward;
-    step.truth = robot.take_image(config.bin);
-    step.predicted = state.image;
-    step.variance_m2 = state.variance_m2;
-    step.max_sigma_m = std::sqrt(state.max_variance_m2());
-    step.l1_mm = mean_abs_difference_mm(step.predicted, step.truth);
-    step.l1_mm_nothing_changes = mean_abs_difference_mm(sequence.measured, step.truth);
-    sequence.steps.push_back(std::move(step));
-  }
+  run_acting_loop(robot, policy, settings, rng, &recorder, &predictor);
   return sequence;
 }
 

@@ -14,7 +14,7 @@
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/models/torch_runtime.hpp"
 #include "pickahead/robot/gripper.hpp"
-#include "pickahead/sim/sim_robot.hpp"
+#include "pickahead/agent/acting_loop.hpp"
 
 namespace pickahead {
 
@@ -40,7 +40,7 @@ double CollectConfig::epsilon_at(std::int64_t i) const {
   return 1.0 - static_cast<double>(i - random) / static_cast<double>(zero - random);
 }
 
-nlohmann::json CollectConfig::to_json() const {
+nlohmann::json CollectConfig::to_json(const nlohmann::json& robot) const {
   return {{"object_set", object_set},
           {"object_count", object_count},
           {"actions", actions},
@@ -54,7 +54,7 @@ nlohmann::json CollectConfig::to_json() const {
           {"seed", seed},
           {"model", model.to_json()},
           {"training", training.to_json()},
-          {"sensor_model", sim.camera.sensor_model}};
+          {"robot", robot}};
 }
 
 nlohmann::json CollectSummary::to_json() const {
@@ -205,9 +205,43 @@ class SharedTorchThreads {
   int previous_ = 1;
 };
 
+// epsilon-greedy around the greedy learned policy, with the collection's own random actions (over the
+// whole bin, shifts among them), epsilon from the schedule at the current action count.
+class ExploringPolicy final : public Policy {
+ public:
+  ExploringPolicy(LearnedPolicy& greedy, const CollectConfig& config, const std::int64_t& actions, double& policy_s)
+      : greedy_(greedy), config_(config), actions_(actions), policy_s_(policy_s) {}
+  std::string name() const override { return "epsilon_greedy"; }
+  std::optional<Choice> decide(const Observation& observation, std::mt19937_64& rng) override {
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    last_was_random_ = unit(rng) < epsilon();
+    if (last_was_random_) {
+      return Choice{random_action(observation.image, observation.bin_geometry, observation.bin,
+                                  config_.random_shift_probability, rng),
+                    std::nullopt, std::nullopt};
+    }
+    const AddElapsed timer(policy_s_);
+    return greedy_.decide(observation, rng);
+  }
+  // Random actions too: a failed grasp is not repeated by the greedy one (learned_policy.hpp).
+  void observe(const Action& action, const Outcome& outcome) override { greedy_.observe(action, outcome); }
+  void reset() override { greedy_.reset(); }
+
+  double epsilon() const { return config_.epsilon_at(actions_); }
+  bool last_was_random() const { return last_was_random_; }
+
+ private:
+  LearnedPolicy& greedy_;
+  const CollectConfig& config_;
+  const std::int64_t& actions_;
+  double& policy_s_;
+  bool last_was_random_ = false;
+};
+
 }  // namespace
 
-CollectSummary collect(const CollectConfig& input, const std::function<void(const CollectProgress&)>& on_progress) {
+CollectSummary collect(const RobotFactory& robots, const CollectConfig& input,
+                       const std::function<void(const CollectProgress&)>& on_progress) {
   CollectConfig config = input;
   if (config.db_path.empty()) throw std::invalid_argument("collect: no database path");
   if (config.model_path.empty()) config.model_path = config.db_path + ".model.pt";
@@ -216,7 +250,7 @@ CollectSummary collect(const CollectConfig& input, const std::function<void(cons
   Dataset dataset = Dataset::open(config.db_path, OpenMode::create_or_open);
   const nlohmann::json stored = dataset.collection_config();
   if (stored.is_null() || stored.empty()) {
-    dataset.set_collection_config(config.to_json());
+    dataset.set_collection_config(config.to_json(robots.description));
   } else if (stored.value("object_set", config.object_set) != config.object_set ||
              stored.value("seed", config.seed) != config.seed) {
     throw std::invalid_argument("collect: " + config.db_path + " was collected with " + stored.dump() +
@@ -266,10 +300,11 @@ CollectSummary collect(const CollectConfig& input, const std::function<void(cons
     if (!config.background_training) finish_retraining();
   }
 
-  LearnedPolicyConfig greedy = config.policy;
-  greedy.selection = ActionSelection::greedy;
-  LearnedPolicy policy(model, greedy);
+  LearnedPolicyConfig greedy_config = config.policy;
+  greedy_config.selection = ActionSelection::greedy;
+  LearnedPolicy greedy(model, greedy_config);
   std::int64_t n = summary.actions_before;
+  ExploringPolicy policy(greedy, config, n, summary.timing.policy_s);
   std::deque<int> recent;
   int run_grasps = 0, run_successes = 0;
   std::uint64_t episode_counter = static_cast<std::uint64_t>(dataset.episodes().size());
@@ -291,110 +326,96 @@ CollectSummary collect(const CollectConfig& input, const std::function<void(cons
     on_progress(p);
   };
 
+  // Stores every step with its before and after images, then retrains at the schedule's boundaries.
+  class Recorder final : public LoopObserver {
+   public:
+    explicit Recorder(std::function<void(const Step&)> record) : record_(std::move(record)) {}
+    void on_step(const Step& step) override { record_(step); }
+
+   private:
+    std::function<void(const Step&)> record_;
+  };
+  const Robot* robot = nullptr;
+  std::int64_t episode = 0;
+  std::int64_t before_id = 0;  // the stored image that `before_image_number` is, or 0
+  int before_image_number = -1;
+  Recorder recorder([&](const Step& step) {
+    if (step.after == nullptr) throw std::logic_error("collect: the loop took no image after an action");
+    const Action& action = step.choice.action;
+    ActionRecord record;
+    record.episode_id = episode;
+    record.step = step.index;
+    record.action = action;
+    record.outcome = step.outcome;
+    if (is_shift(action.primitive)) {
+      const AddElapsed timer(summary.timing.shift_reward_s);
+      record.outcome.reward = shift_reward(model, step.before->image, step.after->image, action,
+                                           config.shift_reward_radius_m, greedy_config.maps);
+    }
+    record.estimated_reward = step.choice.estimated_reward;
+    record.estimated_sigma = step.choice.estimated_sigma;
+    record.cumulative_robot_time_s = robot->robot_time_s();
+    record.policy = policy.last_was_random() ? "random" : "greedy";
+    record.epsilon = policy.epsilon();
+    {
+      const AddElapsed timer(summary.timing.dataset_s);
+      // The before image is stored already when it was the after image of the step before.
+      const bool stored_before = before_id != 0 && step.before->image_number == before_image_number;
+      const RecordedIds ids = stored_before ? dataset.record_action(record, before_id, step.after->image)
+                                            : dataset.record_action(record, step.before->image, step.after->image);
+      before_id = ids.image_after_id;
+      before_image_number = step.after->image_number;
+      training.append(action_window(step.before->image, action.pose, model.config()), action.primitive,
+                      record.outcome.reward, grasp_type_label(action.primitive, record.outcome), episode);
+    }
+    if (is_grasp(action.primitive)) {
+      const int success = step.outcome.reward > 0.5 ? 1 : 0;
+      recent.push_back(success);
+      if (recent.size() > recent_grasps) recent.pop_front();
+      ++run_grasps;
+      run_successes += success;
+    }
+    ++n;
+    std::string event;
+    const AddElapsed timer(summary.timing.retraining_s);
+    if (n == config.actions) {
+      // The last retraining in the foreground, on everything, with all threads.
+      if (retraining) event = finish_retraining();
+      threads.unshare();
+      start_retraining(n);
+      event = finish_retraining();
+    } else if (n % config.retrain_every == 0) {
+      if (retraining) event = finish_retraining();
+      start_retraining(n);
+      if (!config.background_training) event = finish_retraining();
+    }
+    report_progress(event);
+  });
+
+  LoopSettings settings;
+  settings.observe_after_last_action = true;  // every action is stored with its after image
+  double loop_s = 0.0;
   while (n < config.actions) {
     // A fresh scene per episode; its seed follows from the run seed and the episode's index, so a
     // resumed run continues deterministically.
-    sim::SimConfig sim = config.sim;
-    sim.scene.object_set = config.object_set;
-    sim.scene.object_count = config.object_count;
-    sim.seed = config.seed * 1000003ULL + episode_counter;
-    sim::SimRobot robot(sim);
-    std::mt19937_64 rng(sim.seed ^ 0x5851f42d4c957f2dULL);
-    policy.reset();
-    const std::int64_t episode = dataset.begin_episode({config.object_set, config.object_count, sim.seed, "epsilon_greedy"});
-    ++episode_counter;
-    int bin = 0, step = 0, empty_in_a_row = 0;
-    OrthographicImage image = robot.take_image(bin);
-    std::int64_t before_id = 0;  // 0: `image` is not stored yet
-    while (step < config.episode_actions && n < config.actions) {
-      const BinGeometry geometry = robot.bin(bin);
-      const double epsilon = config.epsilon_at(n);
-      std::uniform_real_distribution<double> unit(0.0, 1.0);
-      std::optional<Action> action;
-      std::optional<double> estimate;
-      std::string used_policy = "random";
-      if (bin_looks_empty(image, geometry)) {
-        action.reset();
-      } else if (unit(rng) < epsilon) {
-        action = random_action(image, geometry, bin, config.random_shift_probability, rng);
-      } else {
-        {
-          const AddElapsed timer(summary.timing.policy_s);
-          action = policy.choose(image, geometry, bin, rng);
-        }
-        if (action) {
-          estimate = policy.last_decision()->estimated_reward;
-          used_policy = "greedy";
-        }
-      }
-      if (!action) {  // this bin is empty (for the policy): go to the other one
-        if (++empty_in_a_row >= robot.bin_count()) break;
-        bin = (bin + 1) % robot.bin_count();
-        {
-          const AddElapsed timer(summary.timing.robot_s);
-          image = robot.take_image(bin);
-        }
-        before_id = 0;
-        continue;
-      }
-      empty_in_a_row = 0;
-      Outcome outcome;
-      OrthographicImage after;
-      {
-        const AddElapsed timer(summary.timing.robot_s);
-        outcome = robot.execute(*action);
-        if (outcome.refused_collision) continue;  // no robot time, nothing learned: choose again
-        after = robot.take_image(bin);
-      }
-      ActionRecord record;
-      record.episode_id = episode;
-      record.step = step;
-      record.action = *action;
-      record.outcome = outcome;
-      if (is_shift(action->primitive)) {
-        const AddElapsed timer(summary.timing.shift_reward_s);
-        record.outcome.reward = shift_reward(model, image, after, *action, config.shift_reward_radius_m, greedy.maps);
-      }
-      // Random actions too: a failed grasp is not repeated by the greedy one (learned_policy.hpp).
-      policy.observe(*action, record.outcome);
-      record.estimated_reward = estimate;
-      record.cumulative_robot_time_s = robot.robot_time_s();
-      record.policy = used_policy;
-      record.epsilon = epsilon;
-      {
-        const AddElapsed timer(summary.timing.dataset_s);
-        const RecordedIds ids = before_id != 0 ? dataset.record_action(record, before_id, after)
-                                               : dataset.record_action(record, image, after);
-        before_id = ids.image_after_id;
-        training.append(action_window(image, action->pose, model.config()), action->primitive, record.outcome.reward,
-                        grasp_type_label(action->primitive, record.outcome), episode);
-      }
-      if (is_grasp(action->primitive)) {
-        const int success = outcome.reward > 0.5 ? 1 : 0;
-        recent.push_back(success);
-        if (recent.size() > recent_grasps) recent.pop_front();
-        ++run_grasps;
-        run_successes += success;
-      }
-      image = after;
-      ++n;
-      ++step;
-      std::string event;
-      const AddElapsed timer(summary.timing.retraining_s);
-      if (n == config.actions) {
-        // The last retraining in the foreground, on everything, with all threads.
-        if (retraining) event = finish_retraining();
-        threads.unshare();
-        start_retraining(n);
-        event = finish_retraining();
-      } else if (n % config.retrain_every == 0) {
-        if (retraining) event = finish_retraining();
-        start_retraining(n);
-        if (!config.background_training) event = finish_retraining();
-      }
-      report_progress(event);
+    const std::uint64_t seed = config.seed * 1000003ULL + episode_counter;
+    std::unique_ptr<Robot> scene;
+    {
+      const AddElapsed timer(summary.timing.robot_s);
+      scene = robots.make(seed);
     }
+    robot = scene.get();
+    std::mt19937_64 rng(seed ^ 0x5851f42d4c957f2dULL);
+    episode = dataset.begin_episode({config.object_set, config.object_count, seed, "epsilon_greedy"});
+    ++episode_counter;
+    before_id = 0;
+    settings.max_actions = static_cast<int>(std::min<std::int64_t>(config.episode_actions, config.actions - n));
+    const AddElapsed timer(loop_s);
+    run_acting_loop(*scene, policy, settings, rng, &recorder);
   }
+  // The simulation's share is what the loop spent outside the policy, the recording and the retraining.
+  const CollectTiming& t = summary.timing;
+  summary.timing.robot_s += std::max(0.0, loop_s - t.policy_s - t.shift_reward_s - t.dataset_s - t.retraining_s);
   summary.actions_after = n;
   summary.retrainings = retrainings;
   summary.grasp_rate = run_grasps ? static_cast<double>(run_successes) / run_grasps : 0.0;

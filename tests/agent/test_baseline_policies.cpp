@@ -103,15 +103,19 @@ TEST(HeuristicPolicy, SaysEmptyForAnEmptyBin) {
   EXPECT_FALSE(policy.choose(bin_image(bin, {}), bin, 0, rng).has_value());
 }
 
-TEST(MakeBaselinePolicy, NamesTheUnknownPolicy) {
-  EXPECT_EQ(make_baseline_policy("random")->name(), "random");
-  EXPECT_EQ(make_baseline_policy("heuristic")->name(), "heuristic");
-  try {
-    make_baseline_policy("greedy");
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("'greedy'"), std::string::npos);
-  }
+TEST(Policies, DecideOnAnObservationAndChooseOnAnImageAgree) {
+  const BinGeometry bin = test_bin();
+  const OrthographicImage image = bin_image(bin, {{-0.1, 0.0, 0.0125, 0.03, 0.03, 0.3}});
+  HeuristicPolicy policy;
+  std::mt19937_64 rng(1);
+  const auto action = policy.choose(image, bin, 1, rng);
+  const auto choice = policy.decide(Observation::measured(image, 1, bin), rng);
+  ASSERT_TRUE(action.has_value());
+  ASSERT_TRUE(choice.has_value());
+  EXPECT_EQ(choice->action.bin, 1);
+  EXPECT_DOUBLE_EQ(choice->action.pose.x, action->pose.x);
+  EXPECT_DOUBLE_EQ(choice->action.pose.a, action->pose.a);
+  EXPECT_FALSE(choice->estimated_reward.has_value()) << "the heuristic estimates nothing";
 }
 
 }  // namespace

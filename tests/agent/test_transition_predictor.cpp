@@ -53,14 +53,17 @@ TEST(TransitionPredictor, ApplyPatchesTheWindowAndAddsTheVarianceOverSteps) {
   const auto model = TransitionModelHandle::create(TransitionModelConfig::tiny(TransitionArchitecture::bicycle), 6);
   TransitionPredictor predictor(model, 5, 3);
   const OrthographicImage measured = floor_image();
-  PredictedState state = PredictedState::from_measurement(measured);
+  Observation state = Observation::measured(measured, 0, BinGeometry{});
   EXPECT_EQ(state.max_variance_m2(), 0.0);
+  EXPECT_TRUE(state.is_measured());
   Action action;
   double x = 0.0, y = 0.0;
   measured.image_to_world({0.0, 0.0}, x, y);
   action.pose = {x, y, 0.0, 0.4};
   const TransitionPrediction first = predictor.apply(state, action, 1.0);
-  EXPECT_EQ(state.steps_since_measurement, 1);
+  EXPECT_EQ(state.steps_since_image, 1);
+  EXPECT_TRUE(state.is_predicted());
+  ASSERT_EQ(state.variance_m2.size(), measured.data().size());
   // Inside the window the image is the prediction, far outside it is untouched.
   const std::vector<float> window = crop_window(state.image, action_window_pose(state.image, action.pose),
                                                 transition_window_side_m, transition_window_px);
@@ -80,13 +83,52 @@ TEST(TransitionPredictor, ApplyPatchesTheWindowAndAddsTheVarianceOverSteps) {
   EXPECT_GT(centre_variance, 0.0);
   // A second step at the same place adds its variance (eq. 7).
   const TransitionPrediction second = predictor.apply(state, action, 1.0);
-  EXPECT_EQ(state.steps_since_measurement, 2);
+  EXPECT_EQ(state.steps_since_image, 2);
   EXPECT_GT(state.variance_m2[100 * 160 + 80], centre_variance);
   const double total = std::accumulate(state.variance_m2.begin(), state.variance_m2.end(), 0.0);
   EXPECT_GT(total, 0.0);
   // A new measurement resets Sigma^2.
-  EXPECT_EQ(PredictedState::from_measurement(state.image).max_variance_m2(), 0.0);
+  EXPECT_FALSE(Observation::measured(state.image, 0, BinGeometry{}).has_variance());
   (void)second;
+}
+
+// The loop's predictor: T until max_predicted_steps, conditioned on M's estimate or the measured outcome.
+TEST(TransitionStatePredictor, PredictsUpToItsLimitWithTheChosenCondition) {
+  const auto model = TransitionModelHandle::create(TransitionModelConfig::tiny(TransitionArchitecture::bicycle), 6);
+  const OrthographicImage measured = floor_image();
+  Choice choice;
+  double x = 0.0, y = 0.0;
+  measured.image_to_world({0.0, 0.0}, x, y);
+  choice.action.pose = {x, y, 0.0, 0.4};
+  choice.action.primitive = Primitive::grasp_050;
+  choice.estimated_reward = 0.9;
+  Outcome failed;  // the gripper measured nothing held: reward 0
+
+  const auto predict_once = [&](bool condition_on_outcome) {
+    TransitionPredictor predictor(model, 4, 3);
+    TransitionStatePredictor state_predictor(predictor, {2, condition_on_outcome});
+    const auto after = state_predictor.predict(Observation::measured(measured, 0, BinGeometry{}), choice, failed);
+    EXPECT_TRUE(after.has_value());
+    // Conditioned on what it says: compare with a direct prediction of the same window and reward.
+    TransitionPredictor direct(model, 4, 3);
+    const auto window = crop_window(measured, action_window_pose(measured, choice.action.pose), transition_window_side_m,
+                                    transition_window_px);
+    const TransitionPrediction expected = direct.predict(window, choice.action.primitive, condition_on_outcome ? 0.0 : 0.9);
+    EXPECT_EQ(state_predictor.last_prediction().most_probable, expected.most_probable);
+    return *after;
+  };
+  const Observation on_estimate = predict_once(false);
+  const Observation on_outcome = predict_once(true);
+  EXPECT_NE(on_estimate.image.data(), on_outcome.image.data());
+
+  TransitionPredictor predictor(model, 4, 3);
+  TransitionStatePredictor limited(predictor, {2, false});
+  auto state = limited.predict(Observation::measured(measured, 0, BinGeometry{}), choice, failed);
+  ASSERT_TRUE(state.has_value());
+  state = limited.predict(*state, choice, failed);
+  ASSERT_TRUE(state.has_value());
+  EXPECT_EQ(state->steps_since_image, 2);
+  EXPECT_FALSE(limited.predict(*state, choice, failed).has_value()) << "t = 3 is past the limit: take an image";
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include "pickahead/experiments/grasp_rate.hpp"
 #include "pickahead/robot/gripper.hpp"
+#include "pickahead/sim/robot_factory.hpp"
 
 namespace pickahead {
 namespace {
@@ -84,9 +85,10 @@ TEST(GraspRate, EveryExecutedGraspReachesTheHook) {
   config.max_actions = 8;
   config.episodes = 1;
   config.seed = 4;
-  config.sim.scene.object_set = "blocks";
-  config.sim.scene.object_count = 4;
-  config.sim.camera.sensor_model = false;
+  sim::SimConfig scene;
+  scene.scene.object_set = "blocks";
+  scene.scene.object_count = 4;
+  scene.camera.sensor_model = false;
   int calls = 0, successes = 0;
   config.on_grasp = [&](const GraspAttempt& attempt) {
     ++calls;
@@ -97,8 +99,8 @@ TEST(GraspRate, EveryExecutedGraspReachesTheHook) {
     EXPECT_EQ(attempt.episode_seed, 4u);
     EXPECT_FALSE(attempt.estimated_reward.has_value());  // the heuristic estimates nothing
   };
-  const auto policy = make_baseline_policy("heuristic");
-  const GraspRateResult result = run_grasp_rate(*policy, config);
+  HeuristicPolicy policy;
+  const GraspRateResult result = run_grasp_rate(sim::sim_robot_factory(scene), policy, config);
   EXPECT_GT(calls, 0);
   EXPECT_EQ(calls, result.attempts());
   EXPECT_EQ(successes, result.successes());

@@ -16,6 +16,7 @@
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/learning/collector.hpp"
 #include "pickahead/learning/manipulation_training.hpp"
+#include "pickahead/sim/robot_factory.hpp"
 
 namespace pickahead {
 namespace {
@@ -145,15 +146,23 @@ CollectConfig tiny_collection(const std::filesystem::path& dir, int actions) {
   c.model = ManipulationModelConfig::tiny();
   c.training.max_epochs = 2;
   c.policy.maps.rotations = 4;
-  c.sim.camera.sensor_model = false;
   return c;
+}
+
+// The scenes of tiny_collection: 6 blocks, no sensor model.
+RobotFactory tiny_scenes() {
+  sim::SimConfig scenes;
+  scenes.scene.object_set = "blocks";
+  scenes.scene.object_count = 6;
+  scenes.camera.sensor_model = false;
+  return sim::sim_robot_factory(scenes);
 }
 
 TEST(Collect, TinyCollectionLeavesAConsistentDatasetAndCheckpoint) {
   const auto dir = fresh_dir("tiny");
   const CollectConfig config = tiny_collection(dir, 20);
   int progress_calls = 0;
-  const CollectSummary summary = collect(config, [&](const CollectProgress& p) {
+  const CollectSummary summary = collect(tiny_scenes(), config, [&](const CollectProgress& p) {
     ++progress_calls;
     EXPECT_LE(p.actions, p.target);
   });
@@ -170,16 +179,28 @@ TEST(Collect, TinyCollectionLeavesAConsistentDatasetAndCheckpoint) {
   EXPECT_EQ(dataset.action_count(), 20);
   EXPECT_EQ(dataset.integrity_check(), "ok");
   EXPECT_GE(dataset.episodes().size(), 2u);
+  int greedy = 0;
   for (const ActionRecord& a : dataset.actions()) {
     EXPECT_FALSE(a.outcome.refused_collision);
     EXPECT_GE(a.outcome.reward, 0.0);
     EXPECT_LE(a.outcome.reward, 1.0);
     EXPECT_NO_THROW(dataset.load_image(a.image_before_id));
+    // The greedy policy's estimate and its sigma_a (0 on a measured image); random actions have neither.
+    if (a.policy == "greedy") {
+      ++greedy;
+      EXPECT_TRUE(a.estimated_reward.has_value());
+      EXPECT_EQ(a.estimated_sigma, 0.0);
+    } else {
+      EXPECT_EQ(a.policy, "random");
+      EXPECT_FALSE(a.estimated_reward.has_value());
+      EXPECT_FALSE(a.estimated_sigma.has_value());
+    }
   }
+  EXPECT_GT(greedy, 0);
   const auto model = ManipulationModelHandle::load(config.db_path + ".model.pt");
   EXPECT_EQ(model.metadata().extra["actions_at_training"], 20);
   // Running it again with the same target has nothing to do.
-  EXPECT_EQ(collect(config).actions_after, 20);
+  EXPECT_EQ(collect(tiny_scenes(), config).actions_after, 20);
   std::filesystem::remove_all(dir);
 }
 
@@ -190,7 +211,7 @@ TEST(Collect, BackgroundRetrainingIsSwappedInOneIntervalLater) {
   const CollectConfig config = tiny_collection(dir, 20);
   ASSERT_TRUE(config.background_training);
   std::vector<std::pair<std::int64_t, std::string>> events;
-  const CollectSummary summary = collect(config, [&](const CollectProgress& p) {
+  const CollectSummary summary = collect(tiny_scenes(), config, [&](const CollectProgress& p) {
     if (!p.event.empty()) events.emplace_back(p.actions, p.event);
   });
   EXPECT_EQ(summary.retrainings, 3);
@@ -210,7 +231,7 @@ TEST(Collect, BackgroundRetrainingIsReproducible) {
     const auto dir = fresh_dir(name);
     CollectConfig config = tiny_collection(dir, 24);
     config.background_training = background;
-    collect(config);
+    collect(tiny_scenes(), config);
     const Dataset dataset = Dataset::open(config.db_path, OpenMode::read_only);
     std::vector<double> values;
     for (const ActionRecord& a : dataset.actions()) {

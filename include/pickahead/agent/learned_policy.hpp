@@ -22,8 +22,15 @@
 //  5. Selection among the valid actions of that kind: greedy (the best score), top_n (uniformly among the
 //     N best), epsilon_greedy (with probability epsilon a uniformly random valid action of any allowed
 //     primitive, else greedy; the empty decision of step 3 is made first).
+// On an observation that carries a variance Sigma^2 (a predicted state), every reward above is replaced
+// by its lower confidence bound psi - alpha sigma_a (eq. 8; sigma_a exact, eq. 6): the thresholds of
+// step 3 compare lower bounds, `single` ranks by score - alpha sigma_a, and `multiple` counts a grasp as
+// succeeding when its lower bound reaches multiple_min_grasp_reward. sigma_a is computed only for the
+// candidates that can still win: candidates come best first by score, which bounds their lower bound
+// from above, in blocks that double until the next score is below the N-th best lower bound found.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <random>
@@ -74,6 +81,9 @@ struct LearnedPolicyConfig {
   // reward), so that grasps whose success hangs on a few millimetres rank below broad optima.
   int grasp_neighbourhood_cells = 0;
   NeighbourhoodStatistic grasp_neighbourhood_statistic = NeighbourhoodStatistic::mean;
+  // The lower confidence bound on observations with a variance (header comment): psi - alpha sigma_a.
+  double lcb_alpha = 1.0;
+  int lcb_initial_candidates = 16;  // sigma_a of this many candidates first, doubled as needed
   RewardMapConfig maps;
   ActionHeightRule height;  // not read from JSON: the robot's rule
 
@@ -90,17 +100,30 @@ struct PolicyDecision {
   double best_grasp_reward = 0.0;  // g*
   double best_shift_reward = 0.0;  // s* (0 without shifts)
   bool explored = false;    // a random action of epsilon_greedy
+  // With an ActionUncertainty: sigma_a of the chosen cell and its lower bound estimated_reward - alpha sigma_a.
+  std::optional<double> sigma;
+  double lower_bound = 0.0;
+};
+
+// sigma_a of map cells of the state the maps were computed on, for the lower confidence bound.
+struct ActionUncertainty {
+  double alpha = 1.0;
+  int initial_candidates = 16;
+  // sigma_a^2 (reward^2) of each cell, in order (e.g. reward_variance_exact on the maps' geometry).
+  std::function<std::vector<float>(const std::vector<MapIndex>&)> variance_of;
 };
 
 // Expected number of objects of a grasp at a cell: p(one) + 2 p(two or more).
 double expected_objects(const RewardMaps& maps, int rotation, int v, int u);
 
 // The decision of the header comment on given maps; nothing when the bin looks empty (or no action is
-// valid). failed_grasps: grasps not to repeat (step 4).
+// valid). failed_grasps: grasps not to repeat (step 4). uncertainty: rank by lower confidence bounds
+// (header comment); null: by the rewards.
 std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const OrthographicImage& image,
                                                const BinGeometry& bin, int bin_index,
                                                const LearnedPolicyConfig& config, std::mt19937_64& rng,
-                                               const std::vector<Action>& failed_grasps = {});
+                                               const std::vector<Action>& failed_grasps = {},
+                                               const ActionUncertainty* uncertainty = nullptr);
 
 // True when `action` repeats one of `failed_grasps` in the sense of step 4 (same bin and primitive, near
 // in position and yaw modulo a half turn).
@@ -112,8 +135,8 @@ class LearnedPolicy final : public Policy {
   LearnedPolicy(ManipulationModelHandle model, LearnedPolicyConfig config = {});
   // "single" or "multiple", with "_top_n" or "_epsilon_greedy" appended for those selections.
   std::string name() const override;
-  std::optional<Action> choose(const OrthographicImage& image, const BinGeometry& bin, int bin_index,
-                               std::mt19937_64& rng) override;
+  // On the reward maps of the observed image; with the lower confidence bound when it carries a variance.
+  std::optional<Choice> decide(const Observation& observation, std::mt19937_64& rng) override;
   // Remembers failed grasps (forgotten at a successful grasp or a shift in the same bin).
   void observe(const Action& action, const Outcome& outcome) override;
   void reset() override { failed_grasps_.clear(); }
@@ -122,10 +145,6 @@ class LearnedPolicy final : public Policy {
   LearnedPolicyConfig& config() { return config_; }  // e.g. to lower epsilon during collection
   // The last decision (nothing if the last call found the bin empty) and the maps it was made on.
   const std::optional<PolicyDecision>& last_decision() const { return last_decision_; }
-  std::optional<double> last_estimated_reward() const override {
-    if (!last_decision_) return std::nullopt;
-    return last_decision_->estimated_reward;
-  }
   const RewardMaps& last_maps() const { return last_maps_; }
 
  private:

@@ -1,11 +1,14 @@
 #pragma once
-// Policies map a depth image of a bin to the next action. The baselines here need no learning.
+// Policies map an observation of a bin (a measured or predicted depth image, with its uncertainty) to
+// the next action. The baselines here need no learning; the learned ones are in learned_policy.hpp, and
+// policy_registry.hpp makes any of them by name.
 
 #include <memory>
 #include <optional>
 #include <random>
 #include <string>
 
+#include "pickahead/agent/observation.hpp"
 #include "pickahead/core/types.hpp"
 #include "pickahead/image/orthographic_image.hpp"
 #include "pickahead/robot/action_height.hpp"
@@ -13,20 +16,28 @@
 
 namespace pickahead {
 
+// A policy's decision: the action (z from the image) and what the policy expects of it.
+struct Choice {
+  Action action;
+  std::optional<double> estimated_reward;  // psi of the action, when the policy estimates one
+  // sigma_a (eq. 6) of that estimate, when the observation carries a variance (a predicted state)
+  std::optional<double> estimated_sigma;
+};
+
 class Policy {
  public:
   virtual ~Policy() = default;
   virtual std::string name() const = 0;
-  // The next action in `bin` seen in `image` (z from the image), or nothing when the policy thinks the
-  // bin is empty.
-  virtual std::optional<Action> choose(const OrthographicImage& image, const BinGeometry& bin, int bin_index,
-                                       std::mt19937_64& rng) = 0;
+  // The next action in the observed bin, or nothing when the policy thinks the bin is empty.
+  virtual std::optional<Choice> decide(const Observation& observation, std::mt19937_64& rng) = 0;
   // What became of an executed action (chosen by this policy or not); policies with memory use it.
   virtual void observe(const Action& /*action*/, const Outcome& /*outcome*/) {}
   // A new scene: forget what was observed.
   virtual void reset() {}
-  // The reward the policy expected of its last chosen action, when it estimates one.
-  virtual std::optional<double> last_estimated_reward() const { return std::nullopt; }
+
+  // decide() on a measured image of bin `bin_index`: the action only.
+  std::optional<Action> choose(const OrthographicImage& image, const BinGeometry& bin, int bin_index,
+                               std::mt19937_64& rng);
 };
 
 // True when nothing inside the bin's inner area rises more than `min_object_height_m` above the floor
@@ -37,8 +48,7 @@ bool bin_looks_empty(const OrthographicImage& image, const BinGeometry& bin, dou
 class RandomPolicy final : public Policy {
  public:
   std::string name() const override { return "random"; }
-  std::optional<Action> choose(const OrthographicImage& image, const BinGeometry& bin, int bin_index,
-                               std::mt19937_64& rng) override;
+  std::optional<Choice> decide(const Observation& observation, std::mt19937_64& rng) override;
 };
 
 // A depth-image grasp heuristic a practitioner would write: find the top faces of objects (connected
@@ -57,14 +67,10 @@ class HeuristicPolicy final : public Policy {
  public:
   explicit HeuristicPolicy(HeuristicConfig config = {}) : config_(config) {}
   std::string name() const override { return "heuristic"; }
-  std::optional<Action> choose(const OrthographicImage& image, const BinGeometry& bin, int bin_index,
-                               std::mt19937_64& rng) override;
+  std::optional<Choice> decide(const Observation& observation, std::mt19937_64& rng) override;
 
  private:
   HeuristicConfig config_;
 };
-
-// "random" or "heuristic"; throws std::invalid_argument naming the value for anything else.
-std::unique_ptr<Policy> make_baseline_policy(const std::string& name);
 
 }  // namespace pickahead

@@ -82,6 +82,10 @@ std::vector<float> input_variance_window(const OrthographicImage& image, const s
 // primitive reward; batch elements are independent in eval mode, so this is each window's exact gradient.
 // Cells whose window sees no variance are 0 without a pass. Throws std::invalid_argument naming a cell
 // outside the maps of this image and config.
+std::vector<float> reward_variance_exact(const ManipulationModelHandle& model, const RewardMapGeometry& geometry,
+                                         const OrthographicImage& image, const std::vector<float>& variance,
+                                         const RewardMapConfig& config, const std::vector<MapIndex>& cells);
+// The same with the geometry compute_reward_maps uses for this image and config.
 std::vector<float> reward_variance_exact(const ManipulationModelHandle& model, const OrthographicImage& image,
                                          const std::vector<float>& variance, const RewardMapConfig& config,
                                          const std::vector<MapIndex>& cells);
@@ -91,14 +95,14 @@ std::vector<float> reward_variance_brute_force(const ManipulationModelHandle& mo
                                                const std::vector<float>& variance, const RewardMapConfig& config,
                                                const std::vector<MapIndex>& cells);
 
-// (b) The policy of eq. 8: argmax over the cells of psi_a - alpha sigma_a, psi from `maps` (computed
-// by compute_reward_maps on the same image and config). Since psi - alpha sigma <= psi, only cells with
+// (b) The policy of eq. 8: argmax over the cells of psi_a - alpha sigma_a, psi and the geometry from
+// `maps` (computed by compute_reward_maps on the same image and config). Since psi - alpha sigma <= psi, only cells with
 // psi above the best lower bound can win: sigma_a is computed exactly for the K cells of largest psi,
 // K doubled from config.initial_candidates until the largest psi left out is not above the best lower
 // bound among the K. The result is then the exact argmax (ties: the larger psi, then the map order).
 // `allowed` (optional, the maps' layout [R, 6, rows, cols], non-zero = candidate) restricts the cells,
-// e.g. to the policy's valid actions. Throws std::invalid_argument for alpha < 0, maps of another
-// geometry, a wrong variance or mask size, or no allowed cell.
+// e.g. to the policy's valid actions. Throws std::invalid_argument for alpha < 0, maps whose rewards do
+// not fit their geometry, a wrong variance or mask size, or no allowed cell.
 struct LowerBoundChoice {
   MapIndex index;
   float reward = 0.0f;      // psi of the chosen cell

@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "pickahead/agent/acting_loop.hpp"
 #include "pickahead/core/types.hpp"
 #include "pickahead/image/orthographic_image.hpp"
 #include "pickahead/models/transition_model_handle.hpp"
@@ -23,19 +24,9 @@ struct TransitionPrediction {
   std::vector<float> variance_m2;
 };
 
-// The state of the predict-instead-of-measure loop: the image (measured or predicted) and Sigma_t^2.
-struct PredictedState {
-  OrthographicImage image;
-  std::vector<float> variance_m2;  // per pixel of image, m^2; all 0 right after a measurement
-  int steps_since_measurement = 0;
-
-  static PredictedState from_measurement(const OrthographicImage& measured);
-  double max_variance_m2() const;
-};
-
 class TransitionPredictor {
  public:
-  // `samples` = N (>= 2), the DESIGN's 20; seed of the latent samples.
+  // `samples` = N (>= 2; the paper's 20); seed of the latent samples.
   TransitionPredictor(TransitionModelHandle model, int samples = 20, std::uint64_t seed = 0);
 
   const TransitionModelHandle& model() const { return model_; }
@@ -47,13 +38,36 @@ class TransitionPredictor {
 
   // Predicts the window of `action` in state.image with `reward` (measured, or M's estimate) and patches
   // it in (eq. 2): the most probable window replaces the image where it has a measurement; sigma_s^2 is
-  // added to Sigma^2 (eq. 7). Returns the window prediction.
-  TransitionPrediction apply(PredictedState& state, const Action& action, double reward);
+  // added to Sigma^2 (eq. 7; an empty Sigma^2 counts as zero). The state becomes a predicted one, one
+  // step further from its image. Returns the window prediction.
+  TransitionPrediction apply(Observation& state, const Action& action, double reward);
 
  private:
   TransitionModelHandle model_;
   int samples_;
   std::mt19937_64 rng_;
+};
+
+// The acting loop's predictor: every next state from T, up to `max_predicted_steps` in a row.
+struct PredictionRule {
+  // t of a predicted state is at most this: with K - 1, the robot takes an image every K actions.
+  int max_predicted_steps = 1000000;
+  // T's reward condition for grasps: the outcome the robot measured (the gripper knows whether it holds
+  // something) instead of M's estimate. Shifts are always conditioned on M's estimate.
+  bool condition_on_outcome = false;
+};
+
+class TransitionStatePredictor final : public ObservationPredictor {
+ public:
+  TransitionStatePredictor(TransitionPredictor& predictor, PredictionRule rule) : predictor_(predictor), rule_(rule) {}
+  std::optional<Observation> predict(const Observation& before, const Choice& choice, const Outcome& outcome) override;
+  // The window prediction of the last predict() that predicted.
+  const TransitionPrediction& last_prediction() const { return last_; }
+
+ private:
+  TransitionPredictor& predictor_;
+  PredictionRule rule_;
+  TransitionPrediction last_;
 };
 
 }  // namespace pickahead

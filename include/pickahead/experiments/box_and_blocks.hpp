@@ -1,6 +1,6 @@
 #pragma once
-// The Box and Blocks loop of the paper (IV-B): image, action, image, ... for a fixed robot time,
-// moving objects from one bin to the other and switching bins when one is empty.
+// The Box and Blocks Test of the paper (IV-B): the acting loop (agent/acting_loop.hpp) for a fixed robot
+// time, moving objects from one bin to the other and switching bins when one is empty.
 
 #include <cstdint>
 #include <functional>
@@ -26,6 +26,7 @@ struct EpisodeResult {
   int grasp_successes = 0;  // grasps the robot measured as holding an object
   int shifts = 0;
   int images = 0;
+  int predicted_actions = 0;  // actions chosen on a predicted image (no new image before them)
   int refused = 0;          // actions refused for a wall collision (cost no robot time)
   int bin_switches = 0;
   int objects_lost = 0;
@@ -44,7 +45,7 @@ struct EpisodeLimits {
   int max_refusals_per_image = 20;  // then a new image is taken
 };
 
-// Runs one episode on `robot` from its current state, starting in bin 0.
+// Runs one episode on `robot` from its current state, starting in bin 0 (the loop's settings from `limits`).
 EpisodeResult run_episode(Robot& robot, Policy& policy, const EpisodeLimits& limits, std::mt19937_64& rng);
 
 // Mean and standard error of the mean over episodes.

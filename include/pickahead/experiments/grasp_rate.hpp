@@ -1,7 +1,8 @@
 #pragma once
 // The paper's grasp-rate experiment (IV-B): grasp `grasps` objects out of a bin with `count` objects
 // without replacement (grasped objects go to the other bin and stay there); grasp rate = successful
-// grasps / grasp attempts. Shifts are allowed and counted, but are not attempts.
+// grasps / grasp attempts. Shifts are allowed and counted, but are not attempts. Each episode is the
+// acting loop (agent/acting_loop.hpp) on bin 0 of a fresh robot.
 
 #include <cstdint>
 #include <functional>
@@ -13,14 +14,14 @@
 
 #include "pickahead/agent/policy.hpp"
 #include "pickahead/image/png_io.hpp"
-#include "pickahead/sim/sim_config.hpp"
+#include "pickahead/robot/robot.hpp"
 
 namespace pickahead {
 
 // One executed grasp of the experiment, for logging and pictures of what went wrong.
 struct GraspAttempt {
   std::uint64_t episode_seed = 0;
-  int action_index = 0;                   // in the episode, counting refused and shift actions
+  int action_index = 0;                   // executed actions (grasps and shifts) before it in the episode
   const OrthographicImage* image = nullptr;  // the image the policy chose from
   Action action;
   Outcome outcome;
@@ -29,10 +30,9 @@ struct GraspAttempt {
 
 struct GraspRateConfig {
   int grasps = 15;        // objects to take out per episode
-  int max_actions = 40;   // per episode, so that a policy that never succeeds ends
+  int max_actions = 40;   // executed per episode, so that a policy that never succeeds ends
   int episodes = 20;
-  std::uint64_t seed = 0; // episode e uses seed + e
-  sim::SimConfig sim;     // object set, count and sensor model come from here
+  std::uint64_t seed = 0; // episode e uses a robot made for scene seed + e
   std::function<void(const GraspAttempt&)> on_grasp;  // optional: called after every executed grasp
 };
 
@@ -55,7 +55,8 @@ struct GraspRateResult {
   nlohmann::json to_json() const;  // includes the per-episode mean and standard error
 };
 
-GraspRateResult run_grasp_rate(Policy& policy, const GraspRateConfig& config);
+// The object set, count and camera come with the robots.
+GraspRateResult run_grasp_rate(const RobotFactory& robots, Policy& policy, const GraspRateConfig& config);
 
 // A picture of a grasp: the depth image around it, turned so that the fingers close horizontally, in
 // grey, with the two fingers at the pre-shaped opening drawn as red outlines and the gripper centre in

@@ -1,8 +1,9 @@
 #pragma once
-// Several actions ahead from one image (paper III-E, Fig. 1 and 6): the learned policy chooses an action
-// on the predicted image, the transition model predicts its result (conditioned on M's estimated reward)
-// and adds its variance to Sigma^2, and so on, without a new image. The same actions are executed on
-// the robot, so every predicted image has a true image to compare with. LibTorch-free header.
+// Several actions ahead from one image (paper III-E, Fig. 1 and 6): the acting loop with the learned
+// policy choosing by the lower confidence bound on the predicted image, the transition model predicting
+// its result (conditioned on M's estimated reward) and adding its variance to Sigma^2, and so on, without
+// a new image. The actions are executed on the robot, which also takes the true image after each one, so
+// every predicted image has a true image to compare with. LibTorch-free header.
 
 #include <cstdint>
 #include <vector>
@@ -21,13 +22,14 @@ struct PredictionSequenceConfig {
   int bin = 0;
   int samples = 20;          // N of eq. 5
   std::uint64_t seed = 0;
-  LearnedPolicyConfig policy;  // greedy `single` by default, no shifts
+  LearnedPolicyConfig policy;  // greedy `single` by default (lower confidence bound with its lcb_alpha)
 };
 
 struct PredictionStep {
   Action action;
   double estimated_reward = 0.0;  // psi of the chosen action on the predicted image
   double sigma_a = 0.0;           // its uncertainty (eq. 6, exact) from Sigma^2 before the action
+  int steps_since_image = 0;      // t of the state the action was chosen on (0: measured)
   double true_reward = 0.0;       // what the robot measured executing it
   double max_sigma_m = 0.0;       // max over the image of sqrt(Sigma^2) after the prediction
   double l1_mm = 0.0;             // mean |predicted - true| over pixels measured in both, after the action
@@ -39,7 +41,9 @@ struct PredictionStep {
 
 struct PredictionSequence {
   OrthographicImage measured;  // the one image at t = 0
-  std::vector<PredictionStep> steps;  // fewer than config.steps when the policy found the bin empty
+  // Fewer than config.steps when the bin was found empty. When the policy found no action on a predicted
+  // state the loop took a new image: the steps after it have a smaller steps_since_image.
+  std::vector<PredictionStep> steps;
 
   nlohmann::json to_json() const;
   // One row per step: true image | predicted image | |error| (0-20 mm) | sigma (blue-red, 0-max).

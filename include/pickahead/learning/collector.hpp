@@ -1,7 +1,8 @@
 #pragma once
-// Self-supervised data collection in the simulation (paper IV-A): random actions first, then
-// epsilon-greedy with epsilon falling linearly to zero, M retrained periodically on all data so far (warm
-// start), every action stored with its before and after images. Resumable: the dataset and the last
+// Self-supervised data collection (paper IV-A): random actions first, then epsilon-greedy with epsilon
+// falling linearly to zero, M retrained periodically on all data so far (warm start), every action
+// stored with its before and after images. Each scene is the acting loop (agent/acting_loop.hpp) on a
+// fresh robot from a RobotFactory (the simulation: a new scene per seed). Resumable: the dataset and the last
 // checkpoint are the state; a killed run continues where it stopped, losing at most the action in flight.
 //
 // Background training (the default). As in the paper, where M trained on another computer while the
@@ -22,7 +23,7 @@
 #include "pickahead/agent/learned_policy.hpp"
 #include "pickahead/learning/manipulation_training.hpp"
 #include "pickahead/models/manipulation_config.hpp"
-#include "pickahead/sim/sim_config.hpp"
+#include "pickahead/robot/robot.hpp"
 
 namespace pickahead {
 
@@ -44,13 +45,13 @@ struct CollectConfig {
   ManipulationModelConfig model;
   ManipulationTrainingConfig training;
   LearnedPolicyConfig policy;   // the greedy part of epsilon-greedy
-  sim::SimConfig sim;           // scene/object fields are overwritten from the fields above
 
   // The schedule actually used for `actions` (scaled down below 30000 actions).
   int scaled_random_actions() const;
   int scaled_epsilon_zero_at() const;
   double epsilon_at(std::int64_t action_index) const;  // 1 during the random phase
-  nlohmann::json to_json() const;
+  // `robot`: the factory's description, stored with it.
+  nlohmann::json to_json(const nlohmann::json& robot = {}) const;
 };
 
 struct CollectProgress {
@@ -83,10 +84,13 @@ struct CollectSummary {
   nlohmann::json to_json() const;
 };
 
-CollectSummary collect(const CollectConfig& config, const std::function<void(const CollectProgress&)>& on_progress = {});
+// `robots` makes the robot of each scene; its scenes must hold `object_set` x `object_count` (the
+// dataset's episodes say so).
+CollectSummary collect(const RobotFactory& robots, const CollectConfig& config,
+                       const std::function<void(const CollectProgress&)>& on_progress = {});
 
-// Reward of a shift (DESIGN §3): change of the best grasp reward of M within a square of side
-// 2 * radius around the shift's position, before vs. after, clamped to [0, 1].
+// Reward of a shift (the original implementation's rule): change of the best grasp reward of M within a
+// square of side 2 * radius around the shift's position, before vs. after, clamped to [0, 1].
 double shift_reward(const ManipulationModelHandle& model, const OrthographicImage& before,
                     const OrthographicImage& after, const Action& shift, double radius_m,
                     const RewardMapConfig& maps = {});

@@ -2,7 +2,12 @@
 // The seam between pickahead and a robot: a simulated one (sim::SimRobot) or, later, a real arm with a
 // wrist camera. Everything above this module sees only `Robot`.
 
+#include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "pickahead/core/config.hpp"
 #include "pickahead/core/types.hpp"
@@ -45,6 +50,14 @@ class Robot {
   // Robot time used since construction (or the last reset), in seconds.
   virtual double robot_time_s() const = 0;
   virtual const RobotTimeModel& time_model() const = 0;
+};
+
+// Makes the robot of one scene: for the simulation a fresh scene per seed (sim::sim_robot_factory); a
+// real robot would ignore the seed and ask for a refilled bin. Experiments and collection get one of
+// these, so that they never depend on what the robot is.
+struct RobotFactory {
+  std::function<std::unique_ptr<Robot>(std::uint64_t scene_seed)> make;
+  nlohmann::json description;  // what the robots are, for the metadata of results and datasets
 };
 
 }  // namespace pickahead

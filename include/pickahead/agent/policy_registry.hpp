@@ -1,0 +1,28 @@
+#pragma once
+// Every policy by name, for the commands and their --help: the baselines ("random", "heuristic") and
+// the learned policies over a manipulation model ("single", "multiple"; learned_policy.hpp).
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pickahead/agent/policy.hpp"
+
+namespace pickahead {
+
+// What a policy needs besides its name.
+struct PolicySpec {
+  std::string model_path;          // manipulation model file (learned policies only)
+  std::string policy_config_path;  // LearnedPolicyConfig JSON (learned policies only, optional)
+};
+
+// The names make_policy knows, baselines first.
+const std::vector<std::string>& policy_names();
+// True for the policies that need PolicySpec::model_path.
+bool policy_is_learned(const std::string& name);
+
+// Throws std::invalid_argument naming the value and the known names for an unknown name, and ConfigError
+// for a learned policy without a model or a baseline given a policy config file (or a bad config file).
+std::unique_ptr<Policy> make_policy(const std::string& name, const PolicySpec& spec = {});
+
+}  // namespace pickahead

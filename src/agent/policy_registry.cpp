@@ -1,0 +1,44 @@
+#include "pickahead/agent/policy_registry.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "pickahead/agent/learned_policy.hpp"
+#include "pickahead/core/config.hpp"
+
+namespace pickahead {
+
+const std::vector<std::string>& policy_names() {
+  static const std::vector<std::string> names = {"random", "heuristic", "single", "multiple"};
+  return names;
+}
+
+bool policy_is_learned(const std::string& name) { return name == "single" || name == "multiple"; }
+
+std::unique_ptr<Policy> make_policy(const std::string& name, const PolicySpec& spec) {
+  const auto& names = policy_names();
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    std::string known;
+    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("unknown policy \"" + name + "\" (expected one of " + known + ")");
+  }
+  if (policy_is_learned(name)) {
+    if (spec.model_path.empty()) throw ConfigError("policy " + name + " needs a manipulation model (--model FILE)");
+    LearnedPolicyConfig config;
+    if (!spec.policy_config_path.empty()) {
+      const nlohmann::json json = read_json_file(spec.policy_config_path);
+      ConfigReader reader(json, spec.policy_config_path);
+      config.read(reader);
+      reader.reject_unknown_fields();
+    }
+    config.objective = grasp_objective_from_string(name);  // the name wins over the file
+    return std::make_unique<LearnedPolicy>(ManipulationModelHandle::load(spec.model_path), config);
+  }
+  if (!spec.policy_config_path.empty()) {
+    throw ConfigError("a policy config file is for the learned policies (single, multiple), not " + name);
+  }
+  if (name == "random") return std::make_unique<RandomPolicy>();
+  return std::make_unique<HeuristicPolicy>();
+}
+
+}  // namespace pickahead

@@ -1,0 +1,92 @@
+// pickahead collect: self-supervised collection with periodic retraining of M (resumable).
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "command.hpp"
+#include "options.hpp"
+#include "pickahead/core/config.hpp"
+#include "pickahead/learning/collector.hpp"
+
+namespace pickahead::cli {
+
+namespace {
+
+struct CollectOptions {
+  SceneOptions scene;
+  CollectConfig config;
+  bool inline_training = false;
+  std::string model_config;
+  bool json = false;
+};
+
+int collect_command(const CollectOptions& o) {
+  CollectConfig config = o.config;
+  config.object_set = o.scene.objects;
+  config.object_count = o.scene.count;
+  config.seed = o.scene.seed;
+  config.background_training = !o.inline_training;
+  if (!o.model_config.empty()) config.model = ManipulationModelConfig::from_json(read_json_file(o.model_config));
+  std::fprintf(stderr, "collecting into %s: %d actions (%d random, epsilon 0 at %d), retraining every %d (%s)\n",
+               config.db_path.c_str(), config.actions, config.scaled_random_actions(), config.scaled_epsilon_zero_at(),
+               config.retrain_every, config.background_training ? "beside the collection" : "inline");
+  const bool tty = stderr_is_terminal();
+  const CollectSummary summary = collect(o.scene.robot_factory(), config, [&](const CollectProgress& p) {
+    if (!p.event.empty()) std::fprintf(stderr, "%s[%lld] %s\n", tty ? "\r\033[K" : "", static_cast<long long>(p.actions), p.event.c_str());
+    if (tty || p.actions % 100 == 0 || p.actions == p.target) {
+      std::fprintf(stderr, "%s%s %lld/%lld actions  %.1f actions/s  ETA %s  grasp rate (last 200) %.1f %%  eps %.2f%s",
+                   tty ? "\r\033[K" : "", progress_bar(p.actions, p.target).c_str(), static_cast<long long>(p.actions),
+                   static_cast<long long>(p.target), p.actions_per_s, format_duration(p.eta_s).c_str(),
+                   100 * p.recent_grasp_rate, p.epsilon, tty ? "" : "\n");
+    }
+  });
+  std::fprintf(stderr, "\n");
+  std::printf("collected %lld -> %lld actions in %.1f s, %d retrainings, grasp rate of this run %.1f %%\n",
+              static_cast<long long>(summary.actions_before), static_cast<long long>(summary.actions_after),
+              summary.wall_time_s, summary.retrainings, 100 * summary.grasp_rate);
+  const CollectTiming& t = summary.timing;
+  std::printf("time: policy %.1f s, robot (simulation) %.1f s, shift rewards %.1f s, dataset %.1f s, retraining %.1f s "
+              "(%s)\n",
+              t.policy_s, t.robot_s, t.shift_reward_s, t.dataset_s, t.retraining_s,
+              config.background_training ? "waiting at the swaps" : "inline");
+  if (o.json) std::cout << summary.to_json().dump() << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+void add_collect_command(CLI::App& app, Commands& commands) {
+  auto options = std::make_shared<CollectOptions>();
+  CollectConfig& c = options->config;
+  c.training.max_epochs = 8;  // periodic retraining warm-starts: fewer epochs suffice
+  auto* cmd = app.add_subcommand("collect", "self-supervised data collection with periodic retraining of M");
+  options->scene.add_to(*cmd, "mixed", 25);
+  cmd->add_option("--actions", c.actions, "actions in the dataset when done")->check(CLI::Range(1, 10000000))->capture_default_str();
+  cmd->add_option("--db", c.db_path, "SQLite dataset (created, or resumed)")->required();
+  cmd->add_option("--model-out", c.model_path, "checkpoint of M (default: DB.model.pt)");
+  cmd->add_option("--retrain-every", c.retrain_every, "actions between retrainings")
+      ->check(CLI::Range(1, 10000000))->capture_default_str();
+  cmd->add_option("--random-actions", c.random_actions, "random actions first (at 30000 actions; scaled)")
+      ->check(CLI::Range(0, 10000000))->capture_default_str();
+  cmd->add_option("--epsilon-zero-at", c.epsilon_zero_at, "epsilon reaches 0 here (at 30000 actions; scaled)")
+      ->check(CLI::Range(0, 10000000))->capture_default_str();
+  cmd->add_option("--episode-actions", c.episode_actions, "actions per scene")
+      ->check(CLI::Range(1, 10000000))->capture_default_str();
+  cmd->add_option("--epochs", c.training.max_epochs, "at most this many epochs per retraining")
+      ->check(CLI::Range(1, 100000))->capture_default_str();
+  cmd->add_option("--lr", c.training.learning_rate, "Adam learning rate of the retraining")
+      ->check(CLI::Range(1e-7, 1.0))->capture_default_str();
+  cmd->add_option("--steps-per-epoch", c.training.max_steps_per_epoch, "cap per epoch (0: full pass)")
+      ->check(CLI::Range(0, 100000000))->capture_default_str();
+  cmd->add_flag("--inline-training", options->inline_training,
+                "retrain between actions (the robot waits) instead of beside the collection, one interval behind");
+  cmd->add_option("--model-config", options->model_config, "JSON file with the architecture of M (widths)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--rotations", c.policy.maps.rotations, "rotations of the reward maps")
+      ->check(CLI::Range(1, 64))->capture_default_str();
+  cmd->add_flag("--json", options->json, "print the summary as one JSON object on the last line");
+  commands.push_back({cmd, [options](const Invocation&) { return collect_command(*options); }});
+}
+
+}  // namespace pickahead::cli

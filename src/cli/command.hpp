@@ -1,0 +1,32 @@
+#pragma once
+// The subcommands of `pickahead`: each file adds one (or one family) to the app, with its options in a
+// struct of its own and the body as a function over that struct.
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace pickahead::cli {
+
+// What every command may want to know about how it was started.
+struct Invocation {
+  std::string command_line;  // the whole command line, for the metadata of files it writes
+};
+
+struct Command {
+  CLI::App* app = nullptr;  // parsed() tells whether this command was chosen
+  std::function<int(const Invocation&)> run;
+};
+using Commands = std::vector<Command>;
+
+void add_render_command(CLI::App& app, Commands& commands);
+void add_run_command(CLI::App& app, Commands& commands);
+void add_collect_command(CLI::App& app, Commands& commands);
+void add_train_commands(CLI::App& app, Commands& commands);      // train manipulation | transition
+void add_dataset_commands(CLI::App& app, Commands& commands);    // dataset info | curve | export
+void add_eval_commands(CLI::App& app, Commands& commands);       // eval grasp-rate | transition
+void add_predict_command(CLI::App& app, Commands& commands);
+
+}  // namespace pickahead::cli

@@ -1,0 +1,133 @@
+// pickahead eval grasp-rate | transition: a policy's grasp rate, and transition models on held-out pairs.
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "command.hpp"
+#include "options.hpp"
+#include "pickahead/data/dataset.hpp"
+#include "pickahead/experiments/failure_log.hpp"
+#include "pickahead/experiments/grasp_rate.hpp"
+#include "pickahead/experiments/transition_eval.hpp"
+#include "pickahead/image/png_io.hpp"
+
+namespace pickahead::cli {
+
+namespace {
+
+struct GraspRateOptions {
+  SceneOptions scene;
+  PolicyOptions policy;
+  GraspRateConfig config;
+  std::string failures;
+  bool json = false;
+};
+
+int eval_grasp_rate(const GraspRateOptions& o) {
+  GraspRateConfig config = o.config;
+  config.seed = o.scene.seed;
+  const auto policy = make_policy(o.policy.name, o.policy.spec);
+  GraspFailureLog failures(o.failures);
+  config.on_grasp = [&](const GraspAttempt& attempt) { failures.add(attempt); };
+  const GraspRateResult result = run_grasp_rate(o.scene.robot_factory(), *policy, config);
+  if (!o.failures.empty()) {
+    std::fprintf(stderr, "%zu failed grasps: %s/failures.png and failures.json\n", failures.finish(), o.failures.c_str());
+  }
+  const nlohmann::json j = result.to_json();
+  std::printf("%s on %s (%d objects, %d grasps without replacement, %d episodes from seed %llu): grasp rate %.1f %% "
+              "(%d / %d), per episode %.1f +- %.1f %%\n",
+              result.policy.c_str(), o.scene.objects.c_str(), o.scene.count, config.grasps, config.episodes,
+              static_cast<unsigned long long>(config.seed), 100 * result.grasp_rate(), result.successes(),
+              result.attempts(), 100 * j["grasp_rate_episode_mean"].get<double>(), 100 * j["grasp_rate_stderr"].get<double>());
+  if (o.json) {
+    nlohmann::json out = j;
+    out["objects"] = o.scene.objects;
+    out["count"] = o.scene.count;
+    out["model"] = o.policy.spec.model_path;
+    std::cout << out.dump() << std::endl;
+  }
+  return 0;
+}
+
+struct TransitionEvalOptions {
+  std::string db, out;
+  std::vector<std::string> models;
+  TransitionEvalConfig config;
+  bool json = false;
+};
+
+int eval_transition(const TransitionEvalOptions& o) {
+  std::vector<NamedTransitionModel> models;
+  for (const std::string& file : o.models) {
+    TransitionModelHandle model = TransitionModelHandle::load(file);
+    std::string name = to_string(model.config().architecture);
+    for (const auto& m : models) {
+      if (m.name == name) name = std::filesystem::path(file).stem().string();
+    }
+    models.push_back({name, model});
+  }
+  const Dataset dataset = Dataset::open(o.db, OpenMode::read_only);
+  std::fprintf(stderr, "loading window pairs from %s ...\n", o.db.c_str());
+  const TransitionPairs held_out = held_out_pairs(transition_pairs_from_dataset(dataset, models.front().model.config()), models);
+  std::fprintf(stderr, "%zu held-out pairs (the validation episodes of the training runs); predicting with N = %d ...\n",
+               held_out.size(), o.config.samples);
+  const TransitionEvalResult result = evaluate_transition_models(held_out, models, o.config);
+  std::printf("%zu held-out pairs from %s; errors in mm, calibration of sigma (+1 mm floor), NLL in nats (mm)\n",
+              result.pairs, o.db.c_str());
+  std::printf("%-16s %9s %9s %9s %9s %7s %7s %9s %7s %9s\n", "predictor", "L1 chg", "RMSE chg", "L1 win", "RMSE win",
+              "<=1sig", "<=2sig", "Spearman", "NLL", "ms/pred");
+  for (std::size_t k = 0; k < result.names.size(); ++k) {
+    const TransitionMetrics& m = result.reports[k].all;
+    const std::string spearman = m.spearman_sigma_error ? std::to_string(*m.spearman_sigma_error).substr(0, 6) : "-";
+    std::printf("%-16s %9.2f %9.2f %9.2f %9.2f %7.3f %7.3f %9s %7.2f %9.2f\n", result.names[k].c_str(), m.l1_mm_changed,
+                m.rmse_mm_changed, m.l1_mm_window, m.rmse_mm_window, m.within_1sigma, m.within_2sigma, spearman.c_str(),
+                m.nll_mm, result.ms_per_prediction[k]);
+  }
+  if (!o.out.empty()) {
+    std::filesystem::create_directories(o.out);
+    const std::string grid = (std::filesystem::path(o.out) / "transition-grid.png").string();
+    write_rgb_png(grid, result.grid.image);
+    std::ofstream(std::filesystem::path(o.out) / "transition-eval.json") << result.to_json().dump(2) << "\n";
+    std::string labels;
+    for (const auto& l : result.grid.column_labels) labels += (labels.empty() ? "" : " | ") + l;
+    std::printf("wrote %s (columns: %s; sigma blue 0 to red %.1f mm) and transition-eval.json\n", grid.c_str(),
+                labels.c_str(), 1000 * result.grid_sigma_max_m);
+  }
+  if (o.json) std::cout << result.to_json().dump() << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+void add_eval_commands(CLI::App& app, Commands& commands) {
+  auto* eval = app.add_subcommand("eval", "evaluate a policy");
+  eval->require_subcommand(1);
+
+  auto gr = std::make_shared<GraspRateOptions>();
+  auto* gr_cmd = eval->add_subcommand("grasp-rate", "grasp N objects out of the bin without replacement");
+  gr->scene.add_to(*gr_cmd, "mixed", 25);
+  gr->policy.add_to(*gr_cmd, "single");
+  gr_cmd->add_option("--grasps", gr->config.grasps, "objects to take out per episode")->check(CLI::Range(1, 500))->capture_default_str();
+  gr_cmd->add_option("--episodes", gr->config.episodes, "episodes (seeds seed, seed+1, ...)")->check(CLI::Range(1, 100000))->capture_default_str();
+  gr_cmd->add_option("--failures", gr->failures, "write a picture of every failed grasp, a grid and a JSON list here");
+  add_json_flag(*gr_cmd, gr->json);
+  commands.push_back({gr_cmd, [gr](const Invocation&) { return eval_grasp_rate(*gr); }});
+
+  auto t = std::make_shared<TransitionEvalOptions>();
+  auto* t_cmd = eval->add_subcommand("transition", "transition models vs baselines on held-out pairs");
+  t_cmd->add_option("--db", t->db, "SQLite dataset the models were trained on")->required()->check(CLI::ExistingFile);
+  t_cmd->add_option("--models", t->models, "transition model files")->required()->check(CLI::ExistingFile);
+  t_cmd->add_option("--out", t->out, "folder for the picture grid and the metrics JSON");
+  t_cmd->add_option("--pairs", t->config.max_pairs, "at most this many held-out pairs (0: all)")
+      ->check(CLI::Range(0, 100000000))->capture_default_str();
+  t_cmd->add_option("--samples", t->config.samples, "N latent samples per prediction")->check(CLI::Range(2, 1000))->capture_default_str();
+  t_cmd->add_option("--grid-rows", t->config.grid_examples, "examples in the picture grid")->check(CLI::Range(0, 64))->capture_default_str();
+  t_cmd->add_option("--seed", t->config.seed, "seed of the latent samples")->capture_default_str();
+  add_json_flag(*t_cmd, t->json);
+  commands.push_back({t_cmd, [t](const Invocation&) { return eval_transition(*t); }});
+}
+
+}  // namespace pickahead::cli

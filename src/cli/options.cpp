@@ -1,0 +1,67 @@
+#include "options.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+
+#include "pickahead/core/config.hpp"
+#include "pickahead/sim/robot_factory.hpp"
+
+namespace pickahead::cli {
+
+void SceneOptions::add_to(CLI::App& app, const char* default_objects, int default_count, bool sensor_flag) {
+  objects = default_objects;
+  count = default_count;
+  app.add_option("--objects", objects, "object set")
+      ->check(CLI::IsMember({"blocks", "mixed", "novel"}))
+      ->capture_default_str();
+  app.add_option("--count", count, "objects dropped into bin 0")->check(CLI::Range(0, 500))->capture_default_str();
+  app.add_option("--seed", seed, "random seed: the same seed gives bit-identical results")->capture_default_str();
+  app.add_option("--config", config_file, "JSON file with simulation settings (see docs/config.md)")
+      ->check(CLI::ExistingFile);
+  if (sensor_flag) {
+    app.add_flag("--no-sensor-model", no_sensor_model, "ideal depth images (no noise, no missing pixels)");
+  }
+}
+
+sim::SimConfig SceneOptions::sim_config(bool sensor_model) const {
+  sim::SimConfig config = config_file.empty() ? sim::SimConfig{} : sim::SimConfig::from_json(read_json_file(config_file));
+  config.scene.object_set = objects;
+  config.scene.object_count = count;
+  config.seed = seed;
+  config.camera.sensor_model = sensor_model;
+  return config;
+}
+
+RobotFactory SceneOptions::robot_factory() const { return sim::sim_robot_factory(sim_config()); }
+
+void PolicyOptions::add_to(CLI::App& app, const char* default_name) {
+  name = default_name;
+  app.add_option("--policy", name, "policy")->check(CLI::IsMember(policy_names()))->capture_default_str();
+  app.add_option("--model", spec.model_path, "manipulation model for the learned policies (single, multiple)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--policy-config", spec.policy_config_path, "JSON file with learned-policy settings (docs/config.md)")
+      ->check(CLI::ExistingFile);
+}
+
+void add_json_flag(CLI::App& app, bool& json) {
+  app.add_flag("--json", json, "print the result as one JSON object on the last line");
+}
+
+std::string format_duration(double seconds) {
+  char text[32];
+  const long s = static_cast<long>(seconds);
+  if (s >= 3600) std::snprintf(text, sizeof text, "%ldh%02ldm", s / 3600, (s % 3600) / 60);
+  else std::snprintf(text, sizeof text, "%ldm%02lds", s / 60, s % 60);
+  return text;
+}
+
+std::string progress_bar(long long done, long long total, int width) {
+  const int filled = total > 0 ? static_cast<int>(std::clamp(width * done / total, 0LL, static_cast<long long>(width))) : width;
+  return "[" + std::string(static_cast<std::size_t>(filled), '#') + std::string(static_cast<std::size_t>(width - filled), '.') + "]";
+}
+
+bool stderr_is_terminal() { return isatty(fileno(stderr)) != 0; }
+
+}  // namespace pickahead::cli

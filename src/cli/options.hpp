@@ -1,0 +1,49 @@
+#pragma once
+// Options that several commands share, and the progress-line helpers.
+
+#include <CLI/CLI.hpp>
+
+#include <cstdint>
+#include <string>
+
+#include "pickahead/agent/policy_registry.hpp"
+#include "pickahead/robot/robot.hpp"
+#include "pickahead/sim/sim_config.hpp"
+
+namespace pickahead::cli {
+
+// The simulated scene of a command: object set, count, seed, settings file, sensor model.
+struct SceneOptions {
+  std::string objects = "blocks";
+  int count = 40;
+  std::uint64_t seed = 0;
+  std::string config_file;
+  bool no_sensor_model = false;
+
+  // --objects, --count, --seed, --config; `sensor_flag` adds --no-sensor-model.
+  void add_to(CLI::App& app, const char* default_objects, int default_count, bool sensor_flag = true);
+  // Experiments run with the camera's sensor model on (noise, missing pixels at edges) unless told not to.
+  sim::SimConfig sim_config(bool sensor_model) const;
+  sim::SimConfig sim_config() const { return sim_config(!no_sensor_model); }
+  // A fresh simulated scene per seed, with the settings above.
+  RobotFactory robot_factory() const;
+};
+
+// --policy NAME (from policy_names()), --model FILE, --policy-config FILE.
+struct PolicyOptions {
+  std::string name;
+  PolicySpec spec;
+
+  void add_to(CLI::App& app, const char* default_name);
+};
+
+// --json: the result as one JSON object on the last line of stdout.
+void add_json_flag(CLI::App& app, bool& json);
+
+std::string format_duration(double seconds);
+// "[#####.....]" for a progress line.
+std::string progress_bar(long long done, long long total, int width = 30);
+// True when stderr is a terminal: progress lines are then redrawn in place.
+bool stderr_is_terminal();
+
+}  // namespace pickahead::cli

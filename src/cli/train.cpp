@@ -1,0 +1,193 @@
+// pickahead train manipulation | transition: train M or T on a dataset.
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "command.hpp"
+#include "options.hpp"
+#include "pickahead/core/config.hpp"
+#include "pickahead/data/dataset.hpp"
+#include "pickahead/learning/manipulation_training.hpp"
+#include "pickahead/learning/transition_training.hpp"
+
+namespace pickahead::cli {
+
+namespace {
+
+struct TrainManipulationOptions {
+  std::string db, out, init, model_config, teacher;
+  ManipulationTrainingConfig training;
+  bool json = false;
+};
+
+int train_manipulation_command(const TrainManipulationOptions& o, const Invocation& invocation) {
+  if (!o.init.empty() && !o.model_config.empty()) {
+    throw ConfigError("train manipulation: --init " + o.init + " and --model-config " + o.model_config +
+                      " both set the architecture; give one");
+  }
+  const ManipulationTrainingConfig& training = o.training;
+  const Dataset dataset = Dataset::open(o.db, OpenMode::read_only);
+  const ManipulationModelConfig config = o.model_config.empty()
+                                             ? ManipulationModelConfig{}
+                                             : ManipulationModelConfig::from_json(read_json_file(o.model_config));
+  ManipulationModelHandle model =
+      o.init.empty() ? ManipulationModelHandle::create(config, training.seed) : ManipulationModelHandle::load(o.init);
+  std::fprintf(stderr, "loading training windows from %s ...\n", o.db.c_str());
+  const TrainingSet data = training_set_from_dataset(dataset, model.config());
+  std::fprintf(stderr, "%zu windows; training (batch %d, Adam %.0e, at most %d epochs)\n", data.size(),
+               training.batch_size, training.learning_rate, training.max_epochs);
+  const auto start = std::chrono::steady_clock::now();
+  const ManipulationModelHandle teacher =
+      o.teacher.empty() ? ManipulationModelHandle{} : ManipulationModelHandle::load(o.teacher);
+  if (!teacher.empty()) {
+    std::fprintf(stderr, "distilling from %s (weight %.2f)\n", o.teacher.c_str(), training.distillation_weight);
+  }
+  const TrainingReport report = train_manipulation(model, data, training, [&](const EpochReport& e) {
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::fprintf(stderr, "epoch %3d/%d  train loss %.4f  validation loss %.4f  accuracy %.1f %%  %.1f s  ETA <= %s\n",
+                 e.epoch, training.max_epochs, e.train_loss, e.validation_loss, 100 * e.validation_accuracy, e.seconds,
+                 format_duration(elapsed / e.epoch * (training.max_epochs - e.epoch)).c_str());
+  }, teacher);
+  ModelMetadata metadata;
+  metadata.config = model.config();
+  metadata.dataset_id = o.db;
+  metadata.training_command = invocation.command_line;
+  metadata.extra = {{"training", report.to_json()}, {"dataset_actions", dataset.action_count()}};
+  if (!teacher.empty()) metadata.extra["teacher"] = o.teacher;
+  model.save(o.out, metadata);
+  std::printf("wrote %s: best epoch %d, validation loss %.4f, accuracy %.1f %% (%zu train / %zu validation windows)\n",
+              o.out.c_str(), report.best_epoch, report.best_validation_loss, 100 * report.best_validation_accuracy,
+              report.train_samples, report.validation_samples);
+  if (o.json) std::cout << report.to_json().dump() << std::endl;
+  return 0;
+}
+
+struct TrainTransitionOptions {
+  std::string db, architecture = "bicycle", model_config, training_config;
+  TransitionTrainingOutput output;
+  TransitionTrainingConfig training;
+  bool json = false;
+  CLI::App* app = nullptr;  // to tell the options given on the command line
+};
+
+// The model and training settings: defaults, then the files, then the command line's options.
+void resolve(const TrainTransitionOptions& o, TransitionModelConfig& model, TransitionTrainingConfig& training) {
+  const auto architecture = transition_architecture_from_string(o.architecture);
+  model = TransitionModelConfig::defaults(architecture);
+  if (!o.model_config.empty()) {
+    nlohmann::json json = read_json_file(o.model_config);
+    if (json.is_object() && !json.contains("architecture")) json["architecture"] = o.architecture;
+    model = TransitionModelConfig::from_json(json);
+    if (model.architecture != architecture) {
+      throw ConfigError(o.model_config + ": architecture " + to_string(model.architecture) + " but --model " +
+                        o.architecture);
+    }
+  }
+  training = o.training;
+  if (o.training_config.empty()) return;
+  TransitionTrainingConfig from_file;
+  const nlohmann::json json = read_json_file(o.training_config);
+  ConfigReader reader(json, "transition_training");
+  from_file.read(reader);
+  reader.reject_unknown_fields();
+  if (o.app->count("--epochs")) from_file.epochs = o.training.epochs;
+  if (o.app->count("--steps-per-epoch")) from_file.max_steps_per_epoch = o.training.max_steps_per_epoch;
+  if (o.app->count("--batch")) from_file.batch_size = o.training.batch_size;
+  if (o.app->count("--seed")) from_file.seed = o.training.seed;
+  training = from_file;
+}
+
+int train_transition_command(const TrainTransitionOptions& o, const Invocation& invocation) {
+  TransitionModelConfig model;
+  TransitionTrainingConfig training;
+  resolve(o, model, training);
+  TransitionTrainingOutput output = o.output;
+  if (output.grid_directory.empty()) output.grid_directory = output.model_path + "-grids";
+  output.provenance.dataset_id = o.db;
+  output.provenance.training_command = invocation.command_line;
+
+  const Dataset dataset = Dataset::open(o.db, OpenMode::read_only);
+  const bool tty = stderr_is_terminal();
+  std::fprintf(stderr, "loading window pairs from %s ...\n", o.db.c_str());
+  const TransitionPairs pairs = transition_pairs_from_dataset(dataset, model, [&](std::size_t done, std::size_t total) {
+    if (tty) std::fprintf(stderr, "\r\033[K%s %zu/%zu actions", progress_bar(static_cast<long long>(done), static_cast<long long>(total)).c_str(), done, total);
+  });
+  std::fprintf(stderr, "%s%zu pairs; training %s (batch %d, %d epochs), checkpoint %s.checkpoint\n", tty ? "\n" : "",
+               pairs.size(), to_string(model.architecture).c_str(), training.batch_size, training.epochs,
+               output.model_path.c_str());
+  TransitionTrainingReport report;
+  train_transition(
+      pairs, model, training, output, &report,
+      [&](const TransitionTrainingProgress& p) {
+        if (tty || p.step % 50 == 0 || p.step == p.total_steps) {
+          std::fprintf(stderr, "%s%s epoch %d/%d  step %lld/%lld  %.2f steps/s  ETA %s  G %.3f  D %.3f%s", tty ? "\r\033[K" : "",
+                       progress_bar(p.step, p.total_steps).c_str(), p.epoch, p.epochs, p.step, p.total_steps, p.steps_per_s,
+                       format_duration(p.eta_s).c_str(), p.generator_loss, p.discriminator_loss, tty ? "" : "\n");
+        }
+      },
+      [&](const TransitionEpochReport& e) {
+        std::fprintf(stderr, "%sepoch %3d  G %.3f  D %.3f  L1 %.4f  KL %.3f  validation L1 %.2f mm (window) %.2f mm (changed; "
+                     "nothing-changes %.2f mm)  %.0f s\n", tty ? "\r\033[K" : "", e.epoch, e.generator_loss,
+                     e.discriminator_loss, e.l1, e.kl, e.validation_l1_mm_window, e.validation_l1_mm_changed,
+                     e.validation_l1_mm_unchanged_baseline, e.seconds);
+      });
+  std::printf("wrote %s (%zu train / %zu validation pairs%s)\n", output.model_path.c_str(), report.train_pairs,
+              report.validation_pairs, report.resumed ? ", resumed from its checkpoint" : "");
+  if (o.json) std::cout << report.to_json().dump() << std::endl;
+  return 0;
+}
+
+void add_train_manipulation(CLI::App& train, Commands& commands) {
+  auto o = std::make_shared<TrainManipulationOptions>();
+  auto* cmd = train.add_subcommand("manipulation", "train the manipulation model M");
+  cmd->add_option("--db", o->db, "SQLite dataset")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--out", o->out, "model file to write")->required();
+  cmd->add_option("--init", o->init, "start from this model (warm start)")->check(CLI::ExistingFile);
+  cmd->add_option("--teacher", o->teacher, "distil from this model (soft targets on all outputs)")->check(CLI::ExistingFile);
+  cmd->add_option("--distillation-weight", o->training.distillation_weight,
+                  "share of the loss on the teacher's outputs (with --teacher)")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--model-config", o->model_config, "JSON file with the architecture of M (widths), without --init")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--epochs", o->training.max_epochs, "at most this many epochs")->check(CLI::Range(1, 100000))->capture_default_str();
+  cmd->add_option("--patience", o->training.patience, "early stopping patience")->check(CLI::Range(1, 100000))->capture_default_str();
+  cmd->add_option("--batch", o->training.batch_size, "batch size")->check(CLI::Range(2, 4096))->capture_default_str();
+  cmd->add_option("--lr", o->training.learning_rate, "Adam learning rate")->check(CLI::Range(1e-7, 1.0))->capture_default_str();
+  cmd->add_option("--seed", o->training.seed, "seed")->capture_default_str();
+  add_json_flag(*cmd, o->json);
+  commands.push_back({cmd, [o](const Invocation& i) { return train_manipulation_command(*o, i); }});
+}
+
+void add_train_transition(CLI::App& train, Commands& commands) {
+  auto o = std::make_shared<TrainTransitionOptions>();
+  auto* cmd = train.add_subcommand("transition", "train the transition model T (BicycleGAN, Pix2Pix or VAE)");
+  o->app = cmd;
+  cmd->add_option("--model", o->architecture, "architecture")
+      ->check(CLI::IsMember({"bicycle", "pix2pix", "vae"}))->capture_default_str();
+  cmd->add_option("--db", o->db, "SQLite dataset")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--out", o->output.model_path, "model file to write (resumes OUT.checkpoint if present)")->required();
+  cmd->add_option("--grids", o->output.grid_directory, "folder for a picture grid per epoch (default: OUT-grids)");
+  cmd->add_option("--model-config", o->model_config, "JSON file with the network's widths (see docs/config.md)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--training-config", o->training_config, "JSON file with training settings")->check(CLI::ExistingFile);
+  cmd->add_option("--epochs", o->training.epochs, "epochs")->check(CLI::Range(1, 1000000))->capture_default_str();
+  cmd->add_option("--steps-per-epoch", o->training.max_steps_per_epoch, "cap per epoch (0: full pass)")
+      ->check(CLI::Range(0, 100000000))->capture_default_str();
+  cmd->add_option("--batch", o->training.batch_size, "batch size")->check(CLI::Range(2, 4096))->capture_default_str();
+  cmd->add_option("--seed", o->training.seed, "seed")->capture_default_str();
+  add_json_flag(*cmd, o->json);
+  commands.push_back({cmd, [o](const Invocation& i) { return train_transition_command(*o, i); }});
+}
+
+}  // namespace
+
+void add_train_commands(CLI::App& app, Commands& commands) {
+  auto* train = app.add_subcommand("train", "train a model on a dataset");
+  train->require_subcommand(1);
+  add_train_manipulation(*train, commands);
+  add_train_transition(*train, commands);
+}
+
+}  // namespace pickahead::cli

@@ -35,7 +35,7 @@ std::unique_ptr<Policy> make_policy(const std::string& name, const PolicySpec& s
     return std::make_unique<LearnedPolicy>(ManipulationModelHandle::load(spec.model_path), config);
   }
   if (!spec.policy_config_path.empty()) {
-    throw ConfigError("a policy config file is for the learned policies (single, multiple), not " + name);
+    throw ConfigError("a policy config file (--policy-config) is for the learned policies (single, multiple), not " + name);
   }
   if (name == "random") return std::make_unique<RandomPolicy>();
   return std::make_unique<HeuristicPolicy>();

@@ -3,9 +3,9 @@
 // the bin image (eq. 2, 7). With models/transition-bicycle.pt when it exists (else the default
 // architecture, freshly initialised: the same cost). Arg: N.
 // BM_TransitionGenerator: the generator alone on a batch of N (nearly all of the above).
-// BM_PredictionStep: one whole step of the predict-instead-of-measure loop (DESIGN §5.6): T with N = 20
-// + patching, M's reward maps over 16 rotations on the predicted image, and the exact lower-confidence-
-// bound choice with sigma_a (eq. 6, 8).
+// BM_PredictionStep: one whole step of the predict-instead-of-measure loop (docs/transition.md,
+// "Prediction with uncertainty"): T with N = 20 + patching, M's reward maps over 16 rotations on the
+// predicted image, and the exact lower-confidence-bound choice with sigma_a (eq. 6, 8).
 //   pickahead_bench --benchmark_filter='BM_TransitionPrediction|BM_PredictionStep'
 
 #include <benchmark/benchmark.h>

@@ -1,6 +1,6 @@
 #pragma once
 // Reward maps psi[rotation, primitive, v, u]: the manipulation model M run fully convolutionally over a
-// whole bin image at R rotations in one batched forward pass (DESIGN §3). LibTorch-free header.
+// whole bin image at R rotations in one batched forward pass (docs/architecture.md). LibTorch-free header.
 //
 // Geometry. For rotation r the image is resampled (crop_window, area-correct) into a square canvas of
 // N x N px at the model's pixel density rho (320 px/m), centred at the map centre (the image centre) and

@@ -1,5 +1,5 @@
 #pragma once
-// Uncertainty of every action of the reward maps (paper eq. 6 and 8, DESIGN §3 "Uncertainty"):
+// Uncertainty of every action of the reward maps (paper eq. 6 and 8; docs/transition.md, "sigma_a"):
 //   sigma_a^2 = sum_ij (d psi_a / d s_ij)^2 Sigma^2_ij,
 // with psi_a the sigmoid reward of map cell a (rotation, primitive, v, u) and the gradient of THAT cell's
 // output with respect to its own input window (not the gradient of a sum over cells). LibTorch-free header.

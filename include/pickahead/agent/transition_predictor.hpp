@@ -35,7 +35,7 @@ struct PredictedState {
 
 class TransitionPredictor {
  public:
-  // `samples` = N (>= 2), the DESIGN's 20; seed of the latent samples.
+  // `samples` = N (>= 2), the paper's 20 (IV-A); seed of the latent samples.
   TransitionPredictor(TransitionModelHandle model, int samples = 20, std::uint64_t seed = 0);
 
   const TransitionModelHandle& model() const { return model_; }

@@ -1,5 +1,6 @@
 #pragma once
-// Experiment 4 of DESIGN §5 (paper Fig. 5): transition models against the baselines on held-out pairs.
+// The image-prediction experiment (paper IV-A, Fig. 5; docs/transition.md, "Evaluation"): transition
+// models against the baselines on held-out pairs.
 // Every predictor sees the same before windows, primitives and rewards; errors and calibration come from
 // TransitionMetricsAccumulator; the picture grid from transition_grid. LibTorch-free header (the models
 // run through TransitionPredictor).

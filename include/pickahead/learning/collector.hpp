@@ -85,7 +85,7 @@ struct CollectSummary {
 
 CollectSummary collect(const CollectConfig& config, const std::function<void(const CollectProgress&)>& on_progress = {});
 
-// Reward of a shift (DESIGN §3): change of the best grasp reward of M within a square of side
+// Reward of a shift (docs/architecture.md): change of the best grasp reward of M within a square of side
 // 2 * radius around the shift's position, before vs. after, clamped to [0, 1].
 double shift_reward(const ManipulationModelHandle& model, const OrthographicImage& before,
                     const OrthographicImage& after, const Action& shift, double radius_m,

@@ -1,5 +1,5 @@
 #pragma once
-// Training of the transition model T (paper III-C, IV-A; DESIGN §3) on TransitionPairs, for the three
+// Training of the transition model T (paper III-C, IV-A; docs/transition.md) on TransitionPairs, for the three
 // architectures:
 //   bicycle: per step, E encodes the true after window (z_enc, reparameterised) and z_rand ~ N(0, I) is
 //     drawn; D learns real vs G(z_enc), D2 real vs G(z_rand) (LSGAN, smoothed real label, Gaussian noise
@@ -9,7 +9,7 @@
 //   pix2pix: D real vs G (dropout on); G minimises LSGAN + l1_weight L1.
 //   vae: G and E minimise l1_weight L1 + kl_weight KL.
 // KL is per sample (summed over the latent dimensions, averaged over the batch); L1 is the mean over
-// pixels. Adam (beta1 0.5) with the generator / discriminator learning rates of DESIGN §3.
+// pixels. Adam (beta1 0.5) with the generator / discriminator learning rates 2e-4 / 5e-5 (docs/transition.md).
 //
 // Interruptions: a checkpoint (all networks, optimizers, the position in the epoch and the reports so
 // far) is written every checkpoint_every_steps steps and at the end of every epoch, atomically; a new run

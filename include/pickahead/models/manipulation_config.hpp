@@ -1,5 +1,5 @@
 #pragma once
-// Configuration, metadata and input conventions of the manipulation model M (DESIGN §3, the original
+// Configuration, metadata and input conventions of the manipulation model M (docs/architecture.md; the original
 // implementation's "types" model). This header is LibTorch-free; the network itself is in
 // manipulation_model.hpp (LibTorch) and behind ManipulationModelHandle (manipulation_model_handle.hpp).
 //
@@ -111,7 +111,7 @@ void normalize_depths(std::vector<float>& depths, const ManipulationModelConfig&
 
 // Type label of an executed action for the type head: -1 for shifts (no label: they grasp nothing),
 // 0 when the grasp failed (reward < 0.5), 2 when the final opening exceeds `two_or_more_opening_m`
-// (two 2.5 cm cubes side by side keep the jaws above 3.5 cm; DESIGN §3) or, if
+// (two 2.5 cm cubes side by side keep the jaws above 3.5 cm; docs/architecture.md) or, if
 // `use_ground_truth_count`, when the simulation moved two or more objects; else 1.
 struct TypeLabelRule {
   double two_or_more_opening_m = 0.035;

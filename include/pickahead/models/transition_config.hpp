@@ -1,5 +1,5 @@
 #pragma once
-// Configuration, metadata and input conventions of the transition model T (paper III-C, DESIGN §3):
+// Configuration, metadata and input conventions of the transition model T (paper III-C; docs/transition.md):
 // from the depth window around an action, the primitive and the reward, predict the window after the
 // action. Three architectures share the data, the generator and the code paths:
 //   bicycle  the original's variant of BicycleGAN: U-Net generator G(window, primitive, reward, z),

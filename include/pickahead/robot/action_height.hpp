@@ -1,5 +1,6 @@
 #pragma once
-// Height of an action from the depth image, the rule of the original implementation (DESIGN §3).
+// Height of an action from the depth image, the rule of the original implementation (docs/architecture.md,
+// "Action height").
 
 #include "pickahead/core/types.hpp"
 #include "pickahead/image/orthographic_image.hpp"
@@ -13,8 +14,9 @@ struct ActionHeightRule {
   double jaw_patch_x_m = 0.012;     // under each finger at the pre-shaped opening
   double jaw_patch_y_m = 0.03;
   double grasp_below_center_m = 0.015;  // grasp: finger tips this far below the centre surface (median)
-  // ... but no lower than this above the top of the lower of the two jaw patches (DESIGN's "max over the
-  // jaws"; the finger over a higher neighbour may still touch it, as in the original rule)
+  // ... but no lower than this above the top of the lower of the two jaw patches (in camera depth the
+  // max over the jaws of their min depth; the finger over a higher neighbour may still touch it, as in
+  // the original rule)
   double grasp_above_jaw_m = 0.008;
   double shift_above_deepest_m = 0.007; // shift: finger tips this far above the deepest centre point
   double min_height_m = 0.002;          // never below the floor

@@ -1,5 +1,5 @@
 #pragma once
-// The object sets of DESIGN §3: `blocks` (2.5 cm cubes), `mixed` (the training set) and `novel` (shape
+// The object sets (docs/architecture.md): `blocks` (2.5 cm cubes), `mixed` (the training set) and `novel` (shape
 // families that never occur in `mixed`). Each object is a rigid body of one or more primitive geoms.
 
 #include <array>

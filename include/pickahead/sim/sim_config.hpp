@@ -1,5 +1,5 @@
 #pragma once
-// Configuration of the simulated world. Defaults here are the defaults everywhere (DESIGN §3).
+// Configuration of the simulated world. Defaults here are the defaults everywhere (docs/config.md).
 
 #include <cstdint>
 #include <string>

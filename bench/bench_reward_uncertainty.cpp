@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "pickahead/agent/reward_uncertainty.hpp"
@@ -103,18 +104,28 @@ void BM_RewardUncertainty(benchmark::State& state) {
 }
 BENCHMARK(BM_RewardUncertainty)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
-// The reward maps themselves (agent/reward_maps.hpp) with the shipped M over the same image: 16
-// rotations, every cell inside the image (the lower bound of any sigma_a for all cells, which needs at
-// least this one pass of M).
+// The reward maps themselves (agent/reward_maps.hpp) over the same image, 16 rotations. Arg 0: side of
+// the covered region in mm (0 = every cell inside the image: the lower bound of any sigma_a for all
+// cells, which needs at least this one pass of M; 244 = the original's region); arg 1: 0 = the shipped M,
+// 1 = a freshly initialised M of the tiny widths of the tests.
 void BM_RewardMaps(benchmark::State& state) {
   const UncertaintyScene& scene = uncertainty_scene();
+  const bool tiny = state.range(1) != 0;
+  const ManipulationModelHandle model =
+      tiny ? ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 1) : scene.model;
+  RewardMapConfig config = scene.maps_config;
+  config.region_side_m = static_cast<double>(state.range(0)) / 1000.0;
   RewardMaps maps;
-  for (auto _ : state) maps = compute_reward_maps(scene.model, scene.image, scene.maps_config);
+  for (auto _ : state) maps = compute_reward_maps(model, scene.image, config);
+  state.counters["cells_per_rotation"] = maps.geometry.rows * maps.geometry.cols;
   state.counters["canvas_px"] = maps.geometry.canvas_px;
   state.counters["forward_ms"] = maps.timing.forward_ms;
   state.counters["resample_ms"] = maps.timing.resample_ms;
+  state.counters["output_ms"] = maps.timing.output_ms;
+  state.SetLabel(std::string(tiny ? "tiny M" : "shipped M") +
+                 (state.range(0) == 0 ? ", whole image" : ", " + std::to_string(state.range(0)) + " mm region"));
 }
-BENCHMARK(BM_RewardMaps)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RewardMaps)->Args({0, 0})->Args({244, 0})->Args({150, 0})->Args({0, 1})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace pickahead

@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -183,35 +182,51 @@ TEST(RewardMaps, MapEqualsModelOnCroppedWindows) {
   }
 }
 
-TEST(RewardMaps, Timing) {
-  // Not an assertion: the speed of the maps for the report (16 rotations, 196 x 305 px at 1000 px/m).
+// A region (region_side_m) is the centre of the whole-image map: the same cells, poses and values, only
+// fewer of them. (The cost of both is BM_RewardMaps in bench/.)
+TEST(RewardMaps, RegionIsTheCentreOfTheWholeMap) {
   const BinGeometry bin = test_bin();
-  const OrthographicImage image = bin_image(bin, test_blocks(bin));
-  struct Case {
-    const char* name;
-    ManipulationModelConfig model;
-    double region_side_m;
-  };
-  const std::vector<Case> cases = {{"default widths, whole image", ManipulationModelConfig{}, 0.0},
-                                   {"default widths, 0.244 m region (the original's)", ManipulationModelConfig{}, 0.244},
-                                   {"default widths, 0.15 m region", ManipulationModelConfig{}, 0.15},
-                                   {"tiny widths, whole image", ManipulationModelConfig::tiny(), 0.0}};
-  for (const auto& c : cases) {
-    const auto model = ManipulationModelHandle::create(c.model, 1);
-    RewardMapConfig config;
-    config.region_side_m = c.region_side_m;
-    RewardMaps best;
-    best.timing.total_ms = 1e30;
-    for (int repetition = 0; repetition < 4; ++repetition) {
-      RewardMaps maps = compute_reward_maps(model, image, config);
-      if (repetition > 0 && maps.timing.total_ms < best.timing.total_ms) best = std::move(maps);
+  const OrthographicImage image = bin_image(bin, test_blocks(bin), 0.4);
+  const auto model = test_model(ManipulationModelConfig{}, 23);
+  RewardMapConfig whole_config;
+  whole_config.rotations = 4;
+  const RewardMaps whole = compute_reward_maps(model, image, whole_config);
+  const auto& gw = whole.geometry;
+  // A region side of an even number of spacings fewer keeps the cells on the whole map's grid.
+  constexpr int border_cells = 9;
+  const int region_cells = gw.cols - 2 * border_cells;
+  RewardMapConfig region_config = whole_config;
+  region_config.region_side_m = (region_cells - 1) * gw.spacing_m;
+  const RewardMaps region = compute_reward_maps(model, image, region_config);
+  const auto& gr = region.geometry;
+  ASSERT_EQ(gr.rows, region_cells);
+  ASSERT_EQ(gr.cols, region_cells);
+  ASSERT_EQ(gr.angles, gw.angles);
+  ASSERT_LT(gr.canvas_px, gw.canvas_px);
+  float low = 1.0f, high = 0.0f;
+  for (int r = 0; r < gr.rotations(); ++r) {
+    for (int v = 0; v < gr.rows; ++v) {
+      for (int u = 0; u < gr.cols; ++u) {
+        const Pose a = gr.pose(image, r, v, u);
+        const Pose b = gw.pose(image, r, v + border_cells, u + border_cells);
+        ASSERT_NEAR(a.x, b.x, 1e-12);
+        ASSERT_NEAR(a.y, b.y, 1e-12);
+        ASSERT_DOUBLE_EQ(a.a, b.a);
+        for (int p = 0; p < primitive_count; ++p) {
+          const float value = region.reward({r, primitive_from_index(p), v, u});
+          EXPECT_NEAR(value, whole.reward({r, primitive_from_index(p), v + border_cells, u + border_cells}), 1e-4)
+              << "r " << r << " p " << p << " v " << v << " u " << u;
+          low = std::min(low, value);
+          high = std::max(high, value);
+        }
+        for (int t = 0; t < manipulation_type_count; ++t) {
+          EXPECT_NEAR(region.type_probability(r, static_cast<GraspType>(t), v, u),
+                      whole.type_probability(r, static_cast<GraspType>(t), v + border_cells, u + border_cells), 1e-4);
+        }
+      }
     }
-    const auto& g = best.geometry;
-    std::printf("[ timing ] reward maps, %s: %d x %d x %d cells from %d px canvases: total %.1f ms (resample %.1f, "
-                "forward %.1f, output %.1f)\n",
-                c.name, g.rotations(), g.rows, g.cols, g.canvas_px, best.timing.total_ms, best.timing.resample_ms,
-                best.timing.forward_ms, best.timing.output_ms);
   }
+  EXPECT_GT(high - low, 0.05) << "the test network's outputs barely vary; the comparison would be weak";
 }
 
 // ---- Policies on hand-made maps ----
@@ -557,15 +572,11 @@ TEST(LearnedPolicies, EndToEndWithANetwork) {
   LearnedPolicy policy(ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 3), config);
   EXPECT_EQ(policy.name(), "single");
   std::mt19937_64 rng(4);
-  const auto start = std::chrono::steady_clock::now();
   const auto action = policy.choose(image, bin, 0, rng);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   ASSERT_TRUE(action.has_value());
   ASSERT_TRUE(policy.last_decision().has_value());
   EXPECT_FALSE(fingers_hit_wall(*action, bin));
   EXPECT_TRUE(bin.contains_xy(action->pose.x, action->pose.y));
-  std::printf("[ timing ] tiny network, 4 rotations: maps %.1f ms, whole decision %.1f ms\n",
-              policy.last_maps().timing.total_ms, ms);
 
   LearnedPolicyConfig multiple;
   multiple.objective = GraspObjective::multiple;

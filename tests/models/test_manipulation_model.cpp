@@ -32,18 +32,6 @@ void randomize_batch_norm(ManipulationModel& model) {
   }
 }
 
-template <typename F>
-double best_ms(int repetitions, F&& f) {
-  f();  // warm-up
-  double best = 1e30;
-  for (int i = 0; i < repetitions; ++i) {
-    const auto start = std::chrono::steady_clock::now();
-    f();
-    best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
-  }
-  return best;
-}
-
 TEST(ManipulationConfig, DefaultsAreTheDesignNumbers) {
   const ManipulationModelConfig config;
   const std::array<int, 10> expected = {32, 32, 48, 48, 48, 64, 64, 64, 96, 96};
@@ -356,44 +344,6 @@ TEST(ManipulationModel, LossUsesOnlyTheExecutedChannel) {
   // No labelled sample: the type loss is 0, not NaN.
   const auto unlabelled = manipulation_loss({logits, type_logits}, primitive, reward, torch::full({4}, -1, torch::kLong));
   EXPECT_EQ(unlabelled.type.item<double>(), 0.0);
-}
-
-TEST(ManipulationModel, ForwardTimings) {
-  // Not assertions: the per-model forward costs for the report.
-  for (const bool tiny : {false, true}) {
-    torch::manual_seed(7);
-    ManipulationModel model(tiny ? ManipulationModelConfig::tiny() : ManipulationModelConfig{});
-    model->eval();
-    torch::NoGradGuard no_grad;
-    const torch::Tensor one = torch::rand({1, 1, 32, 32});
-    const torch::Tensor batch = torch::rand({64, 1, 32, 32});
-    const torch::Tensor maps = torch::rand({16, 1, 144, 144});
-    const double one_ms = best_ms(20, [&] { model->forward(one); });
-    const double batch_ms = best_ms(5, [&] { model->forward(batch); });
-    const double map_forward_ms = best_ms(1, [&] { model->forward(maps); });
-    const double map_infer_ms = best_ms(2, [&] { model->infer(maps); });
-    double train_ms = 0.0;
-    {
-      torch::AutoGradMode grad_mode(true);
-      model->train();
-      torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(1e-3));
-      const auto primitive = torch::zeros({64}, torch::kLong);
-      const auto reward = torch::ones({64});
-      const auto type = torch::ones({64}, torch::kLong);
-      train_ms = best_ms(3, [&] {
-        optimizer.zero_grad();
-        manipulation_loss(model->forward(batch), primitive, reward, type).total.backward();
-        optimizer.step();
-      });
-      model->eval();
-    }
-    int64_t parameters = 0;
-    for (const auto& p : model->parameters()) parameters += p.numel();
-    std::printf("[ timing ] %s widths (%lld parameters), %d threads: 1 window %.3f ms, 64 windows %.2f ms, "
-                "16 x 144 x 144 forward %.1f ms, infer (folded BN) %.1f ms; train step on 64 windows %.1f ms\n",
-                tiny ? "tiny" : "default", static_cast<long long>(parameters), torch_threads(), one_ms, batch_ms,
-                map_forward_ms, map_infer_ms, train_ms);
-  }
 }
 
 }  // namespace

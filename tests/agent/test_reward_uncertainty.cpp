@@ -1,10 +1,13 @@
-// Uncertainty of the reward maps (eq. 6, 8): every fast method against the brute force per window.
+// Uncertainty of the reward maps (eq. 6, 8): the exact method against an independent finite-difference
+// reference of eq. 6, and every fast method against the brute force per window.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <random>
+#include <utility>
 
 #include "pickahead/agent/reward_uncertainty.hpp"
 #include <torch/torch.h>
@@ -109,6 +112,148 @@ TEST(RewardUncertainty, ExactBatchedEqualsBruteForcePerWindow) {
   EXPECT_GT(zero, 0);
   EXPECT_LT(zero, static_cast<int>(exact.size()));
   std::printf("[ exact ] %zu cells, %d with zero variance, largest sigma %.4f\n", exact.size(), zero, std::sqrt(peak));
+}
+
+// ---- eq. 6 from first principles ----
+// The brute force above shares the crop, the variance resampling and the gradient helper with the exact
+// path, so it checks the batching only. This reference shares none of them: the image has M's own pixel
+// density (320 px/m) and the maps turn by a quarter turn either way or not at all, so every cell's
+// window is a permutation of image pixels, cropped here by the convention documented in
+// orthographic_image.hpp and reward_maps.hpp. The gradient of the cell's own reward with respect to each
+// pixel's depth comes from finite differences of M (a double-precision copy, eval mode), and
+// sigma_a^2 = sum over the pixels of (d psi / d depth)^2 Sigma^2 (paper eq. 6).
+
+constexpr double eq6_density_px_per_m = 320.0;
+constexpr int eq6_image_px = 48;  // 0.15 m: the windows of 5 x 5 cells around the centre fit inside
+
+// An image without symmetry about its centre (a ramp, two boxes of different heights) and a variance
+// that grows along both axes over part of it: a window turned the wrong way sees other depths and
+// other variances.
+OrthographicImage eq6_image() {
+  OrthographicImage image(eq6_image_px, eq6_image_px, eq6_density_px_per_m, 0.22, 0.41);
+  for (int v = 0; v < eq6_image_px; ++v) {
+    for (int u = 0; u < eq6_image_px; ++u) {
+      float depth = 0.36f - 0.0004f * static_cast<float>(u) - 0.0002f * static_cast<float>(v);
+      if (u >= 8 && u < 20 && v >= 26 && v < 36) depth = 0.31f;
+      if (u >= 28 && u < 34 && v >= 6 && v < 22) depth = 0.33f;
+      image.at(u, v) = depth;
+    }
+  }
+  return image;
+}
+
+std::vector<float> eq6_variance() {
+  std::vector<float> variance(eq6_image_px * eq6_image_px, 0.0f);
+  constexpr float sigma_m = 0.004f;
+  for (int v = 8; v < 26; ++v) {
+    for (int u = 18; u < 38; ++u) {
+      variance[static_cast<std::size_t>(v * eq6_image_px + u)] =
+          sigma_m * sigma_m * (0.2f + static_cast<float>(u) / 16.0f + static_cast<float>(v * v) / 300.0f);
+    }
+  }
+  return variance;
+}
+
+// Image pixel (u, v) of window pixel (column i, row j) of the cell's window, by the documented
+// conventions: window-frame offset dx = (i + 0.5 - 16) / rho, dy likewise, at image-plane point
+// centre + (dx cos a + dy sin a, -dx sin a + dy cos a); pixel centres at (u + 0.5 - W / 2) / rho.
+std::pair<int, int> eq6_source_pixel(const ImagePoint& centre, double a, int i, int j) {
+  const double dx = (i + 0.5 - 0.5 * manipulation_window_px) / eq6_density_px_per_m;
+  const double dy = (j + 0.5 - 0.5 * manipulation_window_px) / eq6_density_px_per_m;
+  const double x = centre.x + dx * std::cos(a) + dy * std::sin(a);
+  const double y = centre.y - dx * std::sin(a) + dy * std::cos(a);
+  const double u = x * eq6_density_px_per_m + 0.5 * eq6_image_px - 0.5;
+  const double v = y * eq6_density_px_per_m + 0.5 * eq6_image_px - 0.5;
+  EXPECT_NEAR(u, std::round(u), 1e-6) << "the window's pixels should lie on the image's";
+  EXPECT_NEAR(v, std::round(v), 1e-6);
+  return {static_cast<int>(std::lround(u)), static_cast<int>(std::lround(v))};
+}
+
+// sigma_a^2 of one cell by forward differences in one batch: row 0 the window itself, then one row per
+// window pixel that has variance (the others add nothing to the sum). `turn` = -1 crops the window
+// turned the wrong way (the test's check that it can tell).
+double eq6_reference(ManipulationModel& model64, const ManipulationModelConfig& config, const OrthographicImage& image,
+                     const std::vector<float>& variance, const RewardMapConfig& maps, const MapIndex& cell,
+                     double turn = 1.0) {
+  const std::vector<double> angles = reward_map_angles(maps);
+  const double a = turn * angles[static_cast<std::size_t>(cell.rotation)];
+  const int cells = static_cast<int>(std::lround(maps.region_side_m * eq6_density_px_per_m / 2.0)) + 1;
+  const double spacing_m = 2.0 / eq6_density_px_per_m;  // stride 2 of M at its own density
+  const double dx = (cell.u - 0.5 * (cells - 1)) * spacing_m;
+  const double dy = (cell.v - 0.5 * (cells - 1)) * spacing_m;
+  const ImagePoint centre{dx * std::cos(a) + dy * std::sin(a), -dx * std::sin(a) + dy * std::cos(a)};
+
+  const double range_m = config.depth_max_m - config.depth_min_m;
+  torch::Tensor window = torch::empty({1, 1, manipulation_window_px, manipulation_window_px}, torch::kDouble);
+  auto values = window.accessor<double, 4>();
+  std::vector<std::pair<int, int>> uncertain;  // window pixels (i, j) with variance
+  std::vector<double> pixel_variance;
+  for (int j = 0; j < manipulation_window_px; ++j) {
+    for (int i = 0; i < manipulation_window_px; ++i) {
+      const auto [u, v] = eq6_source_pixel(centre, a, i, j);
+      values[0][0][j][i] = (config.depth_max_m - image.at(u, v)) / range_m;
+      const float sigma2 = variance[static_cast<std::size_t>(v * eq6_image_px + u)];
+      if (sigma2 > 0.0f) {
+        uncertain.emplace_back(i, j);
+        pixel_variance.push_back(sigma2);
+      }
+    }
+  }
+  // In normalised input units. M is piecewise linear up to the sigmoid, so in double precision a step
+  // this small is exact to about 1e-6 relative (unless it crosses a kink of a LeakyReLU: rare).
+  constexpr double step = 1e-6;
+  const auto m = static_cast<int64_t>(uncertain.size());
+  torch::Tensor batch = window.repeat({1 + m, 1, 1, 1});
+  auto perturbed = batch.accessor<double, 4>();
+  for (int64_t k = 0; k < m; ++k) {
+    const auto [i, j] = uncertain[static_cast<std::size_t>(k)];
+    perturbed[1 + k][0][j][i] += step;
+  }
+  torch::NoGradGuard no_grad;
+  const torch::Tensor rewards =
+      torch::sigmoid(model64->forward(batch).reward_logits.select(1, index_of(cell.primitive)).flatten());
+  const auto r = rewards.accessor<double, 1>();
+  double sigma2 = 0.0;
+  for (int64_t k = 0; k < m; ++k) {
+    // d psi / d depth = d psi / d x * d x / d depth, with x = (d_max - depth) / range.
+    const double gradient = (r[1 + k] - r[0]) / step * (-1.0 / range_m);
+    sigma2 += gradient * gradient * pixel_variance[static_cast<std::size_t>(k)];
+  }
+  return sigma2;
+}
+
+TEST(RewardUncertainty, ExactEqualsFiniteDifferencesOfEquation6) {
+  const OrthographicImage image = eq6_image();
+  const std::vector<float> variance = eq6_variance();
+  const ManipulationModelHandle model = tiny_model();
+  RewardMapConfig maps;
+  maps.rotations = 3;
+  maps.max_angle_rad = std::numbers::pi / 2;  // -pi/2, 0, pi/2
+  maps.region_side_m = 0.025;                 // 5 x 5 cells
+  const RewardMapGeometry g = reward_map_geometry(image, model.config(), maps);
+  ASSERT_EQ(g.rows, 5);
+  ASSERT_DOUBLE_EQ(g.pixel_density, eq6_density_px_per_m);
+
+  const ManipulationModelHandle copy = model.clone();
+  ManipulationModel& model64 = torch_module(copy);
+  model64->to(torch::kDouble);
+  model64->eval();
+
+  const std::vector<MapIndex> cells = {{0, Primitive::grasp_025, 1, 3}, {1, Primitive::shift_y, 0, 4},
+                                       {2, Primitive::grasp_070, 3, 1}, {2, Primitive::shift_x, 4, 4}};
+  const std::vector<float> exact = reward_variance_exact(model, image, variance, maps, cells);
+  ASSERT_EQ(exact.size(), cells.size());
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    const MapIndex& c = cells[k];
+    const double reference = eq6_reference(model64, model.config(), image, variance, maps, c);
+    ASSERT_GT(reference, 0.0) << "cell " << k << ": its window should see variance";
+    EXPECT_NEAR(exact[k], reference, 1e-3 * reference) << "cell " << k << " (rotation " << c.rotation << ")";
+    if (k % 2 == 0) {  // rotations -pi/2 and pi/2
+      // The reference tells the turn of the crop: a window turned the wrong way gives another value.
+      const double wrong_turn = eq6_reference(model64, model.config(), image, variance, maps, c, -1.0);
+      EXPECT_GT(std::abs(wrong_turn - reference), 0.05 * reference) << "cell " << k;
+    }
+  }
 }
 
 TEST(RewardUncertainty, ZeroVarianceIsZeroAndScalingIsLinear) {

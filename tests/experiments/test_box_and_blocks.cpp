@@ -1,17 +1,32 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <optional>
+#include <string>
 
 #include "pickahead/experiments/box_and_blocks.hpp"
+#include "pickahead/sim/sim_robot.hpp"
 
 namespace pickahead {
 namespace {
 
-// A scripted robot: every grasp succeeds and moves one object until its bin is empty, so the loop's
-// bookkeeping (time, picks, images, bin switches) has known answers.
+// A scripted robot with its own ledger of what happened, to compare with the loop's bookkeeping. Every
+// grasp in a bin that holds something reports success; every third successful grasp carries two objects
+// and every fifth drops its object on the way (measured success, nothing arrives), so that the objects
+// that arrive (picks) differ from the measured successes. Actions at yaw `refused_yaw_rad` are refused
+// for a wall collision (no time). Robot time uses a non-default time model, so that a loop that used
+// the defaults instead of robot.time_model() would be caught.
 class ScriptedRobot final : public Robot {
  public:
-  explicit ScriptedRobot(int objects_in_bin0) : objects_{objects_in_bin0, 0} {}
+  static constexpr double refused_yaw_rad = 1.0;
+
+  explicit ScriptedRobot(int objects_in_bin0) : objects_{objects_in_bin0, 0} {
+    model_.image_s = 2.0;
+    model_.grasp_s = 5.5;
+    model_.shift_s = 3.0;
+  }
   int bin_count() const override { return 2; }
   BinGeometry bin(int index) const override {
     BinGeometry b;
@@ -20,6 +35,9 @@ class ScriptedRobot final : public Robot {
   }
   OrthographicImage take_image(int bin_index) override {
     time_s_ += model_.image_s;
+    ++images_;
+    if (last_image_bin_ >= 0 && bin_index != last_image_bin_) ++bin_changes_;
+    last_image_bin_ = bin_index;
     const BinGeometry b = bin(bin_index);
     OrthographicImage image(196, 305, 1000.0, 0.22, 0.41, {b.center_x_m, b.center_y_m, 0.35, 0.0});
     for (float& d : image.data()) d = 0.35f;
@@ -33,43 +51,140 @@ class ScriptedRobot final : public Robot {
   }
   Outcome execute(const Action& action) override {
     Outcome o;
+    if (action.pose.a == refused_yaw_rad) {
+      ++refused_;
+      o.refused_collision = true;
+      return o;
+    }
     o.robot_time_s = model_.cost_of(action.primitive);
     time_s_ += o.robot_time_s;
-    auto& here = objects_[static_cast<std::size_t>(action.bin)];
-    if (is_grasp(action.primitive) && here > 0) {
-      --here;
-      ++objects_[static_cast<std::size_t>(1 - action.bin)];
-      o.reward = 1.0;
-      o.objects_moved_to_other_bin = 1;
+    if (!is_grasp(action.primitive)) {
+      ++shifts_;
+      return o;
     }
+    ++grasps_;
+    auto& here = objects_[static_cast<std::size_t>(action.bin)];
+    auto& there = objects_[static_cast<std::size_t>(1 - action.bin)];
+    if (here == 0) return o;
+    o.reward = 1.0;
+    ++measured_successes_;
+    if (measured_successes_ % 5 == 0) return o;  // dropped on the way: nothing arrives
+    const int carried = measured_successes_ % 3 == 0 && here >= 2 ? 2 : 1;
+    here -= carried;
+    there += carried;
+    arrived_ += carried;
+    o.objects_moved_to_other_bin = carried;
     return o;
   }
   double robot_time_s() const override { return time_s_; }
   const RobotTimeModel& time_model() const override { return model_; }
 
+  int images() const { return images_; }
+  int bin_changes() const { return bin_changes_; }
+  int grasps() const { return grasps_; }
+  int shifts() const { return shifts_; }
+  int refused() const { return refused_; }
+  int measured_successes() const { return measured_successes_; }
+  int arrived() const { return arrived_; }
+  int objects_in(int bin_index) const { return objects_[static_cast<std::size_t>(bin_index)]; }
+
  private:
   std::array<int, 2> objects_;
   RobotTimeModel model_;
   double time_s_ = 0.0;
+  int images_ = 0, last_image_bin_ = -1, bin_changes_ = 0;
+  int grasps_ = 0, shifts_ = 0, refused_ = 0, measured_successes_ = 0, arrived_ = 0;
 };
 
-TEST(RunEpisode, CountsPicksImagesAndTimeOfAScriptedRobot) {
-  ScriptedRobot robot(3);
+// Per image: the first choice of every third image is refused by the robot (then a grasp is chosen
+// again), every fourth image gets a shift, all others a grasp at the bin centre. The loop asks again for
+// the same image only after a refusal, so that is how the policy tells a new image from the same one.
+class ScriptedPolicy final : public Policy {
+ public:
+  std::string name() const override { return "scripted"; }
+  std::optional<Action> choose(const OrthographicImage& /*image*/, const BinGeometry& bin, int bin_index,
+                               std::mt19937_64& /*rng*/) override {
+    const bool new_image = !last_was_refused_;
+    if (new_image) ++images_seen_;
+    Action action;
+    action.bin = bin_index;
+    action.pose = {bin.center_x_m, bin.center_y_m, 0.01, 0.0};
+    action.primitive = images_seen_ % 4 == 0 ? Primitive::shift_x : Primitive::grasp_050;
+    if (new_image && images_seen_ % 3 == 0) action.pose.a = ScriptedRobot::refused_yaw_rad;
+    last_was_refused_ = false;
+    return action;
+  }
+  void observe(const Action& /*action*/, const Outcome& outcome) override {
+    last_was_refused_ = outcome.refused_collision;
+  }
+
+ private:
+  bool last_was_refused_ = false;
+  int images_seen_ = 0;
+};
+
+TEST(RunEpisode, BookkeepingAgreesWithTheRobotsOwnLedger) {
+  // Several durations, so that the episodes end in different states of the script.
+  int refused = 0, shifts = 0, bin_switches = 0, picks_differed = 0;
+  for (const double duration_s : {120.0, 97.3, 61.0, 44.5, 23.9}) {
+    SCOPED_TRACE("duration " + std::to_string(duration_s) + " s");
+    ScriptedRobot robot(5);
+    ScriptedPolicy policy;
+    std::mt19937_64 rng(1);
+    EpisodeLimits limits;
+    limits.duration_s = duration_s;
+    const EpisodeResult r = run_episode(robot, policy, limits, rng);
+    const RobotTimeModel& t = robot.time_model();
+
+    EXPECT_EQ(r.images, robot.images());
+    EXPECT_EQ(r.grasp_attempts, robot.grasps());
+    EXPECT_EQ(r.shifts, robot.shifts());
+    EXPECT_EQ(r.refused, robot.refused());
+    EXPECT_EQ(r.bin_switches, robot.bin_changes());
+    EXPECT_EQ(r.grasp_successes, robot.measured_successes());
+    // Picks are the objects that arrived in the other bin, not the measured successes.
+    EXPECT_EQ(r.picks, robot.arrived());
+    EXPECT_DOUBLE_EQ(r.pph(), robot.arrived() * 3600.0 / duration_s);
+    // Robot time: images x t_I + grasps x t_G + shifts x t_S (refusals are free), as the robot counted it.
+    EXPECT_DOUBLE_EQ(r.robot_time_s, robot.robot_time_s());
+    EXPECT_NEAR(r.robot_time_s, r.images * t.image_s + r.grasp_attempts * t.grasp_s + r.shifts * t.shift_s, 1e-9);
+    // Within the duration, and stopped only when the next image or the chosen action no longer fitted.
+    EXPECT_LE(r.robot_time_s, duration_s);
+    EXPECT_GT(r.robot_time_s, duration_s - std::max(t.image_s, t.grasp_s));
+    refused += r.refused;
+    shifts += r.shifts;
+    bin_switches += r.bin_switches;
+    picks_differed += r.picks != r.grasp_successes ? 1 : 0;
+  }
+  // Every kind of event happened, so each check above was exercised.
+  EXPECT_GT(refused, 0);
+  EXPECT_GT(shifts, 0);
+  EXPECT_GT(bin_switches, 0);
+  EXPECT_GT(picks_differed, 0) << "picks never differed from the measured successes: the picks check would be weak";
+}
+
+// The real simulation: picks are the objects the simulation finds in the other bin afterwards, and the
+// robot time is that of the actions counted.
+TEST(RunEpisode, PicksAreTheObjectsInTheOtherBinOfTheSimulation) {
+  sim::SimConfig config;
+  config.scene.object_set = "blocks";
+  config.scene.object_count = 8;
+  config.seed = 3;
+  sim::SimRobot robot(config);
   HeuristicPolicy policy;
   std::mt19937_64 rng(1);
   EpisodeLimits limits;
-  limits.duration_s = 120.0;
+  limits.duration_s = 45.0;  // about four picks: bin 0 does not empty, so no objects come back
   const EpisodeResult r = run_episode(robot, policy, limits, rng);
-  // Each pick costs an image (2.5 s) and a grasp (6.5 s): 13 picks fit into 120 s (117 s), with switches
-  // after 3 picks costing one image each.
-  EXPECT_EQ(r.grasp_attempts, r.grasp_successes);
-  EXPECT_GE(r.bin_switches, 3);
-  EXPECT_EQ(r.images, r.grasp_attempts + r.bin_switches);
-  EXPECT_LE(r.robot_time_s, 120.0);
-  EXPECT_DOUBLE_EQ(r.robot_time_s, r.images * 2.5 + r.grasp_attempts * 6.5);
-  EXPECT_EQ(r.picks, r.grasp_attempts);
-  EXPECT_DOUBLE_EQ(r.pph(), r.picks * 30.0);
-  EXPECT_GT(r.picks, 9);
+  ASSERT_EQ(r.bin_switches, 0);
+  ASSERT_EQ(r.objects_lost, 0);
+  EXPECT_EQ(r.picks, robot.objects_in_bin(1));
+  EXPECT_EQ(robot.objects_in_bin(0) + robot.objects_in_bin(1), config.scene.object_count);
+  EXPECT_GT(r.picks, 0) << "nothing was picked: the check above would be weak";
+  const RobotTimeModel& t = robot.time_model();
+  EXPECT_NEAR(r.robot_time_s, robot.robot_time_s(), 1e-9);
+  EXPECT_NEAR(r.robot_time_s, r.images * t.image_s + r.grasp_attempts * t.grasp_s + r.shifts * t.shift_s, 1e-9);
+  EXPECT_LE(r.robot_time_s, limits.duration_s);
 }
 
 TEST(MeanStderr, KnownAnswers) {

@@ -26,7 +26,7 @@ struct TransitionPrediction {
 
 class TransitionPredictor {
  public:
-  // `samples` = N (>= 2; the paper's 20); seed of the latent samples.
+  // `samples` = N (>= 2), the paper's 20 (IV-A); seed of the latent samples.
   TransitionPredictor(TransitionModelHandle model, int samples = 20, std::uint64_t seed = 0);
 
   const TransitionModelHandle& model() const { return model_; }

@@ -89,8 +89,8 @@ struct CollectSummary {
 CollectSummary collect(const RobotFactory& robots, const CollectConfig& config,
                        const std::function<void(const CollectProgress&)>& on_progress = {});
 
-// Reward of a shift (the original implementation's rule): change of the best grasp reward of M within a
-// square of side 2 * radius around the shift's position, before vs. after, clamped to [0, 1].
+// Reward of a shift (docs/architecture.md): change of the best grasp reward of M within a square of side
+// 2 * radius around the shift's position, before vs. after, clamped to [0, 1].
 double shift_reward(const ManipulationModelHandle& model, const OrthographicImage& before,
                     const OrthographicImage& after, const Action& shift, double radius_m,
                     const RewardMapConfig& maps = {});

@@ -1,13 +1,12 @@
 #include "pickahead/data/dataset.hpp"
 
-#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <set>
 #include <stdexcept>
 #include <string_view>
 
-#include "png_memory.hpp"
+#include "pickahead/image/png_codec.hpp"
 #include "sqlite.hpp"
 
 #ifndef PICKAHEAD_VERSION
@@ -97,23 +96,6 @@ constexpr const char* action_columns =
     "final_opening_m, refused_collision, objects_moved, objects_lost, physics_reset, action_time_s, robot_time_s, "
     "policy, epsilon, image_before_id, image_after_id, created_at";
 
-// Text chunks of the blob PNG, the same keys and format as write_depth_png, so that a blob saved to a
-// file (e.g. sqlite3's writefile()) reads back with read_depth_png. The columns stay authoritative.
-std::string format_exact(double value) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  return std::string(buffer, result.ptr);
-}
-
-PngTexts png_texts_of(const OrthographicImage& image) {
-  const CameraPose& camera = image.camera();
-  return {{"pickahead.pixel_density", format_exact(image.pixel_density())},
-          {"pickahead.depth_min", format_exact(image.depth_min_m())},
-          {"pickahead.depth_max", format_exact(image.depth_max_m())},
-          {"pickahead.camera", format_exact(camera.x) + " " + format_exact(camera.y) + " " + format_exact(camera.z) +
-                                   " " + format_exact(camera.a)}};
-}
-
 // An image ready to insert: PNG encoding is done before the transaction starts, so the write lock is
 // held only for the inserts.
 struct EncodedImage {
@@ -123,7 +105,9 @@ struct EncodedImage {
 
 EncodedImage encode_image(const OrthographicImage& image) {
   if (image.empty()) throw std::invalid_argument("dataset: cannot store an empty image");
-  return {&image, encode_u16_png(image.to_u16(), image.width(), image.height(), png_texts_of(image))};
+  // With the same text chunks as write_depth_png, so that a blob saved to a file (e.g. sqlite3's
+  // writefile()) reads back with read_depth_png. The columns stay authoritative.
+  return {&image, encode_depth_png(image)};
 }
 
 void require_finite(double value, const char* field) {
@@ -471,7 +455,7 @@ OrthographicImage Dataset::load_image(std::int64_t id) const {
   }
   const std::span<const std::uint8_t> png = select.blob(9);
   try {
-    image.from_u16(decode_u16_png(png.data(), png.size(), image.width(), image.height()));
+    image.from_u16(decode_grey16_png(png, image.width(), image.height()).values);
   } catch (const std::runtime_error& error) {
     impl_->db.fail_plain(name + ": data does not decode: " + error.what());
   }

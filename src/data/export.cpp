@@ -1,12 +1,12 @@
 #include "pickahead/data/export.hpp"
 
-#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <stdexcept>
 
+#include "pickahead/image/format_exact.hpp"
 #include "pickahead/image/png_io.hpp"
 
 namespace pickahead {
@@ -14,14 +14,6 @@ namespace pickahead {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Shortest text that reads back as the same double, independent of the locale (CSV readers would
-// otherwise see "0,5" in some locales).
-std::string format_exact(double value) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
-  return std::string(buffer, result.ptr);
-}
 
 // Zero-padded so that a directory listing sorts the files by id.
 std::string image_file_name(std::int64_t id) {

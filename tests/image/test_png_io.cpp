@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "pickahead/image/png_codec.hpp"
 #include "pickahead/image/png_io.hpp"
 
 namespace pickahead {
@@ -129,6 +130,18 @@ TEST_F(PngIo, RandomDepthImagesRoundTripExactly) {
   }
 }
 
+TEST_F(PngIo, FilesHoldExactlyTheBytesOfTheMemoryCodec) {
+  // The dataset stores encode_depth_png's bytes as blobs; a blob saved to a file must read back.
+  std::mt19937 gen(7);
+  const OrthographicImage image = random_depth_image(gen, 31, 17);
+  const std::string file = path("depth.png");
+  write_depth_png(file, image);
+  EXPECT_EQ(read_bytes(file), encode_depth_png(image));
+  const RgbImage picture{2, 1, {1, 2, 3, 4, 5, 6}};
+  write_rgb_png(file, picture);
+  EXPECT_EQ(read_bytes(file), encode_rgb_png(picture));
+}
+
 TEST_F(PngIo, PixelsAreStoredBigEndianAsSixteenBitGrey) {
   OrthographicImage image(2, 1, 1000, 0.2, 0.4);
   image.from_u16({0x1234, 0xabcd});
@@ -176,10 +189,10 @@ TEST_F(PngIo, NonPngFileIsRejected) {
   write_bytes(file, {'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd', '\n'});
   const std::string message = runtime_error_message([&] { read_depth_png(file); });
   EXPECT_NE(message.find(file), std::string::npos) << message;
-  EXPECT_NE(message.find("not a PNG"), std::string::npos) << message;
+  EXPECT_NE(message.find("not PNG"), std::string::npos) << message;
   const std::string short_file = path("short.png");
   write_bytes(short_file, {0x89, 'P'});
-  EXPECT_NE(runtime_error_message([&] { read_depth_png(short_file); }).find("not a PNG"), std::string::npos);
+  EXPECT_NE(runtime_error_message([&] { read_depth_png(short_file); }).find("not PNG"), std::string::npos);
 }
 
 TEST_F(PngIo, RgbPngIsNotADepthImage) {

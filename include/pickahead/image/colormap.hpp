@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "pickahead/image/orthographic_image.hpp"
-#include "pickahead/image/png_io.hpp"
+#include "pickahead/image/rgb_image.hpp"
 
 namespace pickahead {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "pickahead/image/png_io.hpp"
+#include "pickahead/image/rgb_image.hpp"
 
 namespace pickahead {
 

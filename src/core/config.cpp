@@ -46,6 +46,20 @@ void ConfigReader::read(const char* field, int& value, int min, int max) {
   value = static_cast<int>(v);
 }
 
+void ConfigReader::read(const char* field, std::uint64_t& value, std::uint64_t min, std::uint64_t max) {
+  const auto* json = find(field);
+  if (json == nullptr) return;
+  if (!json->is_number_integer()) throw ConfigError(field_path(field) + " must be an integer, got " + json->dump());
+  // JSON text parses non-negative integers as unsigned; a signed one here is negative or came from code.
+  const bool negative = !json->is_number_unsigned() && json->get<long long>() < 0;
+  const auto v = negative ? std::uint64_t{0} : json->get<std::uint64_t>();
+  if (negative || v < min || v > max) {
+    throw ConfigError(field_path(field) + " = " + json->dump() + " is outside [" + std::to_string(min) + ", " +
+                      std::to_string(max) + "]");
+  }
+  value = v;
+}
+
 void ConfigReader::read(const char* field, bool& value) {
   const auto* json = find(field);
   if (json == nullptr) return;

@@ -2,6 +2,7 @@
 // Configuration is data: every config struct has its defaults in its own definition and is read from
 // JSON through a ConfigReader, which validates types and ranges and names the offending field.
 
+#include <cstdint>
 #include <functional>
 #include <set>
 #include <stdexcept>
@@ -24,6 +25,7 @@ class ConfigReader {
 
   void read(const char* field, double& value, double min, double max);
   void read(const char* field, int& value, int min, int max);
+  void read(const char* field, std::uint64_t& value, std::uint64_t min, std::uint64_t max);  // e.g. seeds
   void read(const char* field, bool& value);
   void read(const char* field, std::string& value);
   // A field that holds a nested object, read by `read_object`.

@@ -1,0 +1,149 @@
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <string>
+
+#include "config_schema_checks.hpp"
+#include "pickahead/core/config_schema.hpp"
+
+namespace pickahead {
+namespace {
+
+using nlohmann::json;
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+enum class Mode { fast, careful };
+
+struct Lens {
+  double focal_m = 0.05;
+  std::array<int, 2> sizes = {3, 4};
+};
+
+struct Settings {
+  int count = 2;
+  double rate = 1.5;
+  std::uint64_t seed = 7;
+  bool on = false;
+  std::string name = "default";
+  Mode mode = Mode::careful;
+  Lens lens;
+};
+
+const ConfigSchema<Lens>& lens_schema() {
+  static const auto schema = ConfigSchema<Lens>()
+                                 .field("focal_m", &Lens::focal_m, 0.001, 1.0, "focal length")
+                                 .field("size1", [](auto& l) -> auto& { return l.sizes[0]; }, 1, 10, "first size")
+                                 .field("size2", [](auto& l) -> auto& { return l.sizes[1]; }, 1, 10, "second size");
+  return schema;
+}
+
+const ConfigSchema<Settings>& schema() {
+  static const auto schema =
+      ConfigSchema<Settings>()
+          .field("count", &Settings::count, 1, 5, "how many")
+          .field("rate", &Settings::rate, 0.0, 10.0, "how fast")
+          .field("seed", &Settings::seed, 0, std::numeric_limits<std::uint64_t>::max(), "seed")
+          .field("on", &Settings::on, "switch")
+          .field("name", &Settings::name, "label")
+          .choice("mode", &Settings::mode, {{Mode::fast, "fast"}, {Mode::careful, "careful"}}, "how")
+          .object("lens", &Settings::lens, lens_schema(), "the lens");
+  return schema;
+}
+
+std::string config_error(const json& j) {
+  try {
+    schema().from_json(j, "settings");
+  } catch (const ConfigError& error) {
+    return error.what();
+  }
+  return "";
+}
+
+TEST(ConfigSchema, WritesEveryFieldWithItsJsonType) {
+  const json j = schema().to_json(Settings{});
+  EXPECT_EQ(j, json::parse(R"({"count": 2, "rate": 1.5, "seed": 7, "on": false, "name": "default",
+                               "mode": "careful", "lens": {"focal_m": 0.05, "size1": 3, "size2": 4}})"));
+  EXPECT_TRUE(j.at("count").is_number_integer());
+  EXPECT_TRUE(j.at("rate").is_number_float());
+  EXPECT_TRUE(j.at("seed").is_number_unsigned());
+}
+
+TEST(ConfigSchema, ReadWriteReadRoundTrips) {
+  Settings s;
+  s.count = 5;
+  s.rate = 0.1 + 0.2;  // not exactly representable in short decimal
+  s.seed = std::numeric_limits<std::uint64_t>::max();
+  s.on = true;
+  s.name = "x \"y\"";
+  s.mode = Mode::fast;
+  s.lens.focal_m = 1.0 / 3.0;
+  s.lens.sizes = {10, 1};
+  const json written = schema().to_json(s);
+  const Settings read = schema().from_json(json::parse(written.dump()), "settings");
+  EXPECT_EQ(schema().to_json(read), written);
+  EXPECT_EQ(read.rate, s.rate);
+  EXPECT_EQ(read.seed, s.seed);
+  EXPECT_EQ(read.mode, Mode::fast);
+  EXPECT_EQ(read.lens.sizes, s.lens.sizes);
+}
+
+TEST(ConfigSchema, AbsentFieldsKeepTheirDefaults) {
+  const Settings s = schema().from_json(json::parse(R"({"lens": {"size2": 9}})"), "settings");
+  EXPECT_EQ(s.count, 2);
+  EXPECT_EQ(s.mode, Mode::careful);
+  EXPECT_EQ(s.lens.sizes, (std::array<int, 2>{3, 9}));
+  EXPECT_EQ(s.lens.focal_m, 0.05);
+}
+
+TEST(ConfigSchema, ErrorsNameTheFieldPath) {
+  EXPECT_TRUE(contains(config_error({{"count", 6}}), "settings.count = 6 is outside [1, 5]"));
+  EXPECT_TRUE(contains(config_error({{"seed", -1}}), "settings.seed = -1 is outside [0, 18446744073709551615]"));
+  EXPECT_TRUE(contains(config_error({{"seed", 1.5}}), "settings.seed must be an integer"));
+  EXPECT_TRUE(contains(config_error({{"mode", "slow"}}), "settings.mode = \"slow\" is not one of fast, careful"));
+  EXPECT_TRUE(contains(config_error({{"mode", 1}}), "settings.mode must be a string"));
+  EXPECT_TRUE(contains(config_error({{"lens", {{"size1", 0}}}}), "settings.lens.size1 = 0 is outside [1, 10]"));
+  EXPECT_TRUE(contains(config_error({{"lens", {{"zoom", 2}}}}), "unknown config field settings.lens.zoom"));
+  EXPECT_TRUE(contains(config_error({{"cout", 2}}), "unknown config field settings.cout"));
+}
+
+TEST(ConfigSchema, CheckRangesRefusesValuesSetInCode) {
+  Settings s;
+  EXPECT_NO_THROW(schema().check_ranges(s, "settings"));
+  s.lens.focal_m = 2.0;
+  try {
+    schema().check_ranges(s, "settings");
+    FAIL() << "no ConfigError";
+  } catch (const ConfigError& error) {
+    EXPECT_TRUE(contains(error.what(), "settings.lens.focal_m = 2.0 is outside")) << error.what();
+  }
+}
+
+TEST(ConfigSchema, RangesAndDescriptionsForOtherUsers) {
+  EXPECT_EQ(schema().range<int>("count").min, 1);
+  EXPECT_EQ(schema().range<int>("count").max, 5);
+  EXPECT_EQ(schema().range<double>("rate").max, 10.0);
+  EXPECT_EQ(schema().range<int>("lens.size2").max, 10);
+  EXPECT_TRUE(schema().range<int>("count").contains(5));
+  EXPECT_FALSE(schema().range<double>("rate").contains(std::numeric_limits<double>::quiet_NaN()));
+  EXPECT_THROW(schema().range<double>("count"), std::logic_error);  // an int field
+  EXPECT_THROW(schema().range<int>("lens.zoom"), std::out_of_range);
+  EXPECT_EQ(schema().info("mode").choices, (std::vector<std::string>{"fast", "careful"}));
+
+  const json described = schema().describe();
+  ASSERT_EQ(described.size(), 9u);  // nested fields flattened to dotted names
+  EXPECT_EQ(described[0], json::parse(R"({"name": "count", "type": "integer", "min": 1, "max": 5, "default": 2,
+                                          "comment": "how many"})"));
+  EXPECT_EQ(described[5].at("choices"), json::parse(R"(["fast", "careful"])"));
+  EXPECT_EQ(described[8].at("name"), "lens.size2");
+  EXPECT_EQ(described[8].at("default"), 4);
+}
+
+TEST(ConfigSchema, EveryBoundIsAcceptedAndEveryValueOutsideRefused) {
+  test::expect_consistent_schema(schema(), Settings{}, "settings");
+}
+
+}  // namespace
+}  // namespace pickahead

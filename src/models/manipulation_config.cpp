@@ -9,12 +9,26 @@ namespace pickahead {
 
 namespace {
 
-// Ranges accepted when reading a config (sanity bounds, not tuning advice).
+// Sanity bounds when reading a config (not tuning advice).
 constexpr int max_channels = 1024;
 constexpr double max_window_side_m = 1.0;
 constexpr double max_depth_m = 5.0;
 
-std::string conv_field(int layer) { return "conv" + std::to_string(layer + 1); }
+using ConvChannels = std::array<int, manipulation_conv_layers>;
+
+// {"conv1": 32, ..., "conv10": 96}: named like the layers rather than a JSON array, so that a file can
+// change one width.
+const ConfigSchema<ConvChannels>& conv_channels_schema() {
+  static const ConfigSchema<ConvChannels> schema = [] {
+    ConfigSchema<ConvChannels> channels;
+    for (std::size_t layer = 0; layer < manipulation_conv_layers; ++layer) {
+      channels.field("conv" + std::to_string(layer + 1), [layer](auto& c) -> auto& { return c[layer]; }, 1,
+                     max_channels, "output channels of convolution " + std::to_string(layer + 1));
+    }
+    return channels;
+  }();
+  return schema;
+}
 
 template <typename T>
 std::string to_text(const T& value) {
@@ -25,21 +39,24 @@ std::string to_text(const T& value) {
 
 }  // namespace
 
+const ConfigSchema<ManipulationModelConfig>& ManipulationModelConfig::schema() {
+  using C = ManipulationModelConfig;
+  static const auto schema =
+      ConfigSchema<C>()
+          .object("conv_channels", &C::conv_channels, conv_channels_schema(), "output channels of the convolutions")
+          .field("hidden_channels", &C::hidden_channels, 0, max_channels, "the extra 1x1 block, 0 = none")
+          .field("dropout", &C::dropout, 0.0, 0.99, "dropout rate after every block")
+          .field("leaky_relu_slope", &C::leaky_relu_slope, 0.0, 1.0, "negative slope of LeakyReLU")
+          .field("batch_norm_momentum", &C::batch_norm_momentum, 0.0, 1.0, "weight of a new batch (PyTorch)")
+          .field("batch_norm_eps", &C::batch_norm_eps, 1e-12, 1.0, "BatchNorm's epsilon")
+          .field("window_side_m", &C::window_side_m, 1e-3, max_window_side_m, "side of the 32 px input window")
+          .field("depth_min_m", &C::depth_min_m, 1e-3, max_depth_m, "depth of input value 1")
+          .field("depth_max_m", &C::depth_max_m, 1e-3, max_depth_m, "depth of input value 0");
+  return schema;
+}
+
 void ManipulationModelConfig::read(ConfigReader& reader) {
-  reader.read_object("conv_channels", [&](ConfigReader& r) {
-    for (int layer = 0; layer < manipulation_conv_layers; ++layer) {
-      const std::string field = conv_field(layer);
-      r.read(field.c_str(), conv_channels[static_cast<std::size_t>(layer)], 1, max_channels);
-    }
-  });
-  reader.read("hidden_channels", hidden_channels, 0, max_channels);
-  reader.read("dropout", dropout, 0.0, 0.99);
-  reader.read("leaky_relu_slope", leaky_relu_slope, 0.0, 1.0);
-  reader.read("batch_norm_momentum", batch_norm_momentum, 0.0, 1.0);
-  reader.read("batch_norm_eps", batch_norm_eps, 1e-12, 1.0);
-  reader.read("window_side_m", window_side_m, 1e-3, max_window_side_m);
-  reader.read("depth_min_m", depth_min_m, 1e-3, max_depth_m);
-  reader.read("depth_max_m", depth_max_m, 1e-3, max_depth_m);
+  schema().read(reader, *this);
   validate();
 }
 
@@ -51,37 +68,11 @@ ManipulationModelConfig ManipulationModelConfig::from_json(const nlohmann::json&
   return config;
 }
 
-nlohmann::json ManipulationModelConfig::to_json() const {
-  nlohmann::json channels = nlohmann::json::object();
-  for (int layer = 0; layer < manipulation_conv_layers; ++layer) {
-    channels[conv_field(layer)] = conv_channels[static_cast<std::size_t>(layer)];
-  }
-  return {{"conv_channels", channels},
-          {"hidden_channels", hidden_channels},
-          {"dropout", dropout},
-          {"leaky_relu_slope", leaky_relu_slope},
-          {"batch_norm_momentum", batch_norm_momentum},
-          {"batch_norm_eps", batch_norm_eps},
-          {"window_side_m", window_side_m},
-          {"depth_min_m", depth_min_m},
-          {"depth_max_m", depth_max_m}};
-}
+nlohmann::json ManipulationModelConfig::to_json() const { return schema().to_json(*this); }
 
 void ManipulationModelConfig::validate() const {
-  for (int layer = 0; layer < manipulation_conv_layers; ++layer) {
-    const int c = conv_channels[static_cast<std::size_t>(layer)];
-    if (c < 1 || c > max_channels) {
-      throw ConfigError("model.conv_channels." + conv_field(layer) + " = " + std::to_string(c) + " is outside [1, " +
-                        std::to_string(max_channels) + "]");
-    }
-  }
-  if (hidden_channels < 0 || hidden_channels > max_channels) {
-    throw ConfigError("model.hidden_channels = " + std::to_string(hidden_channels) + " is outside [0, " +
-                      std::to_string(max_channels) + "]");
-  }
-  if (!(dropout >= 0.0 && dropout < 1.0)) throw ConfigError("model.dropout = " + to_text(dropout) + " is outside [0, 1)");
-  if (!(window_side_m > 0.0)) throw ConfigError("model.window_side_m = " + to_text(window_side_m) + " must be > 0");
-  if (!(depth_min_m > 0.0 && depth_max_m > depth_min_m)) {
+  schema().check_ranges(*this, "model");
+  if (!(depth_max_m > depth_min_m)) {
     throw ConfigError("model.depth_max_m (" + to_text(depth_max_m) + ") must be > model.depth_min_m (" +
                       to_text(depth_min_m) + ") > 0");
   }

@@ -12,52 +12,51 @@ constexpr int max_width = 512;
 constexpr int max_latent_size = 256;
 constexpr double max_depth_m = 5.0;
 
-struct ArchitectureName {
-  TransitionArchitecture architecture;
-  const char* name;
-};
-constexpr ArchitectureName architecture_names[] = {
-    {TransitionArchitecture::bicycle, "bicycle"},
-    {TransitionArchitecture::pix2pix, "pix2pix"},
-    {TransitionArchitecture::vae, "vae"},
-};
-
-void check_range(const std::string& field, double value, double min, double max) {
-  if (!(value >= min && value <= max)) {
-    throw ConfigError("transition_model." + field + " = " + std::to_string(value) + " is outside [" +
-                      std::to_string(min) + ", " + std::to_string(max) + "]");
-  }
+const ConfigSchema<TransitionModelConfig>::Choices<TransitionArchitecture>& architecture_names() {
+  static const ConfigSchema<TransitionModelConfig>::Choices<TransitionArchitecture> names = {
+      {TransitionArchitecture::bicycle, "bicycle"},
+      {TransitionArchitecture::pix2pix, "pix2pix"},
+      {TransitionArchitecture::vae, "vae"},
+  };
+  return names;
 }
 
 }  // namespace
 
 std::string to_string(TransitionArchitecture architecture) {
-  for (const auto& entry : architecture_names) {
-    if (entry.architecture == architecture) return entry.name;
+  for (const auto& [value, name] : architecture_names()) {
+    if (value == architecture) return name;
   }
   throw std::invalid_argument("unknown TransitionArchitecture " + std::to_string(static_cast<int>(architecture)));
 }
 
 TransitionArchitecture transition_architecture_from_string(const std::string& name) {
-  for (const auto& entry : architecture_names) {
-    if (name == entry.name) return entry.architecture;
+  for (const auto& [value, known] : architecture_names()) {
+    if (name == known) return value;
   }
   throw ConfigError("transition_model.architecture = \"" + name + "\" is not one of bicycle, pix2pix, vae");
 }
 
+const ConfigSchema<TransitionModelConfig>& TransitionModelConfig::schema() {
+  using C = TransitionModelConfig;
+  static const auto schema =
+      ConfigSchema<C>()
+          .choice("architecture", &C::architecture, architecture_names(), "bicycle, pix2pix or vae")
+          .field("latent_size", &C::latent_size, 1, max_latent_size, "nz (unused by pix2pix)")
+          .field("generator_width", &C::generator_width, 1, max_width, "channels of the U-Net's first level")
+          // 64 px halves `levels` times; 6 levels reach 1 x 1.
+          .field("generator_levels", &C::generator_levels, 2, 6, "stride-2 convolutions of the U-Net")
+          .field("condition_every_level", &C::condition_every_level, "condition every encoder level of G")
+          .field("dropout", &C::dropout, 0.0, 0.95, "after every decoder block but the output")
+          .field("encoder_width", &C::encoder_width, 1, max_width, "channels of E's first convolution")
+          .field("discriminator_width", &C::discriminator_width, 1, max_width, "channels of D's first convolution")
+          .field("depth_min_m", &C::depth_min_m, 1e-3, max_depth_m, "depth of window value 1")
+          .field("depth_max_m", &C::depth_max_m, 1e-3, max_depth_m, "depth of window value -1");
+  return schema;
+}
+
 void TransitionModelConfig::read(ConfigReader& reader) {
-  std::string name = to_string(architecture);
-  reader.read("architecture", name);
-  architecture = transition_architecture_from_string(name);
-  reader.read("latent_size", latent_size, 1, max_latent_size);
-  reader.read("generator_width", generator_width, 1, max_width);
-  reader.read("generator_levels", generator_levels, 2, 6);
-  reader.read("condition_every_level", condition_every_level);
-  reader.read("dropout", dropout, 0.0, 0.95);
-  reader.read("encoder_width", encoder_width, 1, max_width);
-  reader.read("discriminator_width", discriminator_width, 1, max_width);
-  reader.read("depth_min_m", depth_min_m, 1e-3, max_depth_m);
-  reader.read("depth_max_m", depth_max_m, 1e-3, max_depth_m);
+  schema().read(reader, *this);
   validate();
 }
 
@@ -72,29 +71,10 @@ TransitionModelConfig TransitionModelConfig::from_json(const nlohmann::json& jso
   return config;
 }
 
-nlohmann::json TransitionModelConfig::to_json() const {
-  return {{"architecture", to_string(architecture)},
-          {"latent_size", latent_size},
-          {"generator_width", generator_width},
-          {"generator_levels", generator_levels},
-          {"condition_every_level", condition_every_level},
-          {"dropout", dropout},
-          {"encoder_width", encoder_width},
-          {"discriminator_width", discriminator_width},
-          {"depth_min_m", depth_min_m},
-          {"depth_max_m", depth_max_m}};
-}
+nlohmann::json TransitionModelConfig::to_json() const { return schema().to_json(*this); }
 
 void TransitionModelConfig::validate() const {
-  check_range("latent_size", latent_size, 1, max_latent_size);
-  check_range("generator_width", generator_width, 1, max_width);
-  // 64 px halves `levels` times; 6 levels reach 1 x 1.
-  check_range("generator_levels", generator_levels, 2, 6);
-  check_range("dropout", dropout, 0.0, 0.95);
-  check_range("encoder_width", encoder_width, 1, max_width);
-  check_range("discriminator_width", discriminator_width, 1, max_width);
-  check_range("depth_min_m", depth_min_m, 1e-3, max_depth_m);
-  check_range("depth_max_m", depth_max_m, 1e-3, max_depth_m);
+  schema().check_ranges(*this, "transition_model");
   if (depth_min_m >= depth_max_m) {
     throw ConfigError("transition_model.depth_min_m = " + std::to_string(depth_min_m) +
                       " must be below transition_model.depth_max_m = " + std::to_string(depth_max_m));

@@ -24,7 +24,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "pickahead/core/config.hpp"
+#include "pickahead/core/config_schema.hpp"
 #include "pickahead/core/types.hpp"
 
 namespace pickahead {
@@ -65,12 +65,15 @@ struct ManipulationModelConfig {
 
   double pixel_density() const { return manipulation_window_px / window_side_m; }  // px per m
 
-  // Reads the fields of a JSON object (absent fields keep their values); the channels are a nested
-  // object {"conv_channels": {"conv1": 32, ..., "conv10": 96}}. Unknown fields throw ConfigError.
+  // Every field with its JSON name and range; the channels are a nested object
+  // {"conv_channels": {"conv1": 32, ..., "conv10": 96}}.
+  static const ConfigSchema<ManipulationModelConfig>& schema();
+  // Reads the fields of a JSON object (absent fields keep their values), then validates.
   void read(ConfigReader& reader);
   static ManipulationModelConfig from_json(const nlohmann::json& json);
   nlohmann::json to_json() const;
-  // Throws ConfigError naming the field when a value is out of range (done by read() as well).
+  // Throws ConfigError naming the field when a value is out of its range, or the depth range is empty
+  // (done by read() as well).
   void validate() const;
   // A small network for tests (4-8 channels), same geometry.
   static ManipulationModelConfig tiny();

@@ -19,7 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "pickahead/core/config.hpp"
+#include "pickahead/core/config_schema.hpp"
 #include "pickahead/core/types.hpp"
 #include "pickahead/models/manipulation_config.hpp"  // ModelProvenance
 
@@ -58,11 +58,14 @@ struct TransitionModelConfig {
   // Input channels of G: before window, primitive one-hot, reward, and z when used.
   int generator_condition_size() const { return transition_condition_size + (uses_latent() ? latent_size : 0); }
 
-  // Absent fields keep their values; unknown fields throw ConfigError naming them.
+  // Every field with its JSON name and range.
+  static const ConfigSchema<TransitionModelConfig>& schema();
+  // Absent fields keep their values, then validates.
   void read(ConfigReader& reader);
   static TransitionModelConfig from_json(const nlohmann::json& json);
   nlohmann::json to_json() const;
-  void validate() const;  // throws ConfigError naming the field
+  // Throws ConfigError naming the field when a value is out of its range or the fields disagree.
+  void validate() const;
   // The defaults of an architecture (pix2pix: dropout 0.5).
   static TransitionModelConfig defaults(TransitionArchitecture architecture);
   // Tiny widths for tests (seconds to train), same geometry.

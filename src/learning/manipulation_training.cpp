@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
@@ -14,25 +15,27 @@
 
 namespace pickahead {
 
-void ManipulationTrainingConfig::read(ConfigReader& reader) {
-  reader.read("batch_size", batch_size, 1, 4096);
-  reader.read("learning_rate", learning_rate, 1e-7, 1.0);
-  reader.read("max_epochs", max_epochs, 1, 100000);
-  reader.read("patience", patience, 1, 100000);
-  reader.read("validation_fraction", validation_fraction, 0.0, 0.9);
-  reader.read("augment_half_turn", augment_half_turn);
-  reader.read("type_weight", type_weight, 0.0, 100.0);
-  reader.read("max_steps_per_epoch", max_steps_per_epoch, 0, 100000000);
-  reader.read("distillation_weight", distillation_weight, 0.0, 1.0);
+const ConfigSchema<ManipulationTrainingConfig>& ManipulationTrainingConfig::schema() {
+  using C = ManipulationTrainingConfig;
+  static const auto schema =
+      ConfigSchema<C>()
+          // Batches of one sample are skipped (BatchNorm needs two), so 1 would train nothing.
+          .field("batch_size", &C::batch_size, 2, 4096, "samples per optimizer step")
+          .field("learning_rate", &C::learning_rate, 1e-7, 1.0, "Adam's learning rate")
+          .field("max_epochs", &C::max_epochs, 1, 100000, "at most this many epochs")
+          .field("patience", &C::patience, 1, 100000, "epochs without a better validation loss before stopping")
+          .field("validation_fraction", &C::validation_fraction, 0.0, 0.9, "share of the episodes held out")
+          .field("augment_half_turn", &C::augment_half_turn, "grasp windows turned by 180 degrees at random")
+          .field("type_weight", &C::type_weight, 0.0, 100.0, "weight of the type head's cross-entropy")
+          .field("max_steps_per_epoch", &C::max_steps_per_epoch, 0, 100000000, "cap per epoch, 0 = a full pass")
+          .field("distillation_weight", &C::distillation_weight, 0.0, 1.0, "share of the loss matching a teacher")
+          .field("seed", &C::seed, 0, std::numeric_limits<std::uint64_t>::max(), "split, shuffle and initialisation");
+  return schema;
 }
 
-nlohmann::json ManipulationTrainingConfig::to_json() const {
-  return {{"batch_size", batch_size},          {"learning_rate", learning_rate},
-          {"max_epochs", max_epochs},          {"patience", patience},
-          {"validation_fraction", validation_fraction}, {"augment_half_turn", augment_half_turn},
-          {"type_weight", type_weight},        {"max_steps_per_epoch", max_steps_per_epoch},
-          {"distillation_weight", distillation_weight}, {"seed", seed}};
-}
+void ManipulationTrainingConfig::read(ConfigReader& reader) { schema().read(reader, *this); }
+
+nlohmann::json ManipulationTrainingConfig::to_json() const { return schema().to_json(*this); }
 
 nlohmann::json TrainingReport::to_json() const {
   nlohmann::json e = nlohmann::json::array();

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <random>
 #include <stdexcept>
 
@@ -337,53 +338,36 @@ void write_grid(const TransitionModelHandle& handle, const TransitionPairs& vali
 
 }  // namespace
 
-void TransitionTrainingConfig::read(ConfigReader& reader) {
-  reader.read("batch_size", batch_size, 2, 4096);
-  reader.read("generator_learning_rate", generator_learning_rate, 1e-8, 1.0);
-  reader.read("discriminator_learning_rate", discriminator_learning_rate, 1e-8, 1.0);
-  reader.read("adam_beta1", adam_beta1, 0.0, 0.999);
-  reader.read("epochs", epochs, 1, 1000000);
-  reader.read("max_steps_per_epoch", max_steps_per_epoch, 0, 100000000);
-  reader.read("validation_fraction", validation_fraction, 0.0, 0.9);
-  reader.read("validation_pairs", validation_pairs, 1, 100000000);
-  reader.read("l1_weight", l1_weight, 0.0, 1e6);
-  reader.read("kl_weight", kl_weight, 0.0, 1e6);
-  reader.read("random_l1_weight", random_l1_weight, 0.0, 1e6);
-  reader.read("latent_weight", latent_weight, 0.0, 1e6);
-  reader.read("real_label", real_label, 0.5, 1.0);
-  reader.read("discriminator_noise_std", discriminator_noise_std, 0.0, 1.0);
-  reader.read("augment", augment);
-  reader.read("checkpoint_every_steps", checkpoint_every_steps, 1, 100000000);
-  reader.read("grid_examples", grid_examples, 0, 64);
-  reader.read("grid_samples", grid_samples, 2, 256);
-  reader.read("changed_threshold_m", changed_threshold_m, 0.0, 1.0);
-  int seed_value = static_cast<int>(seed);
-  reader.read("seed", seed_value, 0, 2147483647);
-  seed = static_cast<std::uint64_t>(seed_value);
+const ConfigSchema<TransitionTrainingConfig>& TransitionTrainingConfig::schema() {
+  using C = TransitionTrainingConfig;
+  static const auto schema =
+      ConfigSchema<C>()
+          .field("batch_size", &C::batch_size, 2, 4096, "pairs per optimizer step")
+          .field("generator_learning_rate", &C::generator_learning_rate, 1e-8, 1.0, "Adam, G and E")
+          .field("discriminator_learning_rate", &C::discriminator_learning_rate, 1e-8, 1.0, "Adam, D and D2")
+          .field("adam_beta1", &C::adam_beta1, 0.0, 0.999, "Adam's beta1")
+          .field("epochs", &C::epochs, 1, 1000000, "epochs to train")
+          .field("max_steps_per_epoch", &C::max_steps_per_epoch, 0, 100000000, "cap per epoch, 0 = a full pass")
+          .field("validation_fraction", &C::validation_fraction, 0.0, 0.9, "share of the episodes held out")
+          .field("validation_pairs", &C::validation_pairs, 1, 100000000, "validation pairs evaluated per epoch")
+          .field("l1_weight", &C::l1_weight, 0.0, 1e6, "L1 of the cVAE-GAN branch (and pix2pix, vae)")
+          .field("kl_weight", &C::kl_weight, 0.0, 1e6, "KL per sample")
+          .field("random_l1_weight", &C::random_l1_weight, 0.0, 1e6, "L1 of the cLR-GAN branch")
+          .field("latent_weight", &C::latent_weight, 0.0, 1e6, "latent regression, updates G only")
+          .field("real_label", &C::real_label, 0.5, 1.0, "one-sided label smoothing")
+          .field("discriminator_noise_std", &C::discriminator_noise_std, 0.0, 1.0, "noise on D's window inputs")
+          .field("augment", &C::augment, "mirror images the gripper's symmetry allows")
+          .field("checkpoint_every_steps", &C::checkpoint_every_steps, 1, 100000000, "steps between checkpoints")
+          .field("grid_examples", &C::grid_examples, 0, 64, "validation pairs in the per-epoch picture grid")
+          .field("grid_samples", &C::grid_samples, 2, 256, "latent samples for the grid's uncertainty")
+          .field("changed_threshold_m", &C::changed_threshold_m, 0.0, 1.0, "'changed' pixels of the metric")
+          .field("seed", &C::seed, 0, std::numeric_limits<std::uint64_t>::max(), "split, order and every step");
+  return schema;
 }
 
-nlohmann::json TransitionTrainingConfig::to_json() const {
-  return {{"batch_size", batch_size},
-          {"generator_learning_rate", generator_learning_rate},
-          {"discriminator_learning_rate", discriminator_learning_rate},
-          {"adam_beta1", adam_beta1},
-          {"epochs", epochs},
-          {"max_steps_per_epoch", max_steps_per_epoch},
-          {"validation_fraction", validation_fraction},
-          {"validation_pairs", validation_pairs},
-          {"l1_weight", l1_weight},
-          {"kl_weight", kl_weight},
-          {"random_l1_weight", random_l1_weight},
-          {"latent_weight", latent_weight},
-          {"real_label", real_label},
-          {"discriminator_noise_std", discriminator_noise_std},
-          {"augment", augment},
-          {"checkpoint_every_steps", checkpoint_every_steps},
-          {"grid_examples", grid_examples},
-          {"grid_samples", grid_samples},
-          {"changed_threshold_m", changed_threshold_m},
-          {"seed", seed}};
-}
+void TransitionTrainingConfig::read(ConfigReader& reader) { schema().read(reader, *this); }
+
+nlohmann::json TransitionTrainingConfig::to_json() const { return schema().to_json(*this); }
 
 nlohmann::json TransitionEpochReport::to_json() const {
   return {{"epoch", epoch},

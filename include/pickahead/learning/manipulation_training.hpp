@@ -10,7 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "pickahead/core/config.hpp"
+#include "pickahead/core/config_schema.hpp"
 #include "pickahead/learning/training_set.hpp"
 #include "pickahead/models/manipulation_model_handle.hpp"
 
@@ -32,7 +32,9 @@ struct ManipulationTrainingConfig {
   double distillation_weight = 0.8;
   std::uint64_t seed = 0;
 
-  void read(ConfigReader& reader);
+  // Every field with its JSON name and range (the CLI's options check the same ranges).
+  static const ConfigSchema<ManipulationTrainingConfig>& schema();
+  void read(ConfigReader& reader);  // absent fields keep their values
   nlohmann::json to_json() const;
 };
 

@@ -23,7 +23,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "pickahead/core/config.hpp"
+#include "pickahead/core/config_schema.hpp"
 #include "pickahead/learning/transition_pairs.hpp"
 #include "pickahead/models/transition_model_handle.hpp"
 
@@ -51,7 +51,9 @@ struct TransitionTrainingConfig {
   double changed_threshold_m = 0.004;         // "changed" pixels of the validation metric
   std::uint64_t seed = 0;
 
-  void read(ConfigReader& reader);
+  // Every field with its JSON name and range (the CLI's options check the same ranges).
+  static const ConfigSchema<TransitionTrainingConfig>& schema();
+  void read(ConfigReader& reader);  // absent fields keep their values
   nlohmann::json to_json() const;
 };
 

@@ -102,17 +102,18 @@ class ScriptedRobot final : public Robot {
 class ScriptedPolicy final : public Policy {
  public:
   std::string name() const override { return "scripted"; }
-  std::optional<Action> choose(const OrthographicImage& /*image*/, const BinGeometry& bin, int bin_index,
-                               std::mt19937_64& /*rng*/) override {
+  std::optional<Choice> decide(const Observation& observation, std::mt19937_64& /*rng*/) override {
     const bool new_image = !last_was_refused_;
     if (new_image) ++images_seen_;
-    Action action;
-    action.bin = bin_index;
+    const BinGeometry& bin = observation.bin_geometry;
+    Choice choice;
+    Action& action = choice.action;
+    action.bin = observation.bin;
     action.pose = {bin.center_x_m, bin.center_y_m, 0.01, 0.0};
     action.primitive = images_seen_ % 4 == 0 ? Primitive::shift_x : Primitive::grasp_050;
     if (new_image && images_seen_ % 3 == 0) action.pose.a = ScriptedRobot::refused_yaw_rad;
     last_was_refused_ = false;
-    return action;
+    return choice;
   }
   void observe(const Action& /*action*/, const Outcome& outcome) override {
     last_was_refused_ = outcome.refused_collision;

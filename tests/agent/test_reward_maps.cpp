@@ -1,17 +1,19 @@
+// Reward maps against the network on explicitly cropped windows, and the learned policy end to end with
+// a network. The policies' choices on hand-made maps are in test_learned_policies.cpp and
+// test_lower_confidence_bound.cpp.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <map>
-#include <tuple>
-#include <numbers>
 #include <random>
-#include <set>
+#include <string>
+#include <utility>
+#include <vector>
 
+#include "hand_made_maps.hpp"
 #include "pickahead/agent/learned_policy.hpp"
 #include "pickahead/agent/reward_maps.hpp"
-#include "pickahead/agent/reward_uncertainty.hpp"
 #include "pickahead/models/manipulation_model.hpp"
 #include "pickahead/models/model_input.hpp"
 #include "pickahead/robot/gripper.hpp"
@@ -19,47 +21,9 @@
 namespace pickahead {
 namespace {
 
-// A synthetic bin image at 1000 px/m (196 x 305 px: the inner area plus a 12 mm margin): floor, a few
-// boxes, and some missing pixels.
-struct Block {
-  double x, y, half_x, half_y, height, yaw;
-};
-
-OrthographicImage bin_image(const BinGeometry& bin, const std::vector<Block>& blocks, double camera_yaw = 0.0) {
-  OrthographicImage image(196, 305, 1000.0, 0.22, 0.41, {bin.center_x_m, bin.center_y_m, 0.35, camera_yaw});
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (int v = 0; v < image.height(); ++v) {
-    for (int u = 0; u < image.width(); ++u) {
-      double wx, wy;
-      image.image_to_world(image.point_of_pixel(u, v), wx, wy);
-      double height = 0.0;
-      for (const auto& b : blocks) {
-        const double c = std::cos(b.yaw), s = std::sin(b.yaw);
-        const double lx = c * (wx - b.x) + s * (wy - b.y), ly = -s * (wx - b.x) + c * (wy - b.y);
-        if (std::abs(lx) <= b.half_x && std::abs(ly) <= b.half_y) height = std::max(height, b.height);
-      }
-      if (!bin.contains_xy(wx, wy)) height = bin.wall_height_m;  // the wall tops in the margin
-      image.at(u, v) = unit(rng) < 0.01 ? 0.0f : static_cast<float>(0.35 - height);
-    }
-  }
-  return image;
-}
-
-BinGeometry test_bin() {
-  BinGeometry bin;
-  bin.center_x_m = -0.1;
-  bin.center_y_m = 0.05;
-  return bin;
-}
-
-std::vector<Block> test_blocks(const BinGeometry& bin) {
-  const double x = bin.center_x_m, y = bin.center_y_m;
-  return {{x - 0.03, y + 0.05, 0.0125, 0.0125, 0.025, 0.3},
-          {x + 0.04, y - 0.06, 0.02, 0.035, 0.04, -0.5},
-          {x + 0.00, y - 0.01, 0.0125, 0.0125, 0.05, 1.0},
-          {x - 0.05, y - 0.10, 0.03, 0.01, 0.015, 0.0}};
-}
+using test::bin_image;
+using test::test_bin;
+using test::test_blocks;
 
 // A network with non-trivial BatchNorm statistics and sharper heads, so that the maps vary.
 ManipulationModelHandle test_model(const ManipulationModelConfig& config, std::uint64_t seed) {
@@ -231,159 +195,7 @@ TEST(RewardMaps, RegionIsTheCentreOfTheWholeMap) {
   EXPECT_GT(high - low, 0.05) << "the test network's outputs barely vary; the comparison would be weak";
 }
 
-// ---- Policies on hand-made maps ----
 
-struct HandMade {
-  BinGeometry bin = test_bin();
-  OrthographicImage image = bin_image(bin, {});
-  RewardMaps maps;
-
-  HandMade() {
-    maps = RewardMaps::zeros(reward_map_geometry(image, ManipulationModelConfig{}, RewardMapConfig{}));
-    std::fill(maps.rewards.begin(), maps.rewards.end(), 0.1f);
-    set_types_everywhere(0.5f, 0.5f, 0.0f);
-  }
-  float& reward(const MapIndex& i) {
-    return maps.rewards[maps.offset(i.rotation, index_of(i.primitive), primitive_count, i.v, i.u)];
-  }
-  void set_types(int r, int v, int u, float fail, float one, float two) {
-    maps.types[maps.offset(r, 0, 3, v, u)] = fail;
-    maps.types[maps.offset(r, 1, 3, v, u)] = one;
-    maps.types[maps.offset(r, 2, 3, v, u)] = two;
-  }
-  void set_types_everywhere(float fail, float one, float two) {
-    const auto& g = maps.geometry;
-    for (int r = 0; r < g.rotations(); ++r)
-      for (int v = 0; v < g.rows; ++v)
-        for (int u = 0; u < g.cols; ++u) set_types(r, v, u, fail, one, two);
-  }
-  // A cell near the bin centre (offset in cells along the map axes).
-  MapIndex central(int rotation, Primitive p, int dv = 0, int du = 0) const {
-    return {rotation, p, maps.geometry.rows / 2 + dv, maps.geometry.cols / 2 + du};
-  }
-  // A cell inside the bin whose fingers hit a wall for primitive p (searching outwards along u).
-  MapIndex at_wall(int rotation, Primitive p) const {
-    const auto& g = maps.geometry;
-    for (int u = g.cols / 2; u < g.cols; ++u) {
-      const Pose pose = g.pose(image, rotation, g.rows / 2, u);
-      Action a{pose, p, 0};
-      if (bin.contains_xy(pose.x, pose.y) && fingers_hit_wall(a, bin)) return {rotation, p, g.rows / 2, u};
-    }
-    ADD_FAILURE() << "no wall cell found";
-    return {};
-  }
-  std::optional<PolicyDecision> choose(const LearnedPolicyConfig& config, std::uint64_t seed = 1,
-                                       const std::vector<Action>& failed_grasps = {}) const {
-    std::mt19937_64 rng(seed);
-    return choose_from_maps(maps, image, bin, 0, config, rng, failed_grasps);
-  }
-};
-
-bool same_index(const MapIndex& a, const MapIndex& b) {
-  return a.rotation == b.rotation && a.primitive == b.primitive && a.v == b.v && a.u == b.u;
-}
-
-TEST(LearnedPolicies, GreedyChoosesTheArgmaxAndSkipsWallsAndOutside) {
-  HandMade h;
-  const MapIndex best = h.central(5, Primitive::grasp_050, 3, -2);
-  h.reward(best) = 0.9f;
-  h.reward(h.central(2, Primitive::grasp_086, -4, 1)) = 0.85f;
-  // Higher, but the fingers would hit a wall / the centre is outside the bin.
-  const MapIndex wall = h.at_wall(8, Primitive::grasp_086);
-  h.reward(wall) = 0.99f;
-  h.reward({0, Primitive::grasp_025, 0, 0}) = 0.98f;  // the map corner is outside the bin
-  LearnedPolicyConfig config;
-  const auto decision = h.choose(config);
-  ASSERT_TRUE(decision.has_value());
-  EXPECT_TRUE(same_index(decision->index, best));
-  EXPECT_FLOAT_EQ(static_cast<float>(decision->estimated_reward), 0.9f);
-  EXPECT_FALSE(decision->explored);
-  const Pose pose = h.maps.geometry.pose(h.image, best.rotation, best.v, best.u);
-  EXPECT_DOUBLE_EQ(decision->action.pose.x, pose.x);
-  EXPECT_DOUBLE_EQ(decision->action.pose.y, pose.y);
-  EXPECT_DOUBLE_EQ(decision->action.pose.a, pose.a);
-  EXPECT_DOUBLE_EQ(decision->action.pose.z, action_height(h.image, pose.x, pose.y, pose.a, best.primitive));
-  EXPECT_EQ(decision->action.primitive, Primitive::grasp_050);
-  EXPECT_FALSE(fingers_hit_wall(decision->action, h.bin));
-}
-
-// A lone peak loses against a broad plateau once grasps score their neighbourhood; the decision still
-// reports the chosen cell's own reward, and the shift threshold compares that reward.
-TEST(LearnedPolicies, NeighbourhoodScoresPreferBroadOptima) {
-  HandMade h;
-  const MapIndex peak = h.central(3, Primitive::grasp_070, -5, 4);
-  h.reward(peak) = 0.97f;
-  const MapIndex plateau = h.central(9, Primitive::grasp_050, 4, -3);
-  for (int dv = -1; dv <= 1; ++dv) {
-    for (int du = -1; du <= 1; ++du) h.reward(h.central(9, Primitive::grasp_050, 4 + dv, -3 + du)) = 0.8f;
-  }
-  h.reward(plateau) = 0.9f;
-  LearnedPolicyConfig config;
-  EXPECT_TRUE(same_index(h.choose(config)->index, peak));
-  config.grasp_neighbourhood_cells = 1;
-  for (const NeighbourhoodStatistic value : {NeighbourhoodStatistic::mean, NeighbourhoodStatistic::min}) {
-    config.grasp_neighbourhood_statistic = value;
-    const std::string statistic = to_string(value);
-    const auto decision = h.choose(config);
-    ASSERT_TRUE(decision.has_value());
-    EXPECT_TRUE(same_index(decision->index, plateau)) << statistic;
-    EXPECT_FLOAT_EQ(static_cast<float>(decision->estimated_reward), 0.9f) << statistic;
-    EXPECT_TRUE(is_grasp(decision->action.primitive)) << statistic << ": the 0.9 reward is above the shift threshold";
-  }
-  nlohmann::json bad = {{"grasp_neighbourhood_statistic", "median"}};
-  ConfigReader reader(bad, "policy");
-  try {
-    config.read(reader);
-    ADD_FAILURE() << "an unknown statistic was accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("grasp_neighbourhood_statistic"), std::string::npos) << e.what();
-  }
-}
-
-// A failed grasp is not chosen again: neither its cell nor a neighbour within the radius at a yaw within
-// the angle (modulo a half turn). Other primitives at the same place, other bins, and cells just outside
-// the radius stay valid.
-TEST(LearnedPolicies, FailedGraspsAreNotRepeated) {
-  HandMade h;
-  const MapIndex best = h.central(5, Primitive::grasp_050, 3, -2);
-  const MapIndex neighbour = h.central(5, Primitive::grasp_050, 3, -1);  // 6.25 mm away
-  const MapIndex far = h.central(5, Primitive::grasp_050, 3, 0);         // 12.5 mm away
-  const MapIndex other_primitive = h.central(5, Primitive::grasp_070, 3, -2);
-  h.reward(best) = 0.95f;
-  h.reward(neighbour) = 0.94f;
-  h.reward(other_primitive) = 0.93f;
-  h.reward(far) = 0.92f;
-  LearnedPolicyConfig config;
-  const auto first = h.choose(config);
-  ASSERT_TRUE(first.has_value());
-  ASSERT_TRUE(same_index(first->index, best));
-
-  std::vector<Action> failed = {first->action};
-  const auto second = h.choose(config, 1, failed);
-  ASSERT_TRUE(second.has_value());
-  EXPECT_TRUE(same_index(second->index, other_primitive)) << "rotation " << second->index.rotation << " v "
-                                                          << second->index.v << " u " << second->index.u;
-  // The same failure turned by a half turn is the same grasp; in another bin it is another grasp.
-  failed.front().pose.a += std::numbers::pi;
-  EXPECT_TRUE(same_index(h.choose(config, 1, failed)->index, other_primitive));
-  failed.front().bin = 1;
-  EXPECT_TRUE(same_index(h.choose(config, 1, failed)->index, best));
-
-  failed = {first->action, second->action};
-  EXPECT_TRUE(same_index(h.choose(config, 1, failed)->index, far));
-  config.failed_grasp_radius_m = 0.0;  // off
-  EXPECT_TRUE(same_index(h.choose(config, 1, failed)->index, best));
-
-  config = {};
-  Action turned = first->action;
-  turned.pose.a += config.failed_grasp_angle_rad + 0.05;
-  EXPECT_FALSE(repeats_failed_grasp(first->action, {turned}, config));
-  turned.pose.a = first->action.pose.a + config.failed_grasp_angle_rad - 0.05;
-  EXPECT_TRUE(repeats_failed_grasp(first->action, {turned}, config));
-}
-
-// LearnedPolicy remembers failures per bin, forgets them at a success or a shift there, and keeps the
-// most recent remembered_failures.
 // A cheap learned-policy config that always grasps (never shifts, never calls the bin empty).
 LearnedPolicyConfig always_grasping_config() {
   LearnedPolicyConfig config;
@@ -393,6 +205,8 @@ LearnedPolicyConfig always_grasping_config() {
   return config;
 }
 
+// LearnedPolicy remembers failures per bin, forgets them at a success or a shift there, and keeps the
+// most recent remembered_failures.
 TEST(LearnedPolicies, PolicyRemembersFailuresUntilTheSceneChanges) {
   const BinGeometry bin = test_bin();
   const OrthographicImage image = bin_image(bin, test_blocks(bin));
@@ -468,103 +282,6 @@ TEST(LearnedPolicies, GraspsUndoneByAPhysicsResetAreNotRepeated) {
   EXPECT_FALSE(repeats_failed_grasp(*third, {*first}, config));
 }
 
-TEST(LearnedPolicies, ShiftBelowThresholdAndEmptyBin) {
-  HandMade h;
-  const MapIndex grasp = h.central(1, Primitive::grasp_070);
-  h.reward(grasp) = 0.5f;  // below 0.6: look for a shift
-  const MapIndex shift = h.central(9, Primitive::shift_y, 2, 2);
-  h.reward(shift) = 0.7f;
-  LearnedPolicyConfig config;
-  auto decision = h.choose(config);
-  ASSERT_TRUE(decision.has_value());
-  EXPECT_TRUE(same_index(decision->index, shift));
-  EXPECT_NEAR(decision->best_grasp_reward, 0.5, 1e-6);
-
-  // A weak shift: grasp the 0.5 anyway (above the 0.3 empty threshold).
-  h.reward(shift) = 0.2f;
-  decision = h.choose(config);
-  ASSERT_TRUE(decision.has_value());
-  EXPECT_TRUE(same_index(decision->index, grasp));
-
-  // Without shifts likewise; below 0.3 everywhere: empty.
-  config.shifts = false;
-  h.reward(shift) = 0.7f;
-  decision = h.choose(config);
-  ASSERT_TRUE(decision.has_value());
-  EXPECT_TRUE(same_index(decision->index, grasp));
-  h.reward(grasp) = 0.25f;
-  EXPECT_FALSE(h.choose(config).has_value());
-  config.shifts = true;
-  h.reward(shift) = 0.29f;
-  EXPECT_FALSE(h.choose(config).has_value());
-}
-
-TEST(LearnedPolicies, MultipleMaximisesExpectedObjects) {
-  HandMade h;
-  const MapIndex sure_single = h.central(4, Primitive::grasp_050, 1, 1);
-  h.reward(sure_single) = 0.95f;
-  h.set_types(4, sure_single.v, sure_single.u, 0.05f, 0.95f, 0.0f);  // E = 0.95
-  const MapIndex double_grasp = h.central(7, Primitive::grasp_086, -3, 2);
-  h.reward(double_grasp) = 0.7f;
-  h.set_types(7, double_grasp.v, double_grasp.u, 0.1f, 0.2f, 0.7f);  // E = 1.6
-  const MapIndex unlikely = h.central(10, Primitive::grasp_070, 4, -4);
-  h.reward(unlikely) = 0.5f;  // not predicted to succeed: ignored despite E = 2
-  h.set_types(10, unlikely.v, unlikely.u, 0.0f, 0.0f, 1.0f);
-
-  LearnedPolicyConfig config;
-  auto decision = h.choose(config);
-  ASSERT_TRUE(decision.has_value());
-  EXPECT_TRUE(same_index(decision->index, sure_single));  // single: the highest reward
-
-  config.objective = GraspObjective::multiple;
-  decision = h.choose(config);
-  ASSERT_TRUE(decision.has_value());
-  EXPECT_TRUE(same_index(decision->index, double_grasp));
-  EXPECT_NEAR(decision->score, 1.6, 1e-6);
-  EXPECT_NEAR(decision->estimated_reward, 0.7, 1e-6);
-  EXPECT_NEAR(expected_objects(h.maps, 7, double_grasp.v, double_grasp.u), 1.6, 1e-6);
-}
-
-TEST(LearnedPolicies, TopNAndEpsilonGreedy) {
-  HandMade h;
-  std::vector<MapIndex> top = {h.central(0, Primitive::grasp_025, 1, 0), h.central(6, Primitive::grasp_050, -2, 3),
-                               h.central(12, Primitive::grasp_070, 0, -5)};
-  float value = 0.9f;
-  for (const auto& i : top) h.reward(i) = (value -= 0.01f);
-  h.reward(h.central(3, Primitive::grasp_025, 5, 5)) = 0.8f;  // fourth
-  LearnedPolicyConfig config;
-  config.selection = ActionSelection::top_n;
-  config.top_n = 3;
-  std::map<int, int> seen;
-  for (std::uint64_t seed = 0; seed < 60; ++seed) {
-    const auto decision = h.choose(config, seed);
-    ASSERT_TRUE(decision.has_value());
-    const auto it = std::find_if(top.begin(), top.end(), [&](const MapIndex& i) { return same_index(i, decision->index); });
-    ASSERT_NE(it, top.end()) << "chose a cell outside the top 3";
-    ++seen[static_cast<int>(it - top.begin())];
-  }
-  EXPECT_EQ(seen.size(), 3u);
-
-  // epsilon = 1: always a random valid action; epsilon = 0: greedy.
-  config.selection = ActionSelection::epsilon_greedy;
-  config.epsilon = 1.0;
-  std::set<int> primitives;
-  for (std::uint64_t seed = 0; seed < 40; ++seed) {
-    const auto decision = h.choose(config, seed);
-    ASSERT_TRUE(decision.has_value());
-    EXPECT_TRUE(decision->explored);
-    EXPECT_TRUE(h.bin.contains_xy(decision->action.pose.x, decision->action.pose.y));
-    EXPECT_FALSE(fingers_hit_wall(decision->action, h.bin));
-    primitives.insert(index_of(decision->action.primitive));
-  }
-  EXPECT_GE(primitives.size(), 4u);
-  config.epsilon = 0.0;
-  const auto greedy = h.choose(config);
-  ASSERT_TRUE(greedy.has_value());
-  EXPECT_TRUE(same_index(greedy->index, top[0]));
-  EXPECT_FALSE(greedy->explored);
-}
-
 TEST(LearnedPolicies, EndToEndWithANetwork) {
   const BinGeometry bin = test_bin();
   const OrthographicImage image = bin_image(bin, test_blocks(bin));
@@ -603,152 +320,6 @@ TEST(LearnedPolicies, EndToEndWithANetwork) {
   EXPECT_THROW(read(R"({"maps": {"rotation": 8}})"), ConfigError);
 }
 
-// ---- The lower confidence bound (eq. 8) on hand-made maps and a hand-made sigma_a ----
-
-// sigma_a^2 of a cell from a table (0 elsewhere), counting the cells asked about.
-struct TableUncertainty {
-  std::map<std::tuple<int, int, int, int>, float> variance;
-  const RewardMaps* dense_maps = nullptr;  // with `dense`: every cell's variance in the maps' layout
-  std::vector<float> dense;
-  std::size_t asked = 0;
-  static std::tuple<int, int, int, int> key(const MapIndex& i) { return {i.rotation, index_of(i.primitive), i.v, i.u}; }
-  ActionUncertainty with_alpha(double alpha, int initial_candidates = 16) {
-    return {alpha, initial_candidates, [this](const std::vector<MapIndex>& cells) {
-              asked += cells.size();
-              std::vector<float> out;
-              for (const auto& c : cells) {
-                if (dense_maps != nullptr) {
-                  out.push_back(dense[dense_maps->offset(c.rotation, index_of(c.primitive), primitive_count, c.v, c.u)]);
-                  continue;
-                }
-                const auto it = variance.find(key(c));
-                out.push_back(it == variance.end() ? 0.0f : it->second);
-              }
-              return out;
-            }};
-  }
-};
-
-TEST(LowerConfidenceBound, AnUncertainPeakLosesToASureRunnerUp) {
-  HandMade h;
-  const MapIndex peak = h.central(4, Primitive::grasp_050, 2, 1);
-  const MapIndex sure = h.central(7, Primitive::grasp_070, -3, 2);
-  h.reward(peak) = 0.9f;
-  h.reward(sure) = 0.8f;
-  TableUncertainty table;
-  table.variance[TableUncertainty::key(peak)] = 0.09f;    // sigma 0.3: lower bound 0.6
-  table.variance[TableUncertainty::key(sure)] = 0.0004f;  // sigma 0.02: lower bound 0.78
-  LearnedPolicyConfig config;
-  std::mt19937_64 rng(1);
-  const ActionUncertainty lcb = table.with_alpha(1.0);
-  const auto decision = choose_from_maps(h.maps, h.image, h.bin, 0, config, rng, {}, &lcb);
-  ASSERT_TRUE(decision.has_value());
-  EXPECT_TRUE(same_index(decision->index, sure));
-  ASSERT_TRUE(decision->sigma.has_value());
-  EXPECT_NEAR(*decision->sigma, 0.02, 1e-6);
-  EXPECT_NEAR(decision->lower_bound, 0.78, 1e-6);
-  EXPECT_FLOAT_EQ(static_cast<float>(decision->estimated_reward), 0.8f);
-  // Only a few candidates needed a sigma_a: every other cell has psi = 0.1 < 0.78.
-  EXPECT_LE(table.asked, 2u * 16u);  // one block of grasps and one of shifts
-
-  const ActionUncertainty blind = table.with_alpha(0.0);
-  const auto greedy = choose_from_maps(h.maps, h.image, h.bin, 0, config, rng, {}, &blind);
-  ASSERT_TRUE(greedy.has_value());
-  EXPECT_TRUE(same_index(greedy->index, peak));
-  EXPECT_NEAR(*greedy->sigma, 0.3, 1e-6);
-  const auto plain = choose_from_maps(h.maps, h.image, h.bin, 0, config, rng);
-  EXPECT_TRUE(same_index(plain->index, peak));
-  EXPECT_FALSE(plain->sigma.has_value());
-}
-
-// Random maps and sigmas: the lazy search (blocks from 1 candidate) chooses what evaluating thousands
-// of candidates chooses (every cell whose reward could compete: the others have psi <= 0.5, below the
-// lower bounds of the few high cells), for greedy and top_n; and it asks for far fewer sigmas.
-TEST(LowerConfidenceBound, LazyChoiceEqualsAnExhaustiveOne) {
-  for (std::uint64_t seed = 0; seed < 6; ++seed) {
-    HandMade h;
-    std::mt19937_64 draw(seed);
-    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
-    TableUncertainty table;
-    table.dense_maps = &h.maps;
-    table.dense.resize(h.maps.rewards.size());
-    for (std::size_t k = 0; k < h.maps.rewards.size(); ++k) {
-      h.maps.rewards[k] = 0.5f * unit(draw) * unit(draw) + (unit(draw) < 0.002f ? 0.45f : 0.0f);
-      table.dense[k] = 0.04f * unit(draw) * unit(draw);  // sigma up to 0.2
-    }
-    LearnedPolicyConfig config;
-    config.selection = seed % 2 ? ActionSelection::top_n : ActionSelection::greedy;
-    const double alpha = 0.5 + 0.25 * static_cast<double>(seed % 4);
-    const ActionUncertainty lazy = table.with_alpha(alpha, 1);
-    std::mt19937_64 rng_lazy(seed), rng_all(seed);
-    const auto a = choose_from_maps(h.maps, h.image, h.bin, 0, config, rng_lazy, {}, &lazy);
-    const std::size_t lazy_asked = table.asked;
-    table.asked = 0;
-    const ActionUncertainty many = table.with_alpha(alpha, 4096);
-    const auto b = choose_from_maps(h.maps, h.image, h.bin, 0, config, rng_all, {}, &many);
-    ASSERT_TRUE(a.has_value() && b.has_value()) << seed;
-    EXPECT_TRUE(same_index(a->index, b->index)) << seed;
-    EXPECT_DOUBLE_EQ(a->lower_bound, b->lower_bound) << seed;
-    EXPECT_GT(a->lower_bound, 0.5) << seed << ": a cell left out could have competed";
-    EXPECT_LT(lazy_asked * 10, table.asked) << seed;
-  }
-}
-
-TEST(LowerConfidenceBound, ThresholdsCompareLowerBounds) {
-  HandMade h;
-  const MapIndex grasp = h.central(3, Primitive::grasp_050);
-  h.reward(grasp) = 0.7f;
-  TableUncertainty table;
-  table.variance[TableUncertainty::key(grasp)] = 0.25f;  // sigma 0.5: lower bound 0.2, below 0.3
-  LearnedPolicyConfig config;
-  config.shifts = false;
-  std::mt19937_64 rng(1);
-  EXPECT_TRUE(choose_from_maps(h.maps, h.image, h.bin, 0, config, rng).has_value());
-  const ActionUncertainty lcb = table.with_alpha(1.0);
-  EXPECT_FALSE(choose_from_maps(h.maps, h.image, h.bin, 0, config, rng, {}, &lcb).has_value());
-
-  // multiple: a grasp counts as succeeding only when its lower bound reaches multiple_min_grasp_reward.
-  HandMade m;
-  const MapIndex two = m.central(2, Primitive::grasp_086, 1, 1);
-  const MapIndex one = m.central(5, Primitive::grasp_050, -2, 0);
-  m.reward(two) = 0.8f;
-  m.reward(one) = 0.8f;
-  m.set_types(two.rotation, two.v, two.u, 0.1f, 0.1f, 0.8f);
-  TableUncertainty uncertain_two;
-  uncertain_two.variance[TableUncertainty::key(two)] = 0.09f;  // 0.8 - 0.3 < 0.6
-  LearnedPolicyConfig multiple;
-  multiple.objective = GraspObjective::multiple;
-  EXPECT_TRUE(same_index(choose_from_maps(m.maps, m.image, m.bin, 0, multiple, rng)->index, two));
-  const ActionUncertainty multiple_lcb = uncertain_two.with_alpha(1.0);
-  EXPECT_TRUE(same_index(choose_from_maps(m.maps, m.image, m.bin, 0, multiple, rng, {}, &multiple_lcb)->index, one));
-}
-
-TEST(LowerConfidenceBound, TheLearnedPolicyUsesItOnObservationsWithVariance) {
-  const BinGeometry bin = test_bin();
-  Observation observation = Observation::measured(bin_image(bin, test_blocks(bin)), 0, bin);
-  LearnedPolicyConfig config;
-  config.maps.rotations = 2;
-  config.empty_below_reward = 0.0;
-  config.shifts = false;
-  const auto model = ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 3);
-  LearnedPolicy policy(model, config);
-  std::mt19937_64 rng(4);
-  const auto measured = policy.decide(observation, rng);
-  ASSERT_TRUE(measured.has_value());
-  EXPECT_EQ(measured->estimated_sigma, 0.0) << "a measured image has sigma_a = 0";
-  // The same image with a large variance everywhere: sigma_a as reward_variance_exact gives it.
-  observation.source = ImageSource::predicted;
-  observation.steps_since_image = 1;
-  observation.variance_m2.assign(observation.image.data().size(), 1e-4f);
-  const auto predicted = policy.decide(observation, rng);
-  ASSERT_TRUE(predicted.has_value());
-  ASSERT_TRUE(predicted->estimated_sigma.has_value());
-  const MapIndex chosen = policy.last_decision()->index;
-  const std::vector<float> exact =
-      reward_variance_exact(model, observation.image, observation.variance_m2, config.maps, {chosen});
-  EXPECT_GT(exact.front(), 0.0f);
-  EXPECT_NEAR(*predicted->estimated_sigma, std::sqrt(exact.front()), 1e-6);
-}
 
 }  // namespace
 }  // namespace pickahead

@@ -1,0 +1,220 @@
+// The learned policies' choice (choose_from_maps) on hand-made maps: greedy, neighbourhood scores,
+// failed grasps, the shift and empty thresholds, the multiple objective, top_n and epsilon-greedy.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <numbers>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "hand_made_maps.hpp"
+#include "pickahead/agent/learned_policy.hpp"
+#include "pickahead/robot/gripper.hpp"
+
+namespace pickahead {
+namespace {
+
+using test::HandMade;
+using test::same_index;
+
+TEST(LearnedPolicies, GreedyChoosesTheArgmaxAndSkipsWallsAndOutside) {
+  HandMade h;
+  const MapIndex best = h.central(5, Primitive::grasp_050, 3, -2);
+  h.reward(best) = 0.9f;
+  h.reward(h.central(2, Primitive::grasp_086, -4, 1)) = 0.85f;
+  // Higher, but the fingers would hit a wall / the centre is outside the bin.
+  const MapIndex wall = h.at_wall(8, Primitive::grasp_086);
+  h.reward(wall) = 0.99f;
+  h.reward({0, Primitive::grasp_025, 0, 0}) = 0.98f;  // the map corner is outside the bin
+  LearnedPolicyConfig config;
+  const auto decision = h.choose(config);
+  ASSERT_TRUE(decision.has_value());
+  EXPECT_TRUE(same_index(decision->index, best));
+  EXPECT_FLOAT_EQ(static_cast<float>(decision->estimated_reward), 0.9f);
+  EXPECT_FALSE(decision->explored);
+  const Pose pose = h.maps.geometry.pose(h.image, best.rotation, best.v, best.u);
+  EXPECT_DOUBLE_EQ(decision->action.pose.x, pose.x);
+  EXPECT_DOUBLE_EQ(decision->action.pose.y, pose.y);
+  EXPECT_DOUBLE_EQ(decision->action.pose.a, pose.a);
+  EXPECT_DOUBLE_EQ(decision->action.pose.z, action_height(h.image, pose.x, pose.y, pose.a, best.primitive));
+  EXPECT_EQ(decision->action.primitive, Primitive::grasp_050);
+  EXPECT_FALSE(fingers_hit_wall(decision->action, h.bin));
+}
+
+// A lone peak loses against a broad plateau once grasps score their neighbourhood; the decision still
+// reports the chosen cell's own reward, and the shift threshold compares that reward.
+TEST(LearnedPolicies, NeighbourhoodScoresPreferBroadOptima) {
+  HandMade h;
+  const MapIndex peak = h.central(3, Primitive::grasp_070, -5, 4);
+  h.reward(peak) = 0.97f;
+  const MapIndex plateau = h.central(9, Primitive::grasp_050, 4, -3);
+  for (int dv = -1; dv <= 1; ++dv) {
+    for (int du = -1; du <= 1; ++du) h.reward(h.central(9, Primitive::grasp_050, 4 + dv, -3 + du)) = 0.8f;
+  }
+  h.reward(plateau) = 0.9f;
+  LearnedPolicyConfig config;
+  EXPECT_TRUE(same_index(h.choose(config)->index, peak));
+  config.grasp_neighbourhood_cells = 1;
+  for (const NeighbourhoodStatistic value : {NeighbourhoodStatistic::mean, NeighbourhoodStatistic::min}) {
+    config.grasp_neighbourhood_statistic = value;
+    const std::string statistic = to_string(value);
+    const auto decision = h.choose(config);
+    ASSERT_TRUE(decision.has_value());
+    EXPECT_TRUE(same_index(decision->index, plateau)) << statistic;
+    EXPECT_FLOAT_EQ(static_cast<float>(decision->estimated_reward), 0.9f) << statistic;
+    EXPECT_TRUE(is_grasp(decision->action.primitive)) << statistic << ": the 0.9 reward is above the shift threshold";
+  }
+  nlohmann::json bad = {{"grasp_neighbourhood_statistic", "median"}};
+  ConfigReader reader(bad, "policy");
+  try {
+    config.read(reader);
+    ADD_FAILURE() << "an unknown statistic was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("grasp_neighbourhood_statistic"), std::string::npos) << e.what();
+  }
+}
+
+// A failed grasp is not chosen again: neither its cell nor a neighbour within the radius at a yaw within
+// the angle (modulo a half turn). Other primitives at the same place, other bins, and cells just outside
+// the radius stay valid.
+TEST(LearnedPolicies, FailedGraspsAreNotRepeated) {
+  HandMade h;
+  const MapIndex best = h.central(5, Primitive::grasp_050, 3, -2);
+  const MapIndex neighbour = h.central(5, Primitive::grasp_050, 3, -1);  // 6.25 mm away
+  const MapIndex far = h.central(5, Primitive::grasp_050, 3, 0);         // 12.5 mm away
+  const MapIndex other_primitive = h.central(5, Primitive::grasp_070, 3, -2);
+  h.reward(best) = 0.95f;
+  h.reward(neighbour) = 0.94f;
+  h.reward(other_primitive) = 0.93f;
+  h.reward(far) = 0.92f;
+  LearnedPolicyConfig config;
+  const auto first = h.choose(config);
+  ASSERT_TRUE(first.has_value());
+  ASSERT_TRUE(same_index(first->index, best));
+
+  std::vector<Action> failed = {first->action};
+  const auto second = h.choose(config, 1, failed);
+  ASSERT_TRUE(second.has_value());
+  EXPECT_TRUE(same_index(second->index, other_primitive)) << "rotation " << second->index.rotation << " v "
+                                                          << second->index.v << " u " << second->index.u;
+  // The same failure turned by a half turn is the same grasp; in another bin it is another grasp.
+  failed.front().pose.a += std::numbers::pi;
+  EXPECT_TRUE(same_index(h.choose(config, 1, failed)->index, other_primitive));
+  failed.front().bin = 1;
+  EXPECT_TRUE(same_index(h.choose(config, 1, failed)->index, best));
+
+  failed = {first->action, second->action};
+  EXPECT_TRUE(same_index(h.choose(config, 1, failed)->index, far));
+  config.failed_grasp_radius_m = 0.0;  // off
+  EXPECT_TRUE(same_index(h.choose(config, 1, failed)->index, best));
+
+  config = {};
+  Action turned = first->action;
+  turned.pose.a += config.failed_grasp_angle_rad + 0.05;
+  EXPECT_FALSE(repeats_failed_grasp(first->action, {turned}, config));
+  turned.pose.a = first->action.pose.a + config.failed_grasp_angle_rad - 0.05;
+  EXPECT_TRUE(repeats_failed_grasp(first->action, {turned}, config));
+}
+
+TEST(LearnedPolicies, ShiftBelowThresholdAndEmptyBin) {
+  HandMade h;
+  const MapIndex grasp = h.central(1, Primitive::grasp_070);
+  h.reward(grasp) = 0.5f;  // below 0.6: look for a shift
+  const MapIndex shift = h.central(9, Primitive::shift_y, 2, 2);
+  h.reward(shift) = 0.7f;
+  LearnedPolicyConfig config;
+  auto decision = h.choose(config);
+  ASSERT_TRUE(decision.has_value());
+  EXPECT_TRUE(same_index(decision->index, shift));
+  EXPECT_NEAR(decision->best_grasp_reward, 0.5, 1e-6);
+
+  // A weak shift: grasp the 0.5 anyway (above the 0.3 empty threshold).
+  h.reward(shift) = 0.2f;
+  decision = h.choose(config);
+  ASSERT_TRUE(decision.has_value());
+  EXPECT_TRUE(same_index(decision->index, grasp));
+
+  // Without shifts likewise; below 0.3 everywhere: empty.
+  config.shifts = false;
+  h.reward(shift) = 0.7f;
+  decision = h.choose(config);
+  ASSERT_TRUE(decision.has_value());
+  EXPECT_TRUE(same_index(decision->index, grasp));
+  h.reward(grasp) = 0.25f;
+  EXPECT_FALSE(h.choose(config).has_value());
+  config.shifts = true;
+  h.reward(shift) = 0.29f;
+  EXPECT_FALSE(h.choose(config).has_value());
+}
+
+TEST(LearnedPolicies, MultipleMaximisesExpectedObjects) {
+  HandMade h;
+  const MapIndex sure_single = h.central(4, Primitive::grasp_050, 1, 1);
+  h.reward(sure_single) = 0.95f;
+  h.set_types(4, sure_single.v, sure_single.u, 0.05f, 0.95f, 0.0f);  // E = 0.95
+  const MapIndex double_grasp = h.central(7, Primitive::grasp_086, -3, 2);
+  h.reward(double_grasp) = 0.7f;
+  h.set_types(7, double_grasp.v, double_grasp.u, 0.1f, 0.2f, 0.7f);  // E = 1.6
+  const MapIndex unlikely = h.central(10, Primitive::grasp_070, 4, -4);
+  h.reward(unlikely) = 0.5f;  // not predicted to succeed: ignored despite E = 2
+  h.set_types(10, unlikely.v, unlikely.u, 0.0f, 0.0f, 1.0f);
+
+  LearnedPolicyConfig config;
+  auto decision = h.choose(config);
+  ASSERT_TRUE(decision.has_value());
+  EXPECT_TRUE(same_index(decision->index, sure_single));  // single: the highest reward
+
+  config.objective = GraspObjective::multiple;
+  decision = h.choose(config);
+  ASSERT_TRUE(decision.has_value());
+  EXPECT_TRUE(same_index(decision->index, double_grasp));
+  EXPECT_NEAR(decision->score, 1.6, 1e-6);
+  EXPECT_NEAR(decision->estimated_reward, 0.7, 1e-6);
+  EXPECT_NEAR(expected_objects(h.maps, 7, double_grasp.v, double_grasp.u), 1.6, 1e-6);
+}
+
+TEST(LearnedPolicies, TopNAndEpsilonGreedy) {
+  HandMade h;
+  std::vector<MapIndex> top = {h.central(0, Primitive::grasp_025, 1, 0), h.central(6, Primitive::grasp_050, -2, 3),
+                               h.central(12, Primitive::grasp_070, 0, -5)};
+  float value = 0.9f;
+  for (const auto& i : top) h.reward(i) = (value -= 0.01f);
+  h.reward(h.central(3, Primitive::grasp_025, 5, 5)) = 0.8f;  // fourth
+  LearnedPolicyConfig config;
+  config.selection = ActionSelection::top_n;
+  config.top_n = 3;
+  std::map<int, int> seen;
+  for (std::uint64_t seed = 0; seed < 60; ++seed) {
+    const auto decision = h.choose(config, seed);
+    ASSERT_TRUE(decision.has_value());
+    const auto it = std::find_if(top.begin(), top.end(), [&](const MapIndex& i) { return same_index(i, decision->index); });
+    ASSERT_NE(it, top.end()) << "chose a cell outside the top 3";
+    ++seen[static_cast<int>(it - top.begin())];
+  }
+  EXPECT_EQ(seen.size(), 3u);
+
+  // epsilon = 1: always a random valid action; epsilon = 0: greedy.
+  config.selection = ActionSelection::epsilon_greedy;
+  config.epsilon = 1.0;
+  std::set<int> primitives;
+  for (std::uint64_t seed = 0; seed < 40; ++seed) {
+    const auto decision = h.choose(config, seed);
+    ASSERT_TRUE(decision.has_value());
+    EXPECT_TRUE(decision->explored);
+    EXPECT_TRUE(h.bin.contains_xy(decision->action.pose.x, decision->action.pose.y));
+    EXPECT_FALSE(fingers_hit_wall(decision->action, h.bin));
+    primitives.insert(index_of(decision->action.primitive));
+  }
+  EXPECT_GE(primitives.size(), 4u);
+  config.epsilon = 0.0;
+  const auto greedy = h.choose(config);
+  ASSERT_TRUE(greedy.has_value());
+  EXPECT_TRUE(same_index(greedy->index, top[0]));
+  EXPECT_FALSE(greedy->explored);
+}
+
+
+}  // namespace
+}  // namespace pickahead

@@ -6,6 +6,10 @@ function(pickahead_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# Fakes shared by the test folders (tests/common), e.g. the scripted robot of the loop tests.
+add_library(pickahead_test_common INTERFACE)
+target_include_directories(pickahead_test_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+
 add_subdirectory(core)
 add_subdirectory(image)
 add_subdirectory(robot)

@@ -1,5 +1,5 @@
 pickahead_test(test_agent test_baseline_policies.cpp test_acting_loop.cpp)
-target_link_libraries(test_agent PRIVATE pickahead::agent)
+target_link_libraries(test_agent PRIVATE pickahead_test_common pickahead::agent)
 
 # LibTorch tests of the reward maps, their uncertainty and the learned policies: one binary, one process
 # (~0.7 s start-up each).

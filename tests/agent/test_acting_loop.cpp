@@ -6,64 +6,13 @@
 #include <vector>
 
 #include "pickahead/agent/acting_loop.hpp"
+#include "scripted_robot.hpp"
 
 namespace pickahead {
 namespace {
 
-// Two bins whose images show `objects[bin]` cubes (a bin with 0 looks empty); every grasp takes one
-// cube to the other bin, unless `refuse` or `fail` say otherwise.
-class ScriptedRobot final : public Robot {
- public:
-  std::vector<int> objects = {3, 0};
-  std::function<bool(const Action&)> refuse = [](const Action&) { return false; };
-  std::function<bool(const Action&)> fail = [](const Action&) { return false; };
-  int images_taken = 0;
-  std::vector<int> image_bins;
-
-  int bin_count() const override { return 2; }
-  BinGeometry bin(int index) const override {
-    BinGeometry b;
-    b.center_x_m = index == 0 ? -0.1 : 0.1;
-    return b;
-  }
-  OrthographicImage take_image(int index) override {
-    ++images_taken;
-    image_bins.push_back(index);
-    time_s_ += time_.image_s;
-    const BinGeometry b = bin(index);
-    OrthographicImage image(60, 90, 333.0, 0.22, 0.41, {b.center_x_m, b.center_y_m, 0.35, 0.0});
-    for (int v = 0; v < image.height(); ++v) {
-      for (int u = 0; u < image.width(); ++u) {
-        // A 2.5 cm high block of 30 x 30 px in the middle per object present.
-        const bool block = objects[static_cast<std::size_t>(index)] > 0 && std::abs(u - 30) < 15 && std::abs(v - 45) < 15;
-        image.at(u, v) = static_cast<float>(0.35 - (block ? 0.025 : 0.0));
-      }
-    }
-    return image;
-  }
-  Outcome execute(const Action& action) override {
-    Outcome outcome;
-    if (refuse(action)) {
-      outcome.refused_collision = true;
-      return outcome;
-    }
-    time_s_ += time_.cost_of(action.primitive);
-    outcome.robot_time_s = time_.cost_of(action.primitive);
-    if (is_grasp(action.primitive) && !fail(action) && objects[static_cast<std::size_t>(action.bin)] > 0) {
-      --objects[static_cast<std::size_t>(action.bin)];
-      ++objects[static_cast<std::size_t>(1 - action.bin)];
-      outcome.reward = 1.0;
-      outcome.objects_moved_to_other_bin = 1;
-    }
-    return outcome;
-  }
-  double robot_time_s() const override { return time_s_; }
-  const RobotTimeModel& time_model() const override { return time_; }
-
- private:
-  RobotTimeModel time_;
-  double time_s_ = 0.0;
-};
+// The robot's defaults: bin 0 holds 3 objects, every grasp takes one to the other bin, default time model.
+using test::ScriptedRobot;
 
 // Grasps at the bin centre; records every observation it was asked about.
 class ScriptedPolicy final : public Policy {
@@ -136,16 +85,16 @@ TEST(ActingLoop, EmptiesABinThenSwitchesAndEndsWhenBothAreEmptyOrTimeIsUp) {
   EXPECT_GT(result.robot_time_s, settings.duration_s - robot.time_model().image_s - robot.time_model().grasp_s);
   EXPECT_EQ(result.grasp_attempts, result.grasp_successes);
   EXPECT_EQ(result.picks, result.grasp_successes);
-  EXPECT_EQ(result.images, robot.images_taken);
+  EXPECT_EQ(result.images, robot.ledger().images());
   EXPECT_GE(result.bin_switches, 2);
   EXPECT_EQ(policy.resets, 1);
   // Robot time is the sum of the time model's costs.
   EXPECT_DOUBLE_EQ(result.robot_time_s,
                    result.images * robot.time_model().image_s + result.grasp_attempts * robot.time_model().grasp_s);
   // The first images: bin 0 four times (3 grasps, then empty), then bin 1.
-  ASSERT_GE(robot.image_bins.size(), 5u);
-  EXPECT_EQ(robot.image_bins[3], 0);
-  EXPECT_EQ(robot.image_bins[4], 1);
+  ASSERT_GE(robot.ledger().image_bins.size(), 5u);
+  EXPECT_EQ(robot.ledger().image_bins[3], 0);
+  EXPECT_EQ(robot.ledger().image_bins[4], 1);
 }
 
 TEST(ActingLoop, StopsWhenEveryBinIsEmpty) {

@@ -1,100 +1,46 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <optional>
 #include <string>
 
 #include "pickahead/experiments/box_and_blocks.hpp"
 #include "pickahead/sim/sim_robot.hpp"
+#include "scripted_robot.hpp"
 
 namespace pickahead {
 namespace {
 
-// A scripted robot with its own ledger of what happened, to compare with the loop's bookkeeping. Every
-// grasp in a bin that holds something reports success; every third successful grasp carries two objects
-// and every fifth drops its object on the way (measured success, nothing arrives), so that the objects
-// that arrive (picks) differ from the measured successes. Actions at yaw `refused_yaw_rad` are refused
-// for a wall collision (no time). Robot time uses a non-default time model, so that a loop that used
-// the defaults instead of robot.time_model() would be caught.
-class ScriptedRobot final : public Robot {
- public:
-  static constexpr double refused_yaw_rad = 1.0;
+using test::ScriptedRobot;
 
-  explicit ScriptedRobot(int objects_in_bin0) : objects_{objects_in_bin0, 0} {
-    model_.image_s = 2.0;
-    model_.grasp_s = 5.5;
-    model_.shift_s = 3.0;
-  }
-  int bin_count() const override { return 2; }
-  BinGeometry bin(int index) const override {
-    BinGeometry b;
-    b.center_x_m = index == 0 ? -0.1 : 0.1;
-    return b;
-  }
-  OrthographicImage take_image(int bin_index) override {
-    time_s_ += model_.image_s;
-    ++images_;
-    if (last_image_bin_ >= 0 && bin_index != last_image_bin_) ++bin_changes_;
-    last_image_bin_ = bin_index;
-    const BinGeometry b = bin(bin_index);
-    OrthographicImage image(196, 305, 1000.0, 0.22, 0.41, {b.center_x_m, b.center_y_m, 0.35, 0.0});
-    for (float& d : image.data()) d = 0.35f;
-    // One 2.5 cm cube in the middle while the bin holds anything.
-    if (objects_[static_cast<std::size_t>(bin_index)] > 0) {
-      for (int v = 140; v < 165; ++v) {
-        for (int u = 86; u < 111; ++u) image.at(u, v) = 0.325f;
-      }
-    }
-    return image;
-  }
-  Outcome execute(const Action& action) override {
-    Outcome o;
-    if (action.pose.a == refused_yaw_rad) {
-      ++refused_;
-      o.refused_collision = true;
-      return o;
-    }
-    o.robot_time_s = model_.cost_of(action.primitive);
-    time_s_ += o.robot_time_s;
-    if (!is_grasp(action.primitive)) {
-      ++shifts_;
-      return o;
-    }
-    ++grasps_;
-    auto& here = objects_[static_cast<std::size_t>(action.bin)];
-    auto& there = objects_[static_cast<std::size_t>(1 - action.bin)];
-    if (here == 0) return o;
-    o.reward = 1.0;
-    ++measured_successes_;
-    if (measured_successes_ % 5 == 0) return o;  // dropped on the way: nothing arrives
-    const int carried = measured_successes_ % 3 == 0 && here >= 2 ? 2 : 1;
-    here -= carried;
-    there += carried;
-    arrived_ += carried;
-    o.objects_moved_to_other_bin = carried;
-    return o;
-  }
-  double robot_time_s() const override { return time_s_; }
-  const RobotTimeModel& time_model() const override { return model_; }
+// Actions at this yaw are refused by the robot for a wall collision.
+constexpr double refused_yaw_rad = 1.0;
 
-  int images() const { return images_; }
-  int bin_changes() const { return bin_changes_; }
-  int grasps() const { return grasps_; }
-  int shifts() const { return shifts_; }
-  int refused() const { return refused_; }
-  int measured_successes() const { return measured_successes_; }
-  int arrived() const { return arrived_; }
-  int objects_in(int bin_index) const { return objects_[static_cast<std::size_t>(bin_index)]; }
-
- private:
-  std::array<int, 2> objects_;
-  RobotTimeModel model_;
-  double time_s_ = 0.0;
-  int images_ = 0, last_image_bin_ = -1, bin_changes_ = 0;
-  int grasps_ = 0, shifts_ = 0, refused_ = 0, measured_successes_ = 0, arrived_ = 0;
-};
+// A scripted robot whose ledger is compared with the loop's bookkeeping. Every grasp in a bin that
+// holds something reports success; every third successful grasp carries two objects and every fifth
+// drops its object on the way (measured success, nothing arrives), so that the objects that arrive
+// (picks) differ from the measured successes. Actions at refused_yaw_rad are refused (no time). Robot
+// time uses a non-default time model, so that a loop that used the defaults instead of
+// robot.time_model() would be caught. Its images are those of the real bins: 196 x 305 px at 1000 px/m,
+// one 2.5 cm cube in the middle while the bin holds anything.
+ScriptedRobot box_and_blocks_robot(int objects_in_bin0) {
+  ScriptedRobot robot;
+  robot.objects = {objects_in_bin0, 0};
+  robot.time_costs.image_s = 2.0;
+  robot.time_costs.grasp_s = 5.5;
+  robot.time_costs.shift_s = 3.0;
+  robot.camera.width_px = 196;
+  robot.camera.height_px = 305;
+  robot.camera.pixels_per_m = 1000.0;
+  robot.camera.block_half_side_px = 12;
+  robot.refuse = [](const Action& action) { return action.pose.a == refused_yaw_rad; };
+  robot.carried = [](int success_number, int available) {
+    if (success_number % 5 == 0) return 0;  // dropped on the way: nothing arrives
+    return success_number % 3 == 0 && available >= 2 ? 2 : 1;
+  };
+  return robot;
+}
 
 // Per image: the first choice of every third image is refused by the robot (then a grasp is chosen
 // again), every fourth image gets a shift, all others a grasp at the bin centre. The loop asks again for
@@ -111,7 +57,7 @@ class ScriptedPolicy final : public Policy {
     action.bin = observation.bin;
     action.pose = {bin.center_x_m, bin.center_y_m, 0.01, 0.0};
     action.primitive = images_seen_ % 4 == 0 ? Primitive::shift_x : Primitive::grasp_050;
-    if (new_image && images_seen_ % 3 == 0) action.pose.a = ScriptedRobot::refused_yaw_rad;
+    if (new_image && images_seen_ % 3 == 0) action.pose.a = refused_yaw_rad;
     last_was_refused_ = false;
     return choice;
   }
@@ -129,7 +75,7 @@ TEST(RunEpisode, BookkeepingAgreesWithTheRobotsOwnLedger) {
   int refused = 0, shifts = 0, bin_switches = 0, picks_differed = 0;
   for (const double duration_s : {120.0, 97.3, 61.0, 44.5, 23.9}) {
     SCOPED_TRACE("duration " + std::to_string(duration_s) + " s");
-    ScriptedRobot robot(5);
+    ScriptedRobot robot = box_and_blocks_robot(5);
     ScriptedPolicy policy;
     std::mt19937_64 rng(1);
     EpisodeLimits limits;
@@ -137,15 +83,15 @@ TEST(RunEpisode, BookkeepingAgreesWithTheRobotsOwnLedger) {
     const EpisodeResult r = run_episode(robot, policy, limits, rng);
     const RobotTimeModel& t = robot.time_model();
 
-    EXPECT_EQ(r.images, robot.images());
-    EXPECT_EQ(r.grasp_attempts, robot.grasps());
-    EXPECT_EQ(r.shifts, robot.shifts());
-    EXPECT_EQ(r.refused, robot.refused());
-    EXPECT_EQ(r.bin_switches, robot.bin_changes());
-    EXPECT_EQ(r.grasp_successes, robot.measured_successes());
+    EXPECT_EQ(r.images, robot.ledger().images());
+    EXPECT_EQ(r.grasp_attempts, robot.ledger().grasps);
+    EXPECT_EQ(r.shifts, robot.ledger().shifts);
+    EXPECT_EQ(r.refused, robot.ledger().refused);
+    EXPECT_EQ(r.bin_switches, robot.ledger().bin_changes());
+    EXPECT_EQ(r.grasp_successes, robot.ledger().measured_successes);
     // Picks are the objects that arrived in the other bin, not the measured successes.
-    EXPECT_EQ(r.picks, robot.arrived());
-    EXPECT_DOUBLE_EQ(r.pph(), robot.arrived() * 3600.0 / duration_s);
+    EXPECT_EQ(r.picks, robot.ledger().arrived);
+    EXPECT_DOUBLE_EQ(r.pph(), robot.ledger().arrived * 3600.0 / duration_s);
     // Robot time: images x t_I + grasps x t_G + shifts x t_S (refusals are free), as the robot counted it.
     EXPECT_DOUBLE_EQ(r.robot_time_s, robot.robot_time_s());
     EXPECT_NEAR(r.robot_time_s, r.images * t.image_s + r.grasp_attempts * t.grasp_s + r.shifts * t.shift_s, 1e-9);

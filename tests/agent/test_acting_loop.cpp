@@ -1,7 +1,6 @@
 // The acting loop against a scripted robot and policy: what it measures, executes, counts and reports.
 #include <gtest/gtest.h>
 
-#include <deque>
 #include <functional>
 #include <vector>
 

@@ -1,283 +1,30 @@
 #include "pickahead/sim/sim_robot.hpp"
 
-#include <mujoco/mujoco.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <mutex>
 #include <stdexcept>
 #include <string>
-#include <tuple>
 
 #include "depth_renderer.hpp"
 #include "pickahead/robot/gripper.hpp"
 #include "scene_xml.hpp"
+#include "sim_world.hpp"
 
 namespace pickahead::sim {
 
 namespace {
 
-constexpr double gravity_m_per_s2 = 9.81;
 constexpr double park_x_m = 0.0, park_y_m = 0.6, park_z_m = 0.3;  // out of every camera view
 constexpr double finger_squeeze_m = -0.005;  // commanded past closed so the fingers keep squeezing
 constexpr double finger_rest_speed_m_per_s = 0.01;  // a closing finger slower than this has stopped
 constexpr double resting_check_s = 0.04;  // after the lift: objects slow at both ends of this pause sleep
-
-// MuJoCo reports errors through a global callback; turn them into exceptions on this thread and keep
-// warnings out of MUJOCO_LOG.TXT (blow-ups are detected from mjData's warning counters instead).
-void install_mujoco_handlers() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    mju_user_error = [](const char* message) { throw std::runtime_error(std::string("MuJoCo error: ") + message); };
-    mju_user_warning = [](const char*) {};
-  });
-}
-
-mjModel* load_model_from_string(const std::string& xml) {
-  install_mujoco_handlers();
-  // MuJoCo 2.2.2 has no mj_loadXMLString: load through a virtual file system (about 2 MB, so on the heap).
-  auto vfs = std::make_unique<mjVFS>();
-  mj_defaultVFS(vfs.get());
-  const char* name = "scene.xml";
-  if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(xml.size())) != 0) {
-    throw std::runtime_error("MuJoCo: cannot allocate the virtual scene file");
-  }
-  const int index = mj_findFileVFS(vfs.get(), name);
-  std::memcpy(vfs->filedata[index], xml.data(), xml.size());
-  char error[1000] = "";
-  mjModel* model = mj_loadXML(name, vfs.get(), error, sizeof error);
-  mj_deleteVFS(vfs.get());
-  if (model == nullptr) throw std::runtime_error(std::string("MuJoCo cannot load the generated scene: ") + error);
-  return model;
-}
-
-// Where a grasped object is released: the same place relative to the other bin, but well inside its walls,
-// so that an object hanging out of the fingers does not land on a wall.
-std::array<double, 2> drop_point(const BinGeometry& from, const BinGeometry& to, double x, double y) {
-  constexpr double inset_m = 0.04;
-  const double hx = to.inner_size_x_m / 2 - inset_m, hy = to.inner_size_y_m / 2 - inset_m;
-  return {to.center_x_m + std::clamp(x - from.center_x_m, -hx, hx), to.center_y_m + std::clamp(y - from.center_y_m, -hy, hy)};
-}
 
 double yaw_of_quat(const double* q) {
   return std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
 }
 
 }  // namespace
-
-struct SimRobot::World {
-  mjModel* model = nullptr;
-  mjData* data = nullptr;
-  std::vector<ObjectSpec> objects;
-  std::vector<int> object_body, object_qpos, object_dof;
-  int gripper_body = -1;
-  int gripper_qpos[4] = {}, gripper_dof[4] = {}, finger_qpos[2] = {}, finger_dof[2] = {};
-  int act_xyz_a[4] = {}, act_finger[2] = {};
-  double gripper_mass_kg = 0.0;
-  std::vector<bool> camera_groups;
-
-  // Sleeping objects (like the islands of later MuJoCo versions): an object at rest away from the action
-  // is held in place and collides only with awake geoms, so a resting pile costs no constraint rows.
-  // It wakes as soon as the gripper or a moving object touches it.
-  std::vector<char> asleep;
-  std::vector<double> sleep_qpos;  // 7 per object
-  std::vector<int> geom_object;    // object index of each geom, -1 for others
-  std::vector<int> object_geom_begin, object_geom_end;
-
-  // State at the start of an action, for recovery from a blow-up.
-  std::vector<double> saved_qpos, saved_qvel, saved_ctrl;
-  double saved_time = 0.0;
-  std::vector<char> saved_asleep;         // which objects slept, and where
-  std::vector<double> saved_sleep_qpos;
-
-  ~World() {
-    if (data != nullptr) mj_deleteData(data);
-    if (model != nullptr) mj_deleteModel(model);
-  }
-
-  int joint(const char* name) const {
-    const int id = mj_name2id(model, mjOBJ_JOINT, name);
-    if (id < 0) throw std::logic_error(std::string("scene has no joint ") + name);
-    return id;
-  }
-  int actuator(const char* name) const {
-    const int id = mj_name2id(model, mjOBJ_ACTUATOR, name);
-    if (id < 0) throw std::logic_error(std::string("scene has no actuator ") + name);
-    return id;
-  }
-
-  void save() {
-    saved_qpos.assign(data->qpos, data->qpos + model->nq);
-    saved_qvel.assign(data->qvel, data->qvel + model->nv);
-    saved_ctrl.assign(data->ctrl, data->ctrl + model->nu);
-    saved_time = data->time;
-    saved_asleep = asleep;
-    saved_sleep_qpos = sleep_qpos;
-  }
-  // Back to the saved state, sleepers included, with the objects at rest. In one novel scene a thin rod
-  // spun about its own axis at 207 rad/s (just above the blow-up bound) when an action began; restoring
-  // that velocity made the first step of every later action blow up again (33 resets in a row). Objects
-  // are meant to rest between actions, so the restore stops them.
-  void restore() {
-    std::copy(saved_qpos.begin(), saved_qpos.end(), data->qpos);
-    std::copy(saved_qvel.begin(), saved_qvel.end(), data->qvel);
-    for (std::size_t i = 0; i < objects.size(); ++i) {
-      std::fill(data->qvel + object_dof[i], data->qvel + object_dof[i] + 6, 0.0);
-    }
-    std::copy(saved_ctrl.begin(), saved_ctrl.end(), data->ctrl);
-    data->time = saved_time;
-    for (std::size_t i = 0; i < objects.size(); ++i) set_asleep(i, saved_asleep[i] != 0);
-    sleep_qpos = saved_sleep_qpos;
-    for (auto& w : data->warning) w.number = 0;
-    mj_forward(model, data);
-    for (auto& w : data->warning) w.number = 0;
-  }
-
-  static constexpr int awake_contype = 1, awake_conaffinity = 3, asleep_contype = 2, asleep_conaffinity = 0;
-
-  void set_asleep(std::size_t i, bool sleep) {
-    if (static_cast<bool>(asleep[i]) == sleep) return;
-    asleep[i] = sleep;
-    for (int g = object_geom_begin[i]; g < object_geom_end[i]; ++g) {
-      model->geom_contype[g] = sleep ? asleep_contype : awake_contype;
-      model->geom_conaffinity[g] = sleep ? asleep_conaffinity : awake_conaffinity;
-    }
-    if (sleep) {
-      std::copy(data->qpos + object_qpos[i], data->qpos + object_qpos[i] + 7, sleep_qpos.begin() + 7 * i);
-      std::fill(data->qvel + object_dof[i], data->qvel + object_dof[i] + 6, 0.0);
-    }
-  }
-  void wake_all() {
-    for (std::size_t i = 0; i < objects.size(); ++i) set_asleep(i, false);
-  }
-  double object_speed(std::size_t i) const {
-    const double* v = data->qvel + object_dof[i];
-    // Rotation counts by the speed of a point 2 cm from the centre.
-    return std::max({std::abs(v[0]), std::abs(v[1]), std::abs(v[2]), 0.02 * std::abs(v[3]), 0.02 * std::abs(v[4]),
-                     0.02 * std::abs(v[5])});
-  }
-  // Puts to sleep the objects at rest farther than `radius` from every point in `centers` (x, y pairs).
-  void sleep_far_from(const std::vector<std::array<double, 2>>& centers, double radius, double rest_speed) {
-    for (std::size_t i = 0; i < objects.size(); ++i) {
-      const double* p = data->xpos + 3 * object_body[i];
-      double nearest = 1e9;
-      for (const auto& c : centers) nearest = std::min(nearest, std::hypot(p[0] - c[0], p[1] - c[1]));
-      set_asleep(i, nearest > radius + objects[i].bounding_radius_m && object_speed(i) < rest_speed);
-    }
-  }
-
-  // Objects slower than rest_speed now (1) or not (0).
-  std::vector<std::uint8_t> slow_objects(double rest_speed) const {
-    std::vector<std::uint8_t> slow(objects.size(), 0);
-    for (std::size_t i = 0; i < objects.size(); ++i) slow[i] = object_speed(i) < rest_speed ? 1 : 0;
-    return slow;
-  }
-
-  // Puts to sleep every object at rest that the gripper does not hold. Objects linked to the gripper by
-  // a chain of contacts (what it holds, and whatever lies on that) stay awake, so nothing sleeps in the
-  // air. Once the gripper has lifted out of a pile, the pile's objects near the grasp need no simulating
-  // unless something moving touches them (step() wakes them then): carrying over a bin of 40 cubes
-  // costs about half as much per step. slow_before: slow_objects() some steps earlier; an object must
-  // be slow at both times (not at the top of a bounce, as in settle()).
-  void sleep_all_but_held(double rest_speed, const std::vector<std::uint8_t>& slow_before) {
-    std::vector<std::uint8_t> held(objects.size(), 0);
-    std::vector<int> frontier;
-    const auto hold = [&](int object) {
-      if (object < 0 || held[static_cast<std::size_t>(object)] != 0) return;
-      held[static_cast<std::size_t>(object)] = 1;
-      frontier.push_back(object);
-    };
-    for (int c = 0; c < data->ncon; ++c) {
-      const int g1 = data->contact[c].geom1, g2 = data->contact[c].geom2;
-      if (model->geom_group[g1] == group_gripper) hold(geom_object[g2]);
-      if (model->geom_group[g2] == group_gripper) hold(geom_object[g1]);
-    }
-    while (!frontier.empty()) {
-      const int carrier = frontier.back();
-      frontier.pop_back();
-      for (int c = 0; c < data->ncon; ++c) {
-        const int o1 = geom_object[data->contact[c].geom1], o2 = geom_object[data->contact[c].geom2];
-        if (o1 == carrier) hold(o2);
-        if (o2 == carrier) hold(o1);
-      }
-    }
-    for (std::size_t i = 0; i < objects.size(); ++i) {
-      if (held[i] == 0 && slow_before[i] != 0 && object_speed(i) < rest_speed) set_asleep(i, true);
-    }
-  }
-
-  // One physics step with the gripper's gravity compensated by hand (MuJoCo 2.2.2 has no gravcomp).
-  // Returns false on a blow-up.
-  bool step(const PhysicsConfig& physics) {
-    data->qfrc_applied[gripper_dof[2]] = gripper_mass_kg * gravity_m_per_s2;
-    mj_step(model, data);
-    for (std::size_t i = 0; i < objects.size(); ++i) {
-      if (!asleep[i]) continue;
-      std::copy(sleep_qpos.begin() + 7 * i, sleep_qpos.begin() + 7 * i + 7, data->qpos + object_qpos[i]);
-      std::fill(data->qvel + object_dof[i], data->qvel + object_dof[i] + 6, 0.0);
-    }
-    // Wake sleepers touched by the gripper or by a moving object.
-    for (int c = 0; c < data->ncon; ++c) {
-      const int g1 = data->contact[c].geom1, g2 = data->contact[c].geom2;
-      const int o1 = geom_object[g1], o2 = geom_object[g2];
-      for (const auto& [sleeper, other_geom, other] : {std::tuple{o1, g2, o2}, std::tuple{o2, g1, o1}}) {
-        if (sleeper < 0 || !asleep[sleeper]) continue;
-        const bool gripper = model->geom_group[other_geom] == group_gripper;
-        const bool moving = other >= 0 && !asleep[other] && object_speed(other) > physics.settle_speed_m_per_s;
-        if (gripper || moving) set_asleep(sleeper, false);
-      }
-    }
-    if (data->warning[mjWARN_BADQACC].number > 0 || data->warning[mjWARN_BADQPOS].number > 0 ||
-        data->warning[mjWARN_BADQVEL].number > 0) {
-      return false;
-    }
-    for (int i = 0; i < model->nv; ++i) {
-      if (!(std::abs(data->qvel[i]) < physics.max_object_speed_m_per_s * 10)) return false;  // angular: 10x
-    }
-    return true;
-  }
-
-  double gripper_q(int k) const { return data->qpos[gripper_qpos[k]]; }
-  double opening() const { return data->qpos[finger_qpos[0]] + data->qpos[finger_qpos[1]]; }
-
-  // Kinematic placement of the empty gripper (never used while it holds an object).
-  void teleport_gripper(double x, double y, double z, double a, double finger_q) {
-    const double q[4] = {x, y, z, a};
-    for (int k = 0; k < 4; ++k) {
-      data->qpos[gripper_qpos[k]] = q[k];
-      data->qvel[gripper_dof[k]] = 0;
-      data->ctrl[act_xyz_a[k]] = q[k];
-    }
-    for (int k = 0; k < 2; ++k) {
-      data->qpos[finger_qpos[k]] = finger_q;
-      data->qvel[finger_dof[k]] = 0;
-      data->ctrl[act_finger[k]] = finger_q;
-    }
-    mj_forward(model, data);
-  }
-
-  bool gripper_touches_anything() const {
-    for (int i = 0; i < data->ncon; ++i) {
-      const auto& c = data->contact[i];
-      const bool g1 = model->geom_group[c.geom1] == group_gripper, g2 = model->geom_group[c.geom2] == group_gripper;
-      if ((g1 != g2) && c.dist < 0.0) return true;
-    }
-    return false;
-  }
-
-  bool object_outside_bins(int i, const std::vector<BinGeometry>& bins) const {
-    const double* p = data->xpos + 3 * object_body[static_cast<std::size_t>(i)];
-    if (p[2] < -0.05 || p[2] > 1.0 || !std::isfinite(p[0] + p[1] + p[2])) return true;
-    for (const auto& b : bins) {
-      if (b.contains_xy(p[0], p[1], -b.wall_thickness_m)) return false;
-    }
-    return true;
-  }
-};
 
 SimRobot::SimRobot(const SimConfig& config) : config_(config), rng_(config.seed) {
   config_.validate();
@@ -347,81 +94,6 @@ void SimRobot::rebuild(const std::vector<ObjectSpec>& objects) {
   world_ = std::move(world);
   world_->teleport_gripper(park_x_m, park_y_m, park_z_m, 0.0, GripperGeometry::max_opening_m / 2);
 }
-
-// ---------------------------------------------------------------------------------------------------
-// Stepping
-
-namespace {
-
-}  // namespace
-
-namespace {
-
-// Thrown by the stepper when the physics blows up; the action is then undone.
-struct BlowUp {};
-
-class Stepper {
- public:
-  Stepper(SimRobot::World& world, const PhysicsConfig& physics, long long& steps)
-      : w_(world), m_(world.model), d_(world.data), physics_(physics), steps_(steps) {}
-
-  void run(double seconds) {
-    const int n = std::max(1, static_cast<int>(std::lround(seconds / m_->opt.timestep)));
-    for (int i = 0; i < n; ++i) once();
-  }
-  void once() {
-    if (!w_.step(physics_)) throw BlowUp{};
-    ++steps_;
-    if (sleep_countdown_ > 0 && --sleep_countdown_ == 0) {
-      w_.sleep_all_but_held(physics_.settle_speed_m_per_s, slow_before_);
-    }
-  }
-
-  // In `seconds`, puts to sleep the objects that are slow then and now and not held (sleep_all_but_held).
-  // A pause this long tells resting objects from ones that just begin to tip over (a 0.01 s pause let
-  // one sleep that then fell 4 mm when woken).
-  void sleep_resting_objects_in(double seconds) {
-    slow_before_ = w_.slow_objects(physics_.settle_speed_m_per_s);
-    sleep_countdown_ = std::max(1, static_cast<int>(std::lround(seconds / m_->opt.timestep)));
-  }
-
-  // Moves the position targets of actuators `act` (with joint qpos addresses `qpos`) linearly to `goal`
-  // at `speed`, then waits until the joints are within `tolerance` of it, for at most `max_wait_s`
-  // (a gripper blocked by an object never gets there).
-  void move(const int* act, const int* qpos, const double* goal, int n, double speed, double tolerance = 0.002,
-            double max_wait_s = 0.04) {
-    double start[4], distance = 0.0;
-    for (int k = 0; k < n; ++k) {
-      start[k] = d_->ctrl[act[k]];
-      distance = std::max(distance, std::abs(goal[k] - start[k]));
-    }
-    const int ramp = static_cast<int>(std::ceil(distance / speed / m_->opt.timestep));
-    for (int s = 1; s <= ramp; ++s) {
-      const double t = static_cast<double>(s) / ramp;
-      for (int k = 0; k < n; ++k) d_->ctrl[act[k]] = start[k] + t * (goal[k] - start[k]);
-      once();
-    }
-    for (int k = 0; k < n; ++k) d_->ctrl[act[k]] = goal[k];
-    const int max_wait = static_cast<int>(max_wait_s / m_->opt.timestep);
-    for (int s = 0; s < max_wait; ++s) {
-      double error = 0.0;
-      for (int k = 0; k < n; ++k) error = std::max(error, std::abs(d_->qpos[qpos[k]] - goal[k]));
-      if (error < tolerance) break;
-      once();
-    }
-  }
-
- private:
-  SimRobot::World& w_;
-  const mjModel* m_;
-  mjData* d_;
-  const PhysicsConfig& physics_;
-  long long& steps_;
-  int sleep_countdown_ = 0;  // steps until sleep_resting_objects_in acts; 0 = nothing pending
-  std::vector<std::uint8_t> slow_before_;
-};
-
-}  // namespace
 
 double SimRobot::settle_all_awake() {
   auto& w = *world_;

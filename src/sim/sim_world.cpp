@@ -1,0 +1,272 @@
+#include "sim_world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <tuple>
+
+#include "scene_xml.hpp"
+
+namespace pickahead::sim {
+
+namespace {
+
+constexpr double gravity_m_per_s2 = 9.81;
+
+// MuJoCo reports errors through a global callback; turn them into exceptions on this thread and keep
+// warnings out of MUJOCO_LOG.TXT (blow-ups are detected from mjData's warning counters instead).
+void install_mujoco_handlers() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mju_user_error = [](const char* message) { throw std::runtime_error(std::string("MuJoCo error: ") + message); };
+    mju_user_warning = [](const char*) {};
+  });
+}
+
+}  // namespace
+
+mjModel* load_model_from_string(const std::string& xml) {
+  install_mujoco_handlers();
+  // MuJoCo 2.2.2 has no mj_loadXMLString: load through a virtual file system (about 2 MB, so on the heap).
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  const char* name = "scene.xml";
+  if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(xml.size())) != 0) {
+    throw std::runtime_error("MuJoCo: cannot allocate the virtual scene file");
+  }
+  const int index = mj_findFileVFS(vfs.get(), name);
+  std::memcpy(vfs->filedata[index], xml.data(), xml.size());
+  char error[1000] = "";
+  mjModel* model = mj_loadXML(name, vfs.get(), error, sizeof error);
+  mj_deleteVFS(vfs.get());
+  if (model == nullptr) throw std::runtime_error(std::string("MuJoCo cannot load the generated scene: ") + error);
+  return model;
+}
+
+std::array<double, 2> drop_point(const BinGeometry& from, const BinGeometry& to, double x, double y) {
+  constexpr double inset_m = 0.04;
+  const double hx = to.inner_size_x_m / 2 - inset_m, hy = to.inner_size_y_m / 2 - inset_m;
+  return {to.center_x_m + std::clamp(x - from.center_x_m, -hx, hx), to.center_y_m + std::clamp(y - from.center_y_m, -hy, hy)};
+}
+
+// ---------------------------------------------------------------------------------------------------
+// World
+
+SimRobot::World::~World() {
+  if (data != nullptr) mj_deleteData(data);
+  if (model != nullptr) mj_deleteModel(model);
+}
+
+int SimRobot::World::joint(const char* name) const {
+  const int id = mj_name2id(model, mjOBJ_JOINT, name);
+  if (id < 0) throw std::logic_error(std::string("scene has no joint ") + name);
+  return id;
+}
+
+int SimRobot::World::actuator(const char* name) const {
+  const int id = mj_name2id(model, mjOBJ_ACTUATOR, name);
+  if (id < 0) throw std::logic_error(std::string("scene has no actuator ") + name);
+  return id;
+}
+
+void SimRobot::World::save() {
+  saved_qpos.assign(data->qpos, data->qpos + model->nq);
+  saved_qvel.assign(data->qvel, data->qvel + model->nv);
+  saved_ctrl.assign(data->ctrl, data->ctrl + model->nu);
+  saved_time = data->time;
+  saved_asleep = asleep;
+  saved_sleep_qpos = sleep_qpos;
+}
+
+void SimRobot::World::restore() {
+  std::copy(saved_qpos.begin(), saved_qpos.end(), data->qpos);
+  std::copy(saved_qvel.begin(), saved_qvel.end(), data->qvel);
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    std::fill(data->qvel + object_dof[i], data->qvel + object_dof[i] + 6, 0.0);
+  }
+  std::copy(saved_ctrl.begin(), saved_ctrl.end(), data->ctrl);
+  data->time = saved_time;
+  for (std::size_t i = 0; i < objects.size(); ++i) set_asleep(i, saved_asleep[i] != 0);
+  sleep_qpos = saved_sleep_qpos;
+  for (auto& w : data->warning) w.number = 0;
+  mj_forward(model, data);
+  for (auto& w : data->warning) w.number = 0;
+}
+
+void SimRobot::World::set_asleep(std::size_t i, bool sleep) {
+  if (static_cast<bool>(asleep[i]) == sleep) return;
+  asleep[i] = sleep;
+  for (int g = object_geom_begin[i]; g < object_geom_end[i]; ++g) {
+    model->geom_contype[g] = sleep ? asleep_contype : awake_contype;
+    model->geom_conaffinity[g] = sleep ? asleep_conaffinity : awake_conaffinity;
+  }
+  if (sleep) {
+    std::copy(data->qpos + object_qpos[i], data->qpos + object_qpos[i] + 7, sleep_qpos.begin() + 7 * i);
+    std::fill(data->qvel + object_dof[i], data->qvel + object_dof[i] + 6, 0.0);
+  }
+}
+
+void SimRobot::World::wake_all() {
+  for (std::size_t i = 0; i < objects.size(); ++i) set_asleep(i, false);
+}
+
+double SimRobot::World::object_speed(std::size_t i) const {
+  const double* v = data->qvel + object_dof[i];
+  // Rotation counts by the speed of a point 2 cm from the centre.
+  return std::max({std::abs(v[0]), std::abs(v[1]), std::abs(v[2]), 0.02 * std::abs(v[3]), 0.02 * std::abs(v[4]),
+                   0.02 * std::abs(v[5])});
+}
+
+void SimRobot::World::sleep_far_from(const std::vector<std::array<double, 2>>& centers, double radius,
+                                     double rest_speed) {
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const double* p = data->xpos + 3 * object_body[i];
+    double nearest = 1e9;
+    for (const auto& c : centers) nearest = std::min(nearest, std::hypot(p[0] - c[0], p[1] - c[1]));
+    set_asleep(i, nearest > radius + objects[i].bounding_radius_m && object_speed(i) < rest_speed);
+  }
+}
+
+std::vector<std::uint8_t> SimRobot::World::slow_objects(double rest_speed) const {
+  std::vector<std::uint8_t> slow(objects.size(), 0);
+  for (std::size_t i = 0; i < objects.size(); ++i) slow[i] = object_speed(i) < rest_speed ? 1 : 0;
+  return slow;
+}
+
+void SimRobot::World::sleep_all_but_held(double rest_speed, const std::vector<std::uint8_t>& slow_before) {
+  std::vector<std::uint8_t> held(objects.size(), 0);
+  std::vector<int> frontier;
+  const auto hold = [&](int object) {
+    if (object < 0 || held[static_cast<std::size_t>(object)] != 0) return;
+    held[static_cast<std::size_t>(object)] = 1;
+    frontier.push_back(object);
+  };
+  for (int c = 0; c < data->ncon; ++c) {
+    const int g1 = data->contact[c].geom1, g2 = data->contact[c].geom2;
+    if (model->geom_group[g1] == group_gripper) hold(geom_object[g2]);
+    if (model->geom_group[g2] == group_gripper) hold(geom_object[g1]);
+  }
+  while (!frontier.empty()) {
+    const int carrier = frontier.back();
+    frontier.pop_back();
+    for (int c = 0; c < data->ncon; ++c) {
+      const int o1 = geom_object[data->contact[c].geom1], o2 = geom_object[data->contact[c].geom2];
+      if (o1 == carrier) hold(o2);
+      if (o2 == carrier) hold(o1);
+    }
+  }
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    if (held[i] == 0 && slow_before[i] != 0 && object_speed(i) < rest_speed) set_asleep(i, true);
+  }
+}
+
+bool SimRobot::World::step(const PhysicsConfig& physics) {
+  data->qfrc_applied[gripper_dof[2]] = gripper_mass_kg * gravity_m_per_s2;
+  mj_step(model, data);
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    if (!asleep[i]) continue;
+    std::copy(sleep_qpos.begin() + 7 * i, sleep_qpos.begin() + 7 * i + 7, data->qpos + object_qpos[i]);
+    std::fill(data->qvel + object_dof[i], data->qvel + object_dof[i] + 6, 0.0);
+  }
+  // Wake sleepers touched by the gripper or by a moving object.
+  for (int c = 0; c < data->ncon; ++c) {
+    const int g1 = data->contact[c].geom1, g2 = data->contact[c].geom2;
+    const int o1 = geom_object[g1], o2 = geom_object[g2];
+    for (const auto& [sleeper, other_geom, other] : {std::tuple{o1, g2, o2}, std::tuple{o2, g1, o1}}) {
+      if (sleeper < 0 || !asleep[sleeper]) continue;
+      const bool gripper = model->geom_group[other_geom] == group_gripper;
+      const bool moving = other >= 0 && !asleep[other] && object_speed(other) > physics.settle_speed_m_per_s;
+      if (gripper || moving) set_asleep(sleeper, false);
+    }
+  }
+  if (data->warning[mjWARN_BADQACC].number > 0 || data->warning[mjWARN_BADQPOS].number > 0 ||
+      data->warning[mjWARN_BADQVEL].number > 0) {
+    return false;
+  }
+  for (int i = 0; i < model->nv; ++i) {
+    if (!(std::abs(data->qvel[i]) < physics.max_object_speed_m_per_s * 10)) return false;  // angular: 10x
+  }
+  return true;
+}
+
+void SimRobot::World::teleport_gripper(double x, double y, double z, double a, double finger_q) {
+  const double q[4] = {x, y, z, a};
+  for (int k = 0; k < 4; ++k) {
+    data->qpos[gripper_qpos[k]] = q[k];
+    data->qvel[gripper_dof[k]] = 0;
+    data->ctrl[act_xyz_a[k]] = q[k];
+  }
+  for (int k = 0; k < 2; ++k) {
+    data->qpos[finger_qpos[k]] = finger_q;
+    data->qvel[finger_dof[k]] = 0;
+    data->ctrl[act_finger[k]] = finger_q;
+  }
+  mj_forward(model, data);
+}
+
+bool SimRobot::World::gripper_touches_anything() const {
+  for (int i = 0; i < data->ncon; ++i) {
+    const auto& c = data->contact[i];
+    const bool g1 = model->geom_group[c.geom1] == group_gripper, g2 = model->geom_group[c.geom2] == group_gripper;
+    if ((g1 != g2) && c.dist < 0.0) return true;
+  }
+  return false;
+}
+
+bool SimRobot::World::object_outside_bins(int i, const std::vector<BinGeometry>& bins) const {
+  const double* p = data->xpos + 3 * object_body[static_cast<std::size_t>(i)];
+  if (p[2] < -0.05 || p[2] > 1.0 || !std::isfinite(p[0] + p[1] + p[2])) return true;
+  for (const auto& b : bins) {
+    if (b.contains_xy(p[0], p[1], -b.wall_thickness_m)) return false;
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Stepper
+
+void Stepper::run(double seconds) {
+  const int n = std::max(1, static_cast<int>(std::lround(seconds / m_->opt.timestep)));
+  for (int i = 0; i < n; ++i) once();
+}
+
+void Stepper::once() {
+  if (!w_.step(physics_)) throw BlowUp{};
+  ++steps_;
+  if (sleep_countdown_ > 0 && --sleep_countdown_ == 0) {
+    w_.sleep_all_but_held(physics_.settle_speed_m_per_s, slow_before_);
+  }
+}
+
+void Stepper::sleep_resting_objects_in(double seconds) {
+  slow_before_ = w_.slow_objects(physics_.settle_speed_m_per_s);
+  sleep_countdown_ = std::max(1, static_cast<int>(std::lround(seconds / m_->opt.timestep)));
+}
+
+void Stepper::move(const int* act, const int* qpos, const double* goal, int n, double speed, double tolerance,
+                   double max_wait_s) {
+  double start[4], distance = 0.0;
+  for (int k = 0; k < n; ++k) {
+    start[k] = d_->ctrl[act[k]];
+    distance = std::max(distance, std::abs(goal[k] - start[k]));
+  }
+  const int ramp = static_cast<int>(std::ceil(distance / speed / m_->opt.timestep));
+  for (int s = 1; s <= ramp; ++s) {
+    const double t = static_cast<double>(s) / ramp;
+    for (int k = 0; k < n; ++k) d_->ctrl[act[k]] = start[k] + t * (goal[k] - start[k]);
+    once();
+  }
+  for (int k = 0; k < n; ++k) d_->ctrl[act[k]] = goal[k];
+  const int max_wait = static_cast<int>(max_wait_s / m_->opt.timestep);
+  for (int s = 0; s < max_wait; ++s) {
+    double error = 0.0;
+    for (int k = 0; k < n; ++k) error = std::max(error, std::abs(d_->qpos[qpos[k]] - goal[k]));
+    if (error < tolerance) break;
+    once();
+  }
+}
+
+}  // namespace pickahead::sim

@@ -1,0 +1,125 @@
+#pragma once
+// The MuJoCo side of SimRobot: model and data, sleeping objects, stepping with blow-up detection and
+// the scripted gripper motions (internal to the sim module).
+
+#include <mujoco/mujoco.h>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pickahead/sim/sim_robot.hpp"
+
+namespace pickahead::sim {
+
+// Loads the generated MJCF text; throws std::runtime_error with MuJoCo's message.
+mjModel* load_model_from_string(const std::string& xml);
+
+// Where a grasped object is released: the same place relative to the other bin, but well inside its walls,
+// so that an object hanging out of the fingers does not land on a wall.
+std::array<double, 2> drop_point(const BinGeometry& from, const BinGeometry& to, double x, double y);
+
+struct SimRobot::World {
+  mjModel* model = nullptr;
+  mjData* data = nullptr;
+  std::vector<ObjectSpec> objects;
+  std::vector<int> object_body, object_qpos, object_dof;
+  int gripper_body = -1;
+  int gripper_qpos[4] = {}, gripper_dof[4] = {}, finger_qpos[2] = {}, finger_dof[2] = {};
+  int act_xyz_a[4] = {}, act_finger[2] = {};
+  double gripper_mass_kg = 0.0;
+  std::vector<bool> camera_groups;
+
+  // Sleeping objects (like the islands of later MuJoCo versions): an object at rest away from the action
+  // is held in place and collides only with awake geoms, so a resting pile costs no constraint rows.
+  // It wakes as soon as the gripper or a moving object touches it.
+  std::vector<char> asleep;
+  std::vector<double> sleep_qpos;  // 7 per object
+  std::vector<int> geom_object;    // object index of each geom, -1 for others
+  std::vector<int> object_geom_begin, object_geom_end;
+
+  // State at the start of an action, for recovery from a blow-up.
+  std::vector<double> saved_qpos, saved_qvel, saved_ctrl;
+  double saved_time = 0.0;
+  std::vector<char> saved_asleep;         // which objects slept, and where
+  std::vector<double> saved_sleep_qpos;
+
+  World() = default;
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+  ~World();
+
+  int joint(const char* name) const;
+  int actuator(const char* name) const;
+
+  void save();
+  // Back to the saved state, sleepers included, with the objects at rest. In one novel scene a thin rod
+  // spun about its own axis at 207 rad/s (just above the blow-up bound) when an action began; restoring
+  // that velocity made the first step of every later action blow up again (33 resets in a row). Objects
+  // are meant to rest between actions, so the restore stops them.
+  void restore();
+
+  static constexpr int awake_contype = 1, awake_conaffinity = 3, asleep_contype = 2, asleep_conaffinity = 0;
+
+  void set_asleep(std::size_t i, bool sleep);
+  void wake_all();
+  double object_speed(std::size_t i) const;
+  // Puts to sleep the objects at rest farther than `radius` from every point in `centers` (x, y pairs).
+  void sleep_far_from(const std::vector<std::array<double, 2>>& centers, double radius, double rest_speed);
+  // Objects slower than rest_speed now (1) or not (0).
+  std::vector<std::uint8_t> slow_objects(double rest_speed) const;
+  // Puts to sleep every object at rest that the gripper does not hold. Objects linked to the gripper by
+  // a chain of contacts (what it holds, and whatever lies on that) stay awake, so nothing sleeps in the
+  // air. Once the gripper has lifted out of a pile, the pile's objects near the grasp need no simulating
+  // unless something moving touches them (step() wakes them then): carrying over a bin of 40 cubes
+  // costs about half as much per step. slow_before: slow_objects() some steps earlier; an object must
+  // be slow at both times (not at the top of a bounce, as in settle()).
+  void sleep_all_but_held(double rest_speed, const std::vector<std::uint8_t>& slow_before);
+
+  // One physics step with the gripper's gravity compensated by hand (MuJoCo 2.2.2 has no gravcomp).
+  // Returns false on a blow-up.
+  bool step(const PhysicsConfig& physics);
+
+  double gripper_q(int k) const { return data->qpos[gripper_qpos[k]]; }
+  double opening() const { return data->qpos[finger_qpos[0]] + data->qpos[finger_qpos[1]]; }
+
+  // Kinematic placement of the empty gripper (never used while it holds an object).
+  void teleport_gripper(double x, double y, double z, double a, double finger_q);
+  bool gripper_touches_anything() const;
+  bool object_outside_bins(int i, const std::vector<BinGeometry>& bins) const;
+};
+
+// Thrown by the stepper when the physics blows up; the action is then undone.
+struct BlowUp {};
+
+class Stepper {
+ public:
+  Stepper(SimRobot::World& world, const PhysicsConfig& physics, long long& steps)
+      : w_(world), m_(world.model), d_(world.data), physics_(physics), steps_(steps) {}
+
+  void run(double seconds);
+  void once();
+
+  // In `seconds`, puts to sleep the objects that are slow then and now and not held (sleep_all_but_held).
+  // A pause this long tells resting objects from ones that just begin to tip over (a 0.01 s pause let
+  // one sleep that then fell 4 mm when woken).
+  void sleep_resting_objects_in(double seconds);
+
+  // Moves the position targets of actuators `act` (with joint qpos addresses `qpos`) linearly to `goal`
+  // at `speed`, then waits until the joints are within `tolerance` of it, for at most `max_wait_s`
+  // (a gripper blocked by an object never gets there).
+  void move(const int* act, const int* qpos, const double* goal, int n, double speed, double tolerance = 0.002,
+            double max_wait_s = 0.04);
+
+ private:
+  SimRobot::World& w_;
+  const mjModel* m_;
+  mjData* d_;
+  const PhysicsConfig& physics_;
+  long long& steps_;
+  int sleep_countdown_ = 0;  // steps until sleep_resting_objects_in acts; 0 = nothing pending
+  std::vector<std::uint8_t> slow_before_;
+};
+
+}  // namespace pickahead::sim

@@ -1,3 +1,3 @@
-add_library(pickahead_sim sim_config.cpp object_sets.cpp scene_xml.cpp depth_renderer.cpp sim_world.cpp sim_robot.cpp)
+add_library(pickahead_sim sim_config.cpp object_sets.cpp scene_xml.cpp depth_renderer.cpp contact_filter.cpp sim_world.cpp sim_robot.cpp)
 add_library(pickahead::sim ALIAS pickahead_sim)
 target_link_libraries(pickahead_sim PUBLIC pickahead::robot PRIVATE mujoco::mujoco pickahead_warnings)

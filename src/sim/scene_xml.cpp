@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "contact_filter.hpp"
+
 namespace pickahead::sim {
 
 namespace {
@@ -51,6 +53,10 @@ std::vector<BinGeometry> bin_layout(const SceneConfig& scene) {
   return bins;
 }
 
+int scene_body_count(std::size_t object_count) {
+  return static_cast<int>(object_count) + 4;  // world, objects, gripper, two fingers
+}
+
 std::string scene_xml(const SimConfig& config, const std::vector<ObjectSpec>& objects) {
   const auto& physics = config.physics;
   using G = GripperGeometry;
@@ -61,14 +67,15 @@ std::string scene_xml(const SimConfig& config, const std::vector<ObjectSpec>& ob
     << "  <option timestep=\"" << fmt(physics.timestep_s) << "\" cone=\"" << physics.cone << "\" impratio=\""
     << fmt(physics.impratio) << "\" solver=\"" << physics.solver << "\" iterations=\"" << physics.solver_iterations
     << "\" tolerance=\"" << fmt(physics.solver_tolerance) << "\"/>\n"
-    << "  <size njmax=\"1500\" nconmax=\"400\"/>\n"
+    // userdata: one sleep flag per body (contact_filter.hpp).
+    << "  <size njmax=\"1500\" nconmax=\"400\" nuserdata=\"" << scene_body_count(objects.size()) << "\"/>\n"
     << "  <default>\n"
     << "    <geom condim=\"4\" friction=\"" << fmt(physics.object_friction) << " 0.005 0.0001\"/>\n"
     << "    <default class=\"finger\">\n"
     // Stiff finger contacts: default soft contacts let fingers sink into light objects.
     << "      <geom condim=\"4\" friction=\"" << fmt(physics.finger_friction)
     << " 0.01 0.0001\" solref=\"" << fmt(2 * physics.timestep_s) << " 1\" solimp=\"0.95 0.99 0.001\" solmix=\"100\" group=\""
-    << group_gripper << "\" rgba=\"0.3 0.3 0.3 1\"/>\n"
+    << group_gripper << "\" conaffinity=\"" << conaffinity_touching_sleepers << "\" rgba=\"0.3 0.3 0.3 1\"/>\n"
     << "    </default>\n"
     << "  </default>\n";
 
@@ -118,7 +125,8 @@ std::string scene_xml(const SimConfig& config, const std::vector<ObjectSpec>& ob
         x << " size=\"" << vec(g.size.data(), n) << "\"";
       }
       x << " pos=\"" << vec(g.pos.data(), 3) << "\" quat=\"" << vec(g.quat.data(), 4) << "\" density=\""
-        << fmt(o.density_kg_per_m3) << "\" group=\"" << group_objects << "\" rgba=\"" << vec(o.rgba.data(), 4)
+        << fmt(o.density_kg_per_m3) << "\" group=\"" << group_objects << "\" contype=\"" << contact_bit_awake
+        << "\" conaffinity=\"" << conaffinity_touching_sleepers << "\" rgba=\"" << vec(o.rgba.data(), 4)
         << "\"/>\n";
     }
     x << "    </body>\n";
@@ -132,7 +140,8 @@ std::string scene_xml(const SimConfig& config, const std::vector<ObjectSpec>& ob
     << "      <joint name=\"gz\" type=\"slide\" axis=\"0 0 1\" damping=\"80\"/>\n"
     << "      <joint name=\"ga\" type=\"hinge\" axis=\"0 0 1\" damping=\"0.3\"/>\n"
     << "      <geom name=\"palm\" type=\"box\" size=\"0.06 0.015 0.02\" pos=\"0 0 " << fmt(palm_z) << "\" mass=\""
-    << fmt(palm_mass_kg) << "\" group=\"" << group_gripper << "\" rgba=\"0.9 0.9 0.9 1\"/>\n";
+    << fmt(palm_mass_kg) << "\" group=\"" << group_gripper << "\" conaffinity=\"" << conaffinity_touching_sleepers
+    << "\" rgba=\"0.9 0.9 0.9 1\"/>\n";
   for (const int side : {-1, 1}) {
     const char* name = side < 0 ? "fl" : "fr";
     x << "      <body name=\"finger_" << name << "\">\n"

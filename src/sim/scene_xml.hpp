@@ -20,6 +20,8 @@ inline constexpr double palm_mass_kg = 0.6;
 inline constexpr double finger_mass_kg = 0.05;
 
 std::vector<BinGeometry> bin_layout(const SceneConfig& scene);
+// Bodies of the scene with `object_count` objects, the world body included.
+int scene_body_count(std::size_t object_count);
 // Object bodies are named "object<i>", gripper joints gx, gy, gz, ga, finger joints fl, fr.
 std::string scene_xml(const SimConfig& config, const std::vector<ObjectSpec>& objects);
 

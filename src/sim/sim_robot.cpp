@@ -73,20 +73,16 @@ void SimRobot::rebuild(const std::vector<ObjectSpec>& objects) {
     w.finger_dof[k] = w.model->jnt_dofadr[j];
     w.act_finger[k] = w.actuator(finger_actuators[k]);
   }
-  w.asleep.assign(objects.size(), 0);
+  if (w.model->nuserdata != w.model->nbody) {
+    throw std::logic_error("the generated scene has no sleep flag per body (scene_body_count is out of date)");
+  }
   w.sleep_qpos.assign(7 * objects.size(), 0.0);
   w.geom_object.assign(static_cast<std::size_t>(w.model->ngeom), -1);
   for (std::size_t i = 0; i < objects.size(); ++i) {
-    w.object_geom_begin.push_back(w.model->body_geomadr[w.object_body[i]]);
-    w.object_geom_end.push_back(w.object_geom_begin.back() + w.model->body_geomnum[w.object_body[i]]);
-    for (int g = w.object_geom_begin[i]; g < w.object_geom_end[i]; ++g) {
+    const int begin = w.model->body_geomadr[w.object_body[i]];
+    for (int g = begin; g < begin + w.model->body_geomnum[w.object_body[i]]; ++g) {
       w.geom_object[static_cast<std::size_t>(g)] = static_cast<int>(i);
-      w.model->geom_contype[g] = World::awake_contype;
-      w.model->geom_conaffinity[g] = World::awake_conaffinity;
     }
-  }
-  for (int g = 0; g < w.model->ngeom; ++g) {
-    if (w.model->geom_group[g] == group_gripper) w.model->geom_conaffinity[g] = World::awake_conaffinity;
   }
   w.gripper_body = mj_name2id(w.model, mjOBJ_BODY, "gripper");
   w.gripper_mass_kg = w.model->body_subtreemass[w.gripper_body];
@@ -98,7 +94,7 @@ void SimRobot::rebuild(const std::vector<ObjectSpec>& objects) {
 double SimRobot::settle_all_awake() {
   auto& w = *world_;
   const std::vector<ObjectState> before = objects();
-  const std::vector<char> slept = w.asleep;
+  const std::vector<char> slept = w.sleep_flags();
   w.wake_all();
   settle();
   const std::vector<ObjectState> after = objects();
@@ -136,7 +132,7 @@ void SimRobot::settle() {
         const bool slow = speed < config_.physics.settle_speed_m_per_s;
         if (slow && slow_before[i]) w.set_asleep(i, true);
         slow_before[i] = slow;
-        if (!w.asleep[i]) fastest = std::max(fastest, speed);
+        if (!w.is_asleep(i)) fastest = std::max(fastest, speed);
       }
       if (fastest < config_.physics.settle_speed_m_per_s && s > 0) return;
       for (int i = 0; i < check_every; ++i) stepper.once();
@@ -301,6 +297,13 @@ std::vector<ObjectState> SimRobot::objects() const {
 int SimRobot::objects_in_bin(int bin_index) const {
   const auto states = objects();
   return static_cast<int>(std::count_if(states.begin(), states.end(), [&](const auto& s) { return s.bin == bin_index; }));
+}
+
+std::vector<unsigned char> SimRobot::model_bytes() const {
+  const mjModel* model = world_->model;
+  std::vector<unsigned char> bytes(static_cast<std::size_t>(mj_sizeModel(model)));
+  mj_saveModel(model, nullptr, bytes.data(), static_cast<int>(bytes.size()));
+  return bytes;
 }
 
 // ---------------------------------------------------------------------------------------------------

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "contact_filter.hpp"
 #include "scene_xml.hpp"
 
 namespace pickahead::sim {
@@ -16,13 +17,15 @@ namespace {
 
 constexpr double gravity_m_per_s2 = 9.81;
 
-// MuJoCo reports errors through a global callback; turn them into exceptions on this thread and keep
-// warnings out of MUJOCO_LOG.TXT (blow-ups are detected from mjData's warning counters instead).
+// MuJoCo's callbacks are global, set once before any model exists. Errors become exceptions on the
+// calling thread; warnings stay out of MUJOCO_LOG.TXT (blow-ups are detected from mjData's warning
+// counters instead); contacts honour the sleep flags of each mjData.
 void install_mujoco_handlers() {
   static std::once_flag once;
   std::call_once(once, [] {
     mju_user_error = [](const char* message) { throw std::runtime_error(std::string("MuJoCo error: ") + message); };
     mju_user_warning = [](const char*) {};
+    mjcb_contactfilter = sleep_aware_contact_filter;
   });
 }
 
@@ -57,7 +60,8 @@ std::array<double, 2> drop_point(const BinGeometry& from, const BinGeometry& to,
 
 SimRobot::World::~World() {
   if (data != nullptr) mj_deleteData(data);
-  if (model != nullptr) mj_deleteModel(model);
+  // The model is constant while it lives; only MuJoCo's deleter wants it mutable.
+  if (model != nullptr) mj_deleteModel(const_cast<mjModel*>(model));
 }
 
 int SimRobot::World::joint(const char* name) const {
@@ -77,7 +81,7 @@ void SimRobot::World::save() {
   saved_qvel.assign(data->qvel, data->qvel + model->nv);
   saved_ctrl.assign(data->ctrl, data->ctrl + model->nu);
   saved_time = data->time;
-  saved_asleep = asleep;
+  saved_asleep = sleep_flags();
   saved_sleep_qpos = sleep_qpos;
 }
 
@@ -96,13 +100,17 @@ void SimRobot::World::restore() {
   for (auto& w : data->warning) w.number = 0;
 }
 
+bool SimRobot::World::is_asleep(std::size_t i) const { return body_asleep(model, data, object_body[i]); }
+
+std::vector<char> SimRobot::World::sleep_flags() const {
+  std::vector<char> flags(objects.size(), 0);
+  for (std::size_t i = 0; i < objects.size(); ++i) flags[i] = is_asleep(i) ? 1 : 0;
+  return flags;
+}
+
 void SimRobot::World::set_asleep(std::size_t i, bool sleep) {
-  if (static_cast<bool>(asleep[i]) == sleep) return;
-  asleep[i] = sleep;
-  for (int g = object_geom_begin[i]; g < object_geom_end[i]; ++g) {
-    model->geom_contype[g] = sleep ? asleep_contype : awake_contype;
-    model->geom_conaffinity[g] = sleep ? asleep_conaffinity : awake_conaffinity;
-  }
+  if (is_asleep(i) == sleep) return;
+  set_body_asleep(data, object_body[i], sleep);
   if (sleep) {
     std::copy(data->qpos + object_qpos[i], data->qpos + object_qpos[i] + 7, sleep_qpos.begin() + 7 * i);
     std::fill(data->qvel + object_dof[i], data->qvel + object_dof[i] + 6, 0.0);
@@ -167,7 +175,7 @@ bool SimRobot::World::step(const PhysicsConfig& physics) {
   data->qfrc_applied[gripper_dof[2]] = gripper_mass_kg * gravity_m_per_s2;
   mj_step(model, data);
   for (std::size_t i = 0; i < objects.size(); ++i) {
-    if (!asleep[i]) continue;
+    if (!is_asleep(i)) continue;
     std::copy(sleep_qpos.begin() + 7 * i, sleep_qpos.begin() + 7 * i + 7, data->qpos + object_qpos[i]);
     std::fill(data->qvel + object_dof[i], data->qvel + object_dof[i] + 6, 0.0);
   }
@@ -176,10 +184,11 @@ bool SimRobot::World::step(const PhysicsConfig& physics) {
     const int g1 = data->contact[c].geom1, g2 = data->contact[c].geom2;
     const int o1 = geom_object[g1], o2 = geom_object[g2];
     for (const auto& [sleeper, other_geom, other] : {std::tuple{o1, g2, o2}, std::tuple{o2, g1, o1}}) {
-      if (sleeper < 0 || !asleep[sleeper]) continue;
+      if (sleeper < 0 || !is_asleep(static_cast<std::size_t>(sleeper))) continue;
       const bool gripper = model->geom_group[other_geom] == group_gripper;
-      const bool moving = other >= 0 && !asleep[other] && object_speed(other) > physics.settle_speed_m_per_s;
-      if (gripper || moving) set_asleep(sleeper, false);
+      const bool moving = other >= 0 && !is_asleep(static_cast<std::size_t>(other)) &&
+                          object_speed(static_cast<std::size_t>(other)) > physics.settle_speed_m_per_s;
+      if (gripper || moving) set_asleep(static_cast<std::size_t>(sleeper), false);
     }
   }
   if (data->warning[mjWARN_BADQACC].number > 0 || data->warning[mjWARN_BADQPOS].number > 0 ||

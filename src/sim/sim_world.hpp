@@ -21,7 +21,7 @@ mjModel* load_model_from_string(const std::string& xml);
 std::array<double, 2> drop_point(const BinGeometry& from, const BinGeometry& to, double x, double y);
 
 struct SimRobot::World {
-  mjModel* model = nullptr;
+  const mjModel* model = nullptr;  // constant once loaded; what changes is in `data`
   mjData* data = nullptr;
   std::vector<ObjectSpec> objects;
   std::vector<int> object_body, object_qpos, object_dof;
@@ -33,11 +33,10 @@ struct SimRobot::World {
 
   // Sleeping objects (like the islands of later MuJoCo versions): an object at rest away from the action
   // is held in place and collides only with awake geoms, so a resting pile costs no constraint rows.
-  // It wakes as soon as the gripper or a moving object touches it.
-  std::vector<char> asleep;
+  // It wakes as soon as the gripper or a moving object touches it. Whether it sleeps is a flag in
+  // data->userdata (contact_filter.hpp).
   std::vector<double> sleep_qpos;  // 7 per object
   std::vector<int> geom_object;    // object index of each geom, -1 for others
-  std::vector<int> object_geom_begin, object_geom_end;
 
   // State at the start of an action, for recovery from a blow-up.
   std::vector<double> saved_qpos, saved_qvel, saved_ctrl;
@@ -60,8 +59,8 @@ struct SimRobot::World {
   // are meant to rest between actions, so the restore stops them.
   void restore();
 
-  static constexpr int awake_contype = 1, awake_conaffinity = 3, asleep_contype = 2, asleep_conaffinity = 0;
-
+  bool is_asleep(std::size_t i) const;
+  std::vector<char> sleep_flags() const;  // is_asleep of every object
   void set_asleep(std::size_t i, bool sleep);
   void wake_all();
   double object_speed(std::size_t i) const;

@@ -135,35 +135,20 @@ TEST(SimGrasp, TwoCubesSideBySideArePickedTogether) {
 // After a grasp the objects at rest that the gripper does not hold sleep (cheaper carrying). Woken and
 // settled, none of them moves: nothing was frozen in the air or in the middle of falling over.
 TEST(SimGrasp, ObjectsLeftInAPileRestWhereTheySleep) {
-  SimConfig config;
-  config.scene.object_set = "blocks";
-  config.scene.object_count = 40;
-  config.seed = 5;
-  SimRobot robot(config);
-  const BinGeometry b = robot.bin(0);
+  SimRobot robot(pile_config("blocks", 40, 5));
   int grasps = 0;
   int picked = 0;
   double largest = 0.0;
   for (int attempt = 0; attempt < 40 && grasps < 12; ++attempt) {
-    // The highest cube whose grasp clears the walls, at its centre and yaw.
-    const auto objects = robot.objects();
-    Action best;
-    double best_z = -1.0;
-    for (const auto& o : objects) {
-      if (o.bin != 0 || o.z <= best_z) continue;
-      const Action action = action_at(robot, 0, o.x, o.y, o.yaw, Primitive::grasp_050);
-      if (fingers_hit_wall(action, b)) continue;
-      best = action;
-      best_z = o.z;
-    }
-    if (best_z < 0.0) break;
-    const Outcome outcome = robot.execute(best);
+    const auto best = grasp_highest_object(robot, 0, Primitive::grasp_050);
+    if (!best) break;
+    const Outcome outcome = robot.execute(*best);
     ASSERT_FALSE(outcome.physics_reset) << "grasp " << grasps;
     ++grasps;
     picked += outcome.reward > 0.0;
     const double moved = robot.settle_all_awake();
     largest = std::max(largest, moved);
-    EXPECT_LT(moved, 0.002) << "grasp " << grasps << " at " << describe(best.pose);
+    EXPECT_LT(moved, 0.002) << "grasp " << grasps << " at " << describe(best->pose);
   }
   RecordProperty("largest_displacement_mm", std::to_string(1000 * largest));
   EXPECT_GE(grasps, 10);

@@ -69,6 +69,8 @@ class SimRobot final : public Robot {
   // Throws std::out_of_range for a bad index.
   void set_object_velocity(std::size_t index, const std::array<double, 6>& velocity);
   int objects_in_bin(int bin) const;
+  // MuJoCo's model in its binary file format (mj_saveModel): tests check that acting leaves it constant.
+  std::vector<unsigned char> model_bytes() const;
   const SimStatistics& statistics() const { return statistics_; }
   const SimConfig& config() const { return config_; }
 

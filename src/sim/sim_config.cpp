@@ -58,6 +58,7 @@ SimConfig SimConfig::from_json(const nlohmann::json& json) {
     r.read("object_friction", p.object_friction, 0.05, 3.0);
     r.read("finger_friction", p.finger_friction, 0.05, 3.0);
     r.read("max_object_speed_m_per_s", p.max_object_speed_m_per_s, 1.0, 1000.0);
+    r.read("max_object_angular_speed_rad_per_s", p.max_object_angular_speed_rad_per_s, 1.0, 10000.0);
     r.read("descend_speed_m_per_s", p.descend_speed_m_per_s, 0.01, 5.0);
     r.read("lift_speed_m_per_s", p.lift_speed_m_per_s, 0.01, 5.0);
     r.read("carry_speed_m_per_s", p.carry_speed_m_per_s, 0.01, 5.0);

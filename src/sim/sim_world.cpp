@@ -195,8 +195,12 @@ bool SimRobot::World::step(const PhysicsConfig& physics) {
       data->warning[mjWARN_BADQVEL].number > 0) {
     return false;
   }
-  for (int i = 0; i < model->nv; ++i) {
-    if (!(std::abs(data->qvel[i]) < physics.max_object_speed_m_per_s * 10)) return false;  // angular: 10x
+  // An object's free joint holds its linear velocity (m/s), then its angular one (rad/s). The gripper's
+  // joints are actuated and damped; if it blows up, so do the objects it touches (or MuJoCo warns).
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    const double* v = data->qvel + object_dof[i];
+    if (!(std::hypot(v[0], v[1], v[2]) < physics.max_object_speed_m_per_s)) return false;
+    if (!(std::hypot(v[3], v[4], v[5]) < physics.max_object_angular_speed_rad_per_s)) return false;
   }
   return true;
 }

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -166,7 +167,7 @@ TEST(SimRecovery, ABlowUpIsUndoneWithTheObjectsAtRest) {
   robot.place_objects(0, {{make_object("block", rng), b.center_x_m - 0.04, b.center_y_m - 0.08, 0.0},
                           {make_object("block", rng), b.center_x_m + 0.02, b.center_y_m + 0.06, 0.3}});
   const auto before = robot.objects();
-  const double bound_rad_per_s = 10 * config.physics.max_object_speed_m_per_s;
+  const double bound_rad_per_s = config.physics.max_object_angular_speed_rad_per_s;
   robot.set_object_velocity(0, {0, 0, 0, 0, 0, 1.25 * bound_rad_per_s});
   const Action grasp = action_at(robot, 0, before[1].x, before[1].y, before[1].yaw, Primitive::grasp_050);
   const Outcome blown = robot.execute(grasp);
@@ -185,6 +186,39 @@ TEST(SimRecovery, ABlowUpIsUndoneWithTheObjectsAtRest) {
   EXPECT_FALSE(again.physics_reset) << "the restore kept the spin";
   EXPECT_GT(again.reward, 0.5);
   EXPECT_THROW(robot.set_object_velocity(2, {}), std::out_of_range);
+}
+
+// The blow-up bounds are the configured ones, on the object's speed and on its rate of turn: a cube set
+// moving a quarter faster undoes the action, one a quarter slower does not.
+TEST(SimRecovery, TheBlowUpBoundsAreTheConfiguredOnes) {
+  SimConfig config = empty_scene_config();
+  config.physics.max_object_speed_m_per_s = 2.0;
+  config.physics.max_object_angular_speed_rad_per_s = 30.0;
+  SimRobot robot(config);
+  const BinGeometry b = robot.bin(0);
+  std::mt19937_64 rng(4);
+  struct Case {
+    const char* what;
+    std::array<double, 6> velocity;  // as set_object_velocity takes it
+    bool blows_up;
+  };
+  const Case cases[] = {
+      {"tossed up at 2.5 m/s", {0, 0, 2.5, 0, 0, 0}, true},
+      {"tossed up at 1.5 m/s", {0, 0, 1.5, 0, 0, 0}, false},
+      {"slid at 1.6 m/s along x and y (2.26 m/s)", {1.6, 1.6, 0, 0, 0, 0}, true},
+      // Spun while tossed up at 1 m/s: in the air, friction does not slow the turn (on the floor it took
+      // 2.5 rad/s off in the first step).
+      {"spun at 37.5 rad/s", {0, 0, 1.0, 0, 0, 37.5}, true},
+      {"spun at 22.5 rad/s", {0, 0, 1.0, 0, 0, 22.5}, false},
+  };
+  for (const Case& c : cases) {
+    robot.place_objects(0, {{make_object("block", rng), b.center_x_m - 0.04, b.center_y_m - 0.08, 0.0}});
+    robot.set_object_velocity(0, c.velocity);
+    // A grasp on the empty floor, away from the cube, which is simulated meanwhile.
+    const Outcome outcome =
+        robot.execute(action_at(robot, 0, b.center_x_m + 0.04, b.center_y_m + 0.08, 0.0, Primitive::grasp_050));
+    EXPECT_EQ(outcome.physics_reset, c.blows_up) << c.what;
+  }
 }
 
 }  // namespace

@@ -162,6 +162,8 @@ TEST(SimConfigJson, BadFieldsAreNamed) {
   m = config_error(R"({"physics": {"cone": "round"}})");
   EXPECT_TRUE(contains(m, "physics.cone")) << m;
   EXPECT_TRUE(contains(m, "round")) << m;
+  m = config_error(R"({"physics": {"max_object_angular_speed_rad_per_s": 0.5}})");
+  EXPECT_TRUE(contains(m, "physics.max_object_angular_speed_rad_per_s = 0.5 is outside")) << m;
   m = config_error(R"({"physics": {"solver": "Jacobi"}})");
   EXPECT_TRUE(contains(m, "physics.solver")) << m;
   m = config_error(R"({"camera": {"pixel_density_px_per_m": "high"}})");
@@ -188,10 +190,11 @@ TEST(SimConfigJson, BadFieldsAreNamed) {
 TEST(SimConfigJson, ReadsFieldsAndKeepsDefaults) {
   const SimConfig c = SimConfig::from_json(json::parse(
       R"({"scene": {"object_set": "novel", "object_count": 12}, "camera": {"sensor_model": true},
-          "time": {"image_s": 1.0}, "seed": 99})"));
+          "physics": {"max_object_angular_speed_rad_per_s": 50}, "time": {"image_s": 1.0}, "seed": 99})"));
   EXPECT_EQ(c.scene.object_set, "novel");
   EXPECT_EQ(c.scene.object_count, 12);
   EXPECT_TRUE(c.camera.sensor_model);
+  EXPECT_EQ(c.physics.max_object_angular_speed_rad_per_s, 50.0);
   EXPECT_EQ(c.time.image_s, 1.0);
   EXPECT_EQ(c.time.grasp_s, RobotTimeModel{}.grasp_s);
   EXPECT_EQ(c.seed, 99u);

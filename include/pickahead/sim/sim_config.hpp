@@ -52,7 +52,10 @@ struct PhysicsConfig {
   double solver_tolerance = 1e-5;
   double object_friction = 0.9;
   double finger_friction = 1.2;
-  double max_object_speed_m_per_s = 20.0;  // above this the step counts as a blow-up
+  // A step after which an object moves or turns faster than this counts as a blow-up: the action is
+  // undone. (A thin rod in a novel scene once spun about its own axis at 207 rad/s, numerically.)
+  double max_object_speed_m_per_s = 20.0;
+  double max_object_angular_speed_rad_per_s = 200.0;
   // Simulated motion speeds: shortened against the real robot to keep wall time low; the robot-time
   // model, not the simulated time, gives the time a real robot would need.
   double descend_speed_m_per_s = 0.8;

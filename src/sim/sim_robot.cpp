@@ -19,6 +19,7 @@ constexpr double park_x_m = 0.0, park_y_m = 0.6, park_z_m = 0.3;  // out of ever
 constexpr double finger_squeeze_m = -0.005;  // commanded past closed so the fingers keep squeezing
 constexpr double finger_rest_speed_m_per_s = 0.01;  // a closing finger slower than this has stopped
 constexpr double resting_check_s = 0.04;  // after the lift: objects slow at both ends of this pause sleep
+constexpr int settle_check_steps = 10;    // settle() looks at the objects' speeds this often
 
 double yaw_of_quat(const double* q) {
   return std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3]));
@@ -77,6 +78,7 @@ void SimRobot::rebuild(const std::vector<ObjectSpec>& objects) {
     throw std::logic_error("the generated scene has no sleep flag per body (scene_body_count is out of date)");
   }
   w.sleep_qpos.assign(7 * objects.size(), 0.0);
+  w.reported_lost.assign(objects.size(), 0);
   w.geom_object.assign(static_cast<std::size_t>(w.model->ngeom), -1);
   for (std::size_t i = 0; i < objects.size(); ++i) {
     const int begin = w.model->body_geomadr[w.object_body[i]];
@@ -89,6 +91,7 @@ void SimRobot::rebuild(const std::vector<ObjectSpec>& objects) {
   w.camera_groups = {true, true, false, false, false, false};
   world_ = std::move(world);
   world_->teleport_gripper(park_x_m, park_y_m, park_z_m, 0.0, GripperGeometry::max_opening_m / 2);
+  settled_by_last_action_ = false;
 }
 
 double SimRobot::settle_all_awake() {
@@ -97,6 +100,7 @@ double SimRobot::settle_all_awake() {
   const std::vector<char> slept = w.sleep_flags();
   w.wake_all();
   settle();
+  settled_by_last_action_ = false;
   const std::vector<ObjectState> after = objects();
   double largest = 0.0;
   for (std::size_t i = 0; i < before.size(); ++i) {
@@ -114,17 +118,22 @@ void SimRobot::set_object_velocity(std::size_t index, const std::array<double, 6
   }
   w.set_asleep(index, false);
   std::copy(velocity.begin(), velocity.end(), w.data->qvel + w.object_dof[index]);
+  settled_by_last_action_ = false;
 }
 
-void SimRobot::settle() {
+bool SimRobot::settle() {
   auto& w = *world_;
   Stepper stepper(w, config_.physics, statistics_.physics_steps);
-  const int check_every = 10;
+  const int check_every = settle_check_steps;
   std::vector<char> slow_before(w.objects.size(), 0);
   const int max_steps = static_cast<int>(config_.physics.settle_max_s / w.model->opt.timestep);
   w.save();
+  w.positions_before_last_steps.clear();
+  std::vector<double> positions_at_last_check;
   try {
     for (int s = 0; s < max_steps; s += check_every) {
+      if (s > 0) w.positions_before_last_steps.swap(positions_at_last_check);
+      positions_at_last_check = w.object_positions();
       // Objects slow at two checks in a row are at rest (not at the top of a bounce): they sleep.
       double fastest = 0.0;
       for (std::size_t i = 0; i < w.objects.size(); ++i) {
@@ -134,13 +143,16 @@ void SimRobot::settle() {
         slow_before[i] = slow;
         if (!w.is_asleep(i)) fastest = std::max(fastest, speed);
       }
-      if (fastest < config_.physics.settle_speed_m_per_s && s > 0) return;
+      if (fastest < config_.physics.settle_speed_m_per_s && s > 0) return true;
       for (int i = 0; i < check_every; ++i) stepper.once();
     }
   } catch (const BlowUp&) {
     w.restore();
     ++statistics_.physics_resets;
+    return false;
   }
+  w.positions_before_last_steps.swap(positions_at_last_check);
+  return true;
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -213,16 +225,29 @@ void SimRobot::drop_objects(int bin_index, ObjectSet set, int count) {
 
 void SimRobot::place_objects(int bin_index, const std::vector<Placement>& placements) {
   const BinGeometry b = bin(bin_index);
+  for (const auto& p : placements) {
+    if (!b.contains_xy(p.x, p.y)) {
+      throw std::invalid_argument("placement (" + std::to_string(p.x) + ", " + std::to_string(p.y) +
+                                  ") is outside bin " + std::to_string(bin_index));
+    }
+  }
+  place_objects(placements);
+}
+
+void SimRobot::place_objects(const std::vector<Placement>& placements) {
+  const auto bins = bin_layout(config_.scene);
+  for (const auto& p : placements) {
+    if (std::none_of(bins.begin(), bins.end(), [&](const BinGeometry& b) { return b.contains_xy(p.x, p.y); })) {
+      throw std::invalid_argument("placement (" + std::to_string(p.x) + ", " + std::to_string(p.y) +
+                                  ") is in no bin");
+    }
+  }
   std::vector<ObjectSpec> objects;
   for (const auto& p : placements) objects.push_back(p.object);
   rebuild(objects);
   auto& w = *world_;
   for (std::size_t i = 0; i < placements.size(); ++i) {
     const auto& p = placements[i];
-    if (!b.contains_xy(p.x, p.y)) {
-      throw std::invalid_argument("placement (" + std::to_string(p.x) + ", " + std::to_string(p.y) +
-                                  ") is outside bin " + std::to_string(bin_index));
-    }
     double* q = w.data->qpos + w.object_qpos[i];
     q[0] = p.x;
     q[1] = p.y;
@@ -262,11 +287,13 @@ int SimRobot::reset_lost_objects(int bin_index) {
   const auto bins = bin_layout(config_.scene);
   const BinGeometry& b = bins[static_cast<std::size_t>(bin_index)];
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  int lost = 0;
+  int reset = 0;
   for (std::size_t i = 0; i < w.objects.size(); ++i) {
     if (!w.object_outside_bins(static_cast<int>(i), bins)) continue;
     w.set_asleep(i, false);
-    ++lost;
+    ++reset;
+    if (w.reported_lost[i] == 0) ++statistics_.objects_lost;
+    w.reported_lost[i] = 0;
     const double r = w.objects[i].bounding_radius_m;
     double* q = w.data->qpos + w.object_qpos[i];
     q[0] = b.center_x_m + (unit(rng_) - 0.5) * (b.inner_size_x_m - 2 * r);
@@ -274,9 +301,18 @@ int SimRobot::reset_lost_objects(int bin_index) {
     q[2] = b.wall_height_m + r + 0.05;  // dropped back from above the walls
     for (int k = 0; k < 6; ++k) w.data->qvel[w.object_dof[i] + k] = 0;
   }
-  if (lost > 0) mj_forward(w.model, w.data);
-  statistics_.objects_lost += lost;
-  return lost;
+  if (reset > 0) mj_forward(w.model, w.data);
+  return reset;
+}
+
+void SimRobot::report_lost_objects() {
+  auto& w = *world_;
+  const auto bins = bin_layout(config_.scene);
+  for (std::size_t i = 0; i < w.objects.size(); ++i) {
+    if (w.reported_lost[i] != 0 || !w.object_outside_bins(static_cast<int>(i), bins)) continue;
+    w.reported_lost[i] = 1;
+    ++statistics_.objects_lost;
+  }
 }
 
 std::vector<ObjectState> SimRobot::objects() const {
@@ -349,7 +385,8 @@ OrthographicImage SimRobot::render_depth(int bin_index, bool sensor_model) {
 }
 
 OrthographicImage SimRobot::take_image(int bin_index) {
-  settle();
+  if (!settled_by_last_action_) settle();
+  settled_by_last_action_ = false;
   robot_time_s_ += config_.time.image_s;
   return render_depth(bin_index, config_.camera.sensor_model);
 }
@@ -386,8 +423,9 @@ Outcome SimRobot::execute(const Action& action) {
     w.sleep_far_from(centers, config_.physics.awake_radius_m, config_.physics.settle_speed_m_per_s);
   }
   const int lost_before = statistics_.objects_lost;
+  std::vector<char> carried;  // objects in the acting bin when a held grasp set off for the other one
   try {
-    outcome = is_grasp(action.primitive) ? execute_grasp(action) : execute_shift(action);
+    outcome = is_grasp(action.primitive) ? execute_grasp(action, carried) : execute_shift(action);
   } catch (const BlowUp&) {
     w.restore();
     ++statistics_.physics_resets;
@@ -411,6 +449,17 @@ Outcome SimRobot::execute(const Action& action) {
   }
   w.teleport_gripper(park_x_m, park_y_m, park_z_m, 0.0, GripperGeometry::max_opening_m / 2);
   reset_lost_objects(action.bin);
+  // Picks count objects at rest, so the settle that the next image needs happens here; take_image does
+  // not repeat it (the physics is the same as settling there). It costs no robot time.
+  const bool settled = settle();
+  settled_by_last_action_ = true;
+  if (!outcome.physics_reset && settled && !carried.empty()) {
+    const int target_bin = (action.bin + 1) % bin_count();
+    outcome.objects_moved_to_other_bin = w.count_resting_inside(carried, bin(target_bin), settle_check_steps,
+                                                                config_.physics.settle_speed_m_per_s);
+  }
+  // What left the bins while settling is reported with this action (the next one puts it back).
+  report_lost_objects();
   outcome.objects_lost = statistics_.objects_lost - lost_before;
   outcome.robot_time_s = config_.time.cost_of(action.primitive);
   robot_time_s_ += outcome.robot_time_s;
@@ -418,7 +467,7 @@ Outcome SimRobot::execute(const Action& action) {
 }
 
 
-Outcome SimRobot::execute_grasp(const Action& action) {
+Outcome SimRobot::execute_grasp(const Action& action, std::vector<char>& carried) {
   auto& w = *world_;
   const auto& physics = config_.physics;
   Stepper stepper(w, physics, statistics_.physics_steps);
@@ -460,19 +509,17 @@ Outcome SimRobot::execute_grasp(const Action& action) {
   if (!held) return outcome;
 
   // Carry to the same place relative to the other bin, and release.
-  const int target_bin = (action.bin + 1) % bin_count();
-  const BinGeometry from = bin(action.bin), to = bin(target_bin);
+  const BinGeometry from = bin(action.bin), to = bin((action.bin + 1) % bin_count());
   const std::vector<ObjectState> before = objects();
+  carried.assign(before.size(), 0);
+  for (std::size_t i = 0; i < before.size(); ++i) carried[i] = before[i].bin == action.bin ? 1 : 0;
   const auto drop = drop_point(from, to, pose.x, pose.y);
   const double carry[3] = {drop[0], drop[1], physics.lift_height_m};
-  // Release only once the arm has stopped: an object let go at speed flies out of the bin.
+  // Release once the arm is within 2 mm of the drop point: an object let go at speed flies out of the bin.
+  // (The arm may still be moving then: in one test a cube left the fingers at 0.5 m/s.)
   stepper.move(xyz_act, xyz_qpos, carry, 3, physics.carry_speed_m_per_s, 0.002, 0.1);
   for (int k = 0; k < 2; ++k) w.data->ctrl[w.act_finger[k]] = GripperGeometry::max_opening_m / 2;
   stepper.run(0.02);
-  const std::vector<ObjectState> after = objects();
-  for (std::size_t i = 0; i < after.size(); ++i) {
-    if (before[i].bin == action.bin && after[i].bin == target_bin) ++outcome.objects_moved_to_other_bin;
-  }
   return outcome;
 }
 

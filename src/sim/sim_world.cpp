@@ -238,6 +238,31 @@ bool SimRobot::World::object_outside_bins(int i, const std::vector<BinGeometry>&
   return true;
 }
 
+std::vector<double> SimRobot::World::object_positions() const {
+  std::vector<double> positions;
+  positions.reserve(3 * objects.size());
+  for (const int body : object_body) positions.insert(positions.end(), data->xpos + 3 * body, data->xpos + 3 * body + 3);
+  return positions;
+}
+
+int SimRobot::World::count_resting_inside(const std::vector<char>& candidates, const BinGeometry& bin, int steps,
+                                          double rest_speed) const {
+  const double max_displacement_m = rest_speed * steps * model->opt.timestep;
+  const std::vector<double> now = object_positions();
+  int count = 0;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const double* p = now.data() + 3 * i;
+    const bool inside = bin.contains_xy(p[0], p[1]) && p[2] < bin.wall_height_m;
+    bool resting = object_speed(i) < rest_speed;
+    if (positions_before_last_steps.size() == now.size()) {  // empty after a settle of no steps
+      const double* earlier = positions_before_last_steps.data() + 3 * i;
+      resting = resting || std::hypot(p[0] - earlier[0], p[1] - earlier[1], p[2] - earlier[2]) < max_displacement_m;
+    }
+    if (candidates[i] != 0 && inside && resting) ++count;
+  }
+  return count;
+}
+
 // ---------------------------------------------------------------------------------------------------
 // Stepper
 

@@ -57,8 +57,10 @@ struct Outcome {
   double reward = 0.0;
   bool refused_collision = false;  // the fingers would hit a bin wall: not executed
   double final_opening_m = 0.0;    // finger opening after the lift (grasps) or at the end (shifts)
-  int objects_moved_to_other_bin = 0;  // ground truth from the simulation, 0 on a real robot
-  int objects_lost = 0;                // objects that left the bins during the action and were reset
+  // Picks: objects a held grasp carried off that have come to rest inside the other bin (over its inner
+  // area, below its wall top). Ground truth from the simulation, 0 on a real robot.
+  int objects_moved_to_other_bin = 0;
+  int objects_lost = 0;                // objects that left the bins during the action (never picks)
   bool physics_reset = false;          // the simulation blew up and was restored to before the action
   double robot_time_s = 0.0;           // robot time this action cost
 };

@@ -21,7 +21,7 @@ struct EpisodeResult {
   int count = 0;
   std::uint64_t seed = 0;
   double duration_s = 0.0;
-  int picks = 0;            // objects that arrived in the other bin (ground truth)
+  int picks = 0;            // objects that came to rest in the other bin (ground truth)
   int grasp_attempts = 0;   // executed grasps
   int grasp_successes = 0;  // grasps the robot measured as holding an object
   int shifts = 0;

@@ -16,7 +16,7 @@ namespace pickahead::sim {
 // Counters of things that go wrong in a simulation; they are reported, never hidden.
 struct SimStatistics {
   int physics_resets = 0;   // blow-ups restored to the state before the action
-  int objects_lost = 0;     // objects that left the bins and were dropped back
+  int objects_lost = 0;     // objects that left the bins (each is dropped back at the next action)
   int refused_actions = 0;  // actions refused because the fingers would hit a bin wall
   long long physics_steps = 0;
 };
@@ -57,6 +57,8 @@ class SimRobot final : public Robot {
     double x = 0, y = 0, yaw = 0;
   };
   void place_objects(int bin, const std::vector<Placement>& placements);
+  // The same with each object in whichever bin contains its (x, y) (std::invalid_argument if none does).
+  void place_objects(const std::vector<Placement>& placements);
   // Drops `count` random objects of the set into `bin` (other objects are removed).
   void drop_objects(int bin, ObjectSet set, int count);
   std::vector<ObjectState> objects() const;
@@ -79,16 +81,23 @@ class SimRobot final : public Robot {
  private:
   void rebuild(const std::vector<ObjectSpec>& objects);
   OrthographicImage camera_geometry(int bin) const;  // image size, density, range and pose; no pixels
-  Outcome execute_grasp(const Action& action);
+  // `carried`: set to the objects in the acting bin when a held grasp sets off for the other bin.
+  Outcome execute_grasp(const Action& action, std::vector<char>& carried);
   Outcome execute_shift(const Action& action);
-  void settle();
+  // Steps until the awake objects rest, for at most physics.settle_max_s; false if it blew up (the world
+  // is then back as it was, objects stopped).
+  bool settle();
+  // Drops the objects outside the bins back into `bin`; returns how many. Counts them in
+  // statistics().objects_lost unless report_lost_objects already did.
   int reset_lost_objects(int bin);
+  void report_lost_objects();  // counts the objects that are outside the bins now
 
   SimConfig config_;
   std::unique_ptr<World> world_;
   std::mt19937_64 rng_;
   double robot_time_s_ = 0.0;
   SimStatistics statistics_;
+  bool settled_by_last_action_ = false;  // nothing has moved since execute() settled the world
 };
 
 }  // namespace pickahead::sim

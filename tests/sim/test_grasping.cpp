@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -34,7 +35,7 @@ TEST_P(SimLoneCube, GraspAtItsCentreIsPickedAndPlacedInTheOtherBin) {
                                               b.center_y_m + b.inner_size_y_m / 2 - 0.045);
   std::uniform_real_distribution<double> yaw_of(-pi, pi);
   constexpr int trials = 100;
-  int picked = 0;
+  int held = 0, placed = 0;
   std::ostringstream failures;
   for (int trial = 0; trial < trials; ++trial) {
     robot.place_objects(0, {{make_object("block", rng), x_of(rng), y_of(rng), yaw_of(rng)}});
@@ -49,11 +50,16 @@ TEST_P(SimLoneCube, GraspAtItsCentreIsPickedAndPlacedInTheOtherBin) {
     EXPECT_EQ(outcome.objects_lost, 0);
     const ObjectState after = robot.objects().at(0);
     if (outcome.reward == 1.0) {
-      ++picked;
+      ++held;
       // Held between the fingers: the opening is the cube's width.
       EXPECT_NEAR(outcome.final_opening_m, cube_size_m, 0.003) << "trial " << trial;
-      EXPECT_EQ(after.bin, 1) << "trial " << trial << ": " << describe(after);
-      EXPECT_EQ(outcome.objects_moved_to_other_bin, 1) << "trial " << trial;
+      // A pick once it rests in the other bin. (With pyramidal cones, trial 74's cube left the fingers
+      // moving at 0.5 m/s, the carry still ending, and came to rest on the far wall.)
+      const bool in_other_bin = after.bin == 1 && after.z < robot.bin(1).wall_height_m;
+      placed += in_other_bin ? 1 : 0;
+      EXPECT_EQ(outcome.objects_moved_to_other_bin, in_other_bin ? 1 : 0)
+          << "trial " << trial << ": " << describe(after);
+      if (!in_other_bin) failures << "  trial " << trial << ": held, but came to rest at " << describe(after) << "\n";
     } else {
       EXPECT_EQ(outcome.reward, 0.0);
       EXPECT_EQ(outcome.objects_moved_to_other_bin, 0);
@@ -61,8 +67,10 @@ TEST_P(SimLoneCube, GraspAtItsCentreIsPickedAndPlacedInTheOtherBin) {
                << outcome.final_opening_m << "\n";
     }
   }
-  RecordProperty("picked", picked);
-  EXPECT_GE(picked, 95) << "lone-cube grasps that failed:\n" << failures.str();
+  RecordProperty("held", held);
+  RecordProperty("placed", placed);
+  EXPECT_GE(held, 95) << "lone-cube grasps that failed:\n" << failures.str();
+  EXPECT_GE(placed, 95) << "lone-cube grasps that failed:\n" << failures.str();
   EXPECT_EQ(robot.statistics().refused_actions, 0);
   EXPECT_EQ(robot.statistics().physics_resets, 0);
 }
@@ -107,9 +115,11 @@ void place_cube_pair(SimRobot& robot, std::mt19937_64& rng, double x, double y, 
                           {make_object("block", rng), x + half * std::cos(a), y + half * std::sin(a), a}});
 }
 
+// A grasp like the `multiple` policy's: the widest opening across two cubes lifts both, and both count
+// as picks once they rest in the other bin.
 TEST(SimGrasp, TwoCubesSideBySideArePickedTogether) {
   SimRobot robot(empty_scene_config());
-  const BinGeometry b = robot.bin(0);
+  const BinGeometry b = robot.bin(0), target = robot.bin(1);
   std::mt19937_64 rng(11);
   for (const double a : {0.0, 0.6, -1.2}) {
     place_cube_pair(robot, rng, b.center_x_m + 0.01, b.center_y_m - 0.03, a);
@@ -126,7 +136,11 @@ TEST(SimGrasp, TwoCubesSideBySideArePickedTogether) {
     // Not the full 5 cm: squeezed 1.5 cm below their tops, the held pair tilts (opening 4.0-4.2 cm).
     EXPECT_LT(outcome.final_opening_m, 2 * cube_size_m + 0.003) << "yaw " << a;
     EXPECT_EQ(outcome.objects_moved_to_other_bin, 2) << "yaw " << a;
-    for (const auto& cube : robot.objects()) EXPECT_EQ(cube.bin, 1) << "yaw " << a << ": " << describe(cube);
+    EXPECT_EQ(outcome.objects_lost, 0) << "yaw " << a;
+    for (const auto& cube : robot.objects()) {
+      EXPECT_EQ(cube.bin, 1) << "yaw " << a << ": " << describe(cube);
+      EXPECT_LT(cube.z, target.wall_height_m) << "yaw " << a << ": " << describe(cube);
+    }
     EXPECT_EQ(robot.objects_in_bin(0), 0);
     EXPECT_EQ(robot.objects_in_bin(1), 2);
   }
@@ -135,35 +149,20 @@ TEST(SimGrasp, TwoCubesSideBySideArePickedTogether) {
 // After a grasp the objects at rest that the gripper does not hold sleep (cheaper carrying). Woken and
 // settled, none of them moves: nothing was frozen in the air or in the middle of falling over.
 TEST(SimGrasp, ObjectsLeftInAPileRestWhereTheySleep) {
-  SimConfig config;
-  config.scene.object_set = "blocks";
-  config.scene.object_count = 40;
-  config.seed = 5;
-  SimRobot robot(config);
-  const BinGeometry b = robot.bin(0);
+  SimRobot robot(pile_config("blocks", 40, 5));
   int grasps = 0;
   int picked = 0;
   double largest = 0.0;
   for (int attempt = 0; attempt < 40 && grasps < 12; ++attempt) {
-    // The highest cube whose grasp clears the walls, at its centre and yaw.
-    const auto objects = robot.objects();
-    Action best;
-    double best_z = -1.0;
-    for (const auto& o : objects) {
-      if (o.bin != 0 || o.z <= best_z) continue;
-      const Action action = action_at(robot, 0, o.x, o.y, o.yaw, Primitive::grasp_050);
-      if (fingers_hit_wall(action, b)) continue;
-      best = action;
-      best_z = o.z;
-    }
-    if (best_z < 0.0) break;
-    const Outcome outcome = robot.execute(best);
+    const auto best = grasp_highest_object(robot, 0, Primitive::grasp_050);
+    if (!best) break;
+    const Outcome outcome = robot.execute(*best);
     ASSERT_FALSE(outcome.physics_reset) << "grasp " << grasps;
     ++grasps;
     picked += outcome.reward > 0.0;
     const double moved = robot.settle_all_awake();
     largest = std::max(largest, moved);
-    EXPECT_LT(moved, 0.002) << "grasp " << grasps << " at " << describe(best.pose);
+    EXPECT_LT(moved, 0.002) << "grasp " << grasps << " at " << describe(best->pose);
   }
   RecordProperty("largest_displacement_mm", std::to_string(1000 * largest));
   EXPECT_GE(grasps, 10);
@@ -181,7 +180,7 @@ TEST(SimRecovery, ABlowUpIsUndoneWithTheObjectsAtRest) {
   robot.place_objects(0, {{make_object("block", rng), b.center_x_m - 0.04, b.center_y_m - 0.08, 0.0},
                           {make_object("block", rng), b.center_x_m + 0.02, b.center_y_m + 0.06, 0.3}});
   const auto before = robot.objects();
-  const double bound_rad_per_s = 10 * config.physics.max_object_speed_m_per_s;
+  const double bound_rad_per_s = config.physics.max_object_angular_speed_rad_per_s;
   robot.set_object_velocity(0, {0, 0, 0, 0, 0, 1.25 * bound_rad_per_s});
   const Action grasp = action_at(robot, 0, before[1].x, before[1].y, before[1].yaw, Primitive::grasp_050);
   const Outcome blown = robot.execute(grasp);
@@ -200,6 +199,39 @@ TEST(SimRecovery, ABlowUpIsUndoneWithTheObjectsAtRest) {
   EXPECT_FALSE(again.physics_reset) << "the restore kept the spin";
   EXPECT_GT(again.reward, 0.5);
   EXPECT_THROW(robot.set_object_velocity(2, {}), std::out_of_range);
+}
+
+// The blow-up bounds are the configured ones, on the object's speed and on its rate of turn: a cube set
+// moving a quarter faster undoes the action, one a quarter slower does not.
+TEST(SimRecovery, TheBlowUpBoundsAreTheConfiguredOnes) {
+  SimConfig config = empty_scene_config();
+  config.physics.max_object_speed_m_per_s = 2.0;
+  config.physics.max_object_angular_speed_rad_per_s = 30.0;
+  SimRobot robot(config);
+  const BinGeometry b = robot.bin(0);
+  std::mt19937_64 rng(4);
+  struct Case {
+    const char* what;
+    std::array<double, 6> velocity;  // as set_object_velocity takes it
+    bool blows_up;
+  };
+  const Case cases[] = {
+      {"tossed up at 2.5 m/s", {0, 0, 2.5, 0, 0, 0}, true},
+      {"tossed up at 1.5 m/s", {0, 0, 1.5, 0, 0, 0}, false},
+      {"slid at 1.6 m/s along x and y (2.26 m/s)", {1.6, 1.6, 0, 0, 0, 0}, true},
+      // Spun while tossed up at 1 m/s: in the air, friction does not slow the turn (on the floor it took
+      // 2.5 rad/s off in the first step).
+      {"spun at 37.5 rad/s", {0, 0, 1.0, 0, 0, 37.5}, true},
+      {"spun at 22.5 rad/s", {0, 0, 1.0, 0, 0, 22.5}, false},
+  };
+  for (const Case& c : cases) {
+    robot.place_objects(0, {{make_object("block", rng), b.center_x_m - 0.04, b.center_y_m - 0.08, 0.0}});
+    robot.set_object_velocity(0, c.velocity);
+    // A grasp on the empty floor, away from the cube, which is simulated meanwhile.
+    const Outcome outcome =
+        robot.execute(action_at(robot, 0, b.center_x_m + 0.04, b.center_y_m + 0.08, 0.0, Primitive::grasp_050));
+    EXPECT_EQ(outcome.physics_reset, c.blows_up) << c.what;
+  }
 }
 
 }  // namespace

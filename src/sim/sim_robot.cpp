@@ -128,12 +128,8 @@ bool SimRobot::settle() {
   std::vector<char> slow_before(w.objects.size(), 0);
   const int max_steps = static_cast<int>(config_.physics.settle_max_s / w.model->opt.timestep);
   w.save();
-  w.positions_before_last_steps.clear();
-  std::vector<double> positions_at_last_check;
   try {
     for (int s = 0; s < max_steps; s += check_every) {
-      if (s > 0) w.positions_before_last_steps.swap(positions_at_last_check);
-      positions_at_last_check = w.object_positions();
       // Objects slow at two checks in a row are at rest (not at the top of a bounce): they sleep.
       double fastest = 0.0;
       for (std::size_t i = 0; i < w.objects.size(); ++i) {
@@ -151,7 +147,6 @@ bool SimRobot::settle() {
     ++statistics_.physics_resets;
     return false;
   }
-  w.positions_before_last_steps.swap(positions_at_last_check);
   return true;
 }
 
@@ -455,8 +450,7 @@ Outcome SimRobot::execute(const Action& action) {
   settled_by_last_action_ = true;
   if (!outcome.physics_reset && settled && !carried.empty()) {
     const int target_bin = (action.bin + 1) % bin_count();
-    outcome.objects_moved_to_other_bin = w.count_resting_inside(carried, bin(target_bin), settle_check_steps,
-                                                                config_.physics.settle_speed_m_per_s);
+    outcome.objects_moved_to_other_bin = w.count_staying_inside(carried, bin(target_bin));
   }
   // What left the bins while settling is reported with this action (the next one puts it back).
   report_lost_objects();

@@ -245,20 +245,17 @@ std::vector<double> SimRobot::World::object_positions() const {
   return positions;
 }
 
-int SimRobot::World::count_resting_inside(const std::vector<char>& candidates, const BinGeometry& bin, int steps,
-                                          double rest_speed) const {
-  const double max_displacement_m = rest_speed * steps * model->opt.timestep;
+int SimRobot::World::count_staying_inside(const std::vector<char>& candidates, const BinGeometry& bin) const {
+  // After the settle most objects rest; some still roll or rock (a cylinder, a sphere, an object lying on
+  // a sleeper, whose contact velocity stays about 1.4 cm/s while it does not move). Below the wall top
+  // and slower than this, none can leave: from 1 cm below the top that takes sqrt(2 g 0.01 m) = 0.44 m/s.
+  constexpr double staying_speed_m_per_s = 0.1;
   const std::vector<double> now = object_positions();
   int count = 0;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     const double* p = now.data() + 3 * i;
     const bool inside = bin.contains_xy(p[0], p[1]) && p[2] < bin.wall_height_m;
-    bool resting = object_speed(i) < rest_speed;
-    if (positions_before_last_steps.size() == now.size()) {  // empty after a settle of no steps
-      const double* earlier = positions_before_last_steps.data() + 3 * i;
-      resting = resting || std::hypot(p[0] - earlier[0], p[1] - earlier[1], p[2] - earlier[2]) < max_displacement_m;
-    }
-    if (candidates[i] != 0 && inside && resting) ++count;
+    if (candidates[i] != 0 && inside && object_speed(i) < staying_speed_m_per_s) ++count;
   }
   return count;
 }

@@ -88,18 +88,13 @@ struct SimRobot::World {
   bool gripper_touches_anything() const;
   bool object_outside_bins(int i, const std::vector<BinGeometry>& bins) const;
   std::vector<double> object_positions() const;  // x, y, z of each body origin
-  // How many of the objects flagged in `candidates` rest in `bin`: inside its inner area, lower than its
-  // walls (body origin), and slower than rest_speed now or on average since positions_before_last_steps,
-  // `steps` steps ago. (An object lying on a sleeper keeps a contact velocity of about 1.4 cm/s from step
-  // to step while it does not move: the sleeper is put back every step.)
-  int count_resting_inside(const std::vector<char>& candidates, const BinGeometry& bin, int steps,
-                           double rest_speed) const;
+  // How many of the objects flagged in `candidates` are in `bin` to stay, after the settle: inside its
+  // inner area, lower than its walls (body origin), and too slow to get out over a wall.
+  int count_staying_inside(const std::vector<char>& candidates, const BinGeometry& bin) const;
 
   // Objects outside the bins already counted as lost, at the end of the action they left in; the reset
   // that puts them back does not count them again.
   std::vector<char> reported_lost;
-  // object_positions() settle_check_steps before the last settle ended (see count_resting_inside).
-  std::vector<double> positions_before_last_steps;
 };
 
 // Thrown by the stepper when the physics blows up; the action is then undone.

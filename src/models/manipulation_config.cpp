@@ -85,64 +85,6 @@ ManipulationModelConfig ManipulationModelConfig::tiny() {
   return config;
 }
 
-std::vector<std::string> config_differences(const ManipulationModelConfig& expected,
-                                            const ManipulationModelConfig& found) {
-  std::vector<std::string> differences;
-  // Compare through the JSON form, so that every field (present and future) is covered.
-  const nlohmann::json a = expected.to_json().flatten();
-  const nlohmann::json b = found.to_json().flatten();
-  for (const auto& [key, value] : a.items()) {
-    const std::string name = key.substr(1);  // "/conv_channels/conv3" -> "conv_channels/conv3"
-    std::string dotted = name;
-    std::replace(dotted.begin(), dotted.end(), '/', '.');
-    if (!b.contains(key)) {
-      differences.push_back(dotted + ": expected " + value.dump() + ", missing");
-    } else if (b.at(key) != value) {
-      differences.push_back(dotted + ": expected " + value.dump() + ", found " + b.at(key).dump());
-    }
-  }
-  return differences;
-}
-
-void ModelProvenance::write_to(nlohmann::json& json) const {
-  json["dataset_id"] = dataset_id;
-  json["training_command"] = training_command;
-  json["git_revision"] = git_revision;
-  json["created_at"] = created_at;
-  json["extra"] = extra;
-}
-
-void ModelProvenance::read_from(const nlohmann::json& json) {
-  const auto string_field = [&](const char* field, std::string& value) {
-    if (json.contains(field)) value = json.at(field).get<std::string>();
-  };
-  string_field("dataset_id", dataset_id);
-  string_field("training_command", training_command);
-  string_field("git_revision", git_revision);
-  string_field("created_at", created_at);
-  if (json.contains("extra")) extra = json.at("extra");
-}
-
-nlohmann::json ModelMetadata::to_json() const {
-  nlohmann::json json{{"config", config.to_json()}};
-  write_to(json);
-  return json;
-}
-
-ModelMetadata ModelMetadata::from_json(const nlohmann::json& json, const std::string& source) {
-  if (!json.is_object() || !json.contains("config")) {
-    throw std::runtime_error(source + ": model metadata has no \"config\" object");
-  }
-  ModelMetadata metadata;
-  try {
-    metadata.config = ManipulationModelConfig::from_json(json.at("config"));
-    metadata.read_from(json);
-  } catch (const std::exception& e) {
-    throw std::runtime_error(source + ": malformed model metadata: " + e.what());
-  }
-  return metadata;
-}
-
 float normalized_depth(float depth_m, double depth_min_m, double depth_max_m) {
   if (!(depth_m > 0.0f) || !std::isfinite(depth_m)) return 0.0f;  // no measurement
   const double value = (depth_max_m - depth_m) / (depth_max_m - depth_min_m);

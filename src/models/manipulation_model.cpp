@@ -12,9 +12,7 @@ namespace pickahead {
 
 namespace {
 
-// The format tag of a manipulation model file (model_archive.hpp).
-constexpr const char* format_tag = "pickahead.manipulation_model v1";
-constexpr const char* kind = "manipulation model";
+constexpr model_archive::Format file_format{"pickahead.manipulation_model v1", "manipulation model"};
 
 torch::nn::Conv2dImpl& conv_at(torch::nn::ModuleList& list, std::size_t i) {
   return *list[i]->as<torch::nn::Conv2dImpl>();
@@ -48,18 +46,6 @@ torch::Tensor dropout(const torch::Tensor& x, double rate) {
   if (rate <= 0.0) return x;
   const torch::Tensor mask = torch::rand_like(x).ge_(rate).mul_(1.0 / (1.0 - rate));
   return x * mask;
-}
-
-std::string join(const std::vector<std::string>& parts) {
-  std::string out;
-  for (const auto& p : parts) out += (out.empty() ? "" : "; ") + p;
-  return out;
-}
-
-// Opens the archive and reads and checks the pickahead entries.
-ModelMetadata open_model_archive(torch::serialize::InputArchive& archive, const std::string& path) {
-  const std::string text = model_archive::open(archive, path, format_tag, kind);
-  return ModelMetadata::from_json(parse_json(text, path + " (metadata)"), path);
 }
 
 }  // namespace
@@ -216,38 +202,19 @@ torch::Tensor windows_to_tensor(const std::vector<float>& windows) {
 }
 
 void save_manipulation_model(ManipulationModel& model, ModelMetadata metadata, const std::string& path) {
-  const auto differences = config_differences(model->config(), metadata.config);
-  if (!differences.empty()) {
-    throw std::runtime_error(path + ": metadata config is not the model's config: " + join(differences));
-  }
-  if (metadata.created_at.empty()) metadata.created_at = model_archive::utc_now_iso8601();
-  model_archive::save(*model, format_tag, metadata.to_json().dump(), path, kind);
+  model_archive::save_model(model, std::move(metadata), path, file_format);
 }
 
 ManipulationModel load_manipulation_model(const std::string& path, ModelMetadata* metadata) {
-  torch::serialize::InputArchive archive;
-  const ModelMetadata stored = open_model_archive(archive, path);
-  ManipulationModel model(stored.config);
-  model_archive::load_parameters(*model, archive, path, kind);
-  model->eval();
-  if (metadata != nullptr) *metadata = stored;
-  return model;
+  return model_archive::load_model<ManipulationModel>(path, file_format, metadata);
 }
 
 void load_manipulation_model_into(ManipulationModel& model, const std::string& path, ModelMetadata* metadata) {
-  torch::serialize::InputArchive archive;
-  const ModelMetadata stored = open_model_archive(archive, path);
-  const auto differences = config_differences(model->config(), stored.config);
-  if (!differences.empty()) {
-    throw std::runtime_error(path + ": model config does not match: " + join(differences));
-  }
-  model_archive::load_parameters(*model, archive, path, kind);
-  if (metadata != nullptr) *metadata = stored;
+  model_archive::load_model_into(model, path, file_format, metadata);
 }
 
 ModelMetadata read_model_metadata(const std::string& path) {
-  torch::serialize::InputArchive archive;
-  return open_model_archive(archive, path);
+  return model_archive::read_metadata<ModelMetadata>(path, file_format);
 }
 
 }  // namespace pickahead

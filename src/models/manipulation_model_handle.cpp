@@ -4,33 +4,21 @@
 
 #include <stdexcept>
 
+#include "model_handle_state.hpp"
 #include "pickahead/models/manipulation_model.hpp"
 
 namespace pickahead {
 
-struct ManipulationModelHandle::Impl {
-  ManipulationModel model;
-  ModelMetadata metadata;
+struct ManipulationModelHandle::Impl : model_handles::State<ManipulationModel, ModelMetadata> {
+  static constexpr const char* handle_name = "ManipulationModelHandle";
 };
 
-namespace {
-
-ManipulationModelHandle::Impl& checked(const std::shared_ptr<ManipulationModelHandle::Impl>& impl, const char* what) {
-  if (impl == nullptr) throw std::logic_error(std::string("ManipulationModelHandle::") + what + " on an empty handle");
-  return *impl;
-}
-
-}  // namespace
+using model_handles::checked;
 
 ManipulationModelHandle::ManipulationModelHandle(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 ManipulationModelHandle ManipulationModelHandle::create(const ManipulationModelConfig& config, std::uint64_t seed) {
-  torch::manual_seed(seed);
-  ManipulationModel model(config);
-  model->eval();
-  ModelMetadata metadata;
-  metadata.config = config;
-  return make_handle(std::move(model), std::move(metadata));
+  return model_handles::create<ManipulationModelHandle>(config, seed);
 }
 
 ManipulationModelHandle ManipulationModelHandle::load(const std::string& path) {
@@ -64,9 +52,8 @@ void ManipulationModelHandle::copy_weights_from(const ManipulationModelHandle& s
   const auto& from = checked(source.impl_, "copy_weights_from");
   const auto differences = config_differences(target.model->config(), from.model->config());
   if (!differences.empty()) {
-    std::string text;
-    for (const auto& d : differences) text += (text.empty() ? "" : "; ") + d;
-    throw std::invalid_argument("ManipulationModelHandle::copy_weights_from: the configs differ: " + text);
+    throw std::invalid_argument("ManipulationModelHandle::copy_weights_from: the configs differ: " +
+                                join_differences(differences));
   }
   torch::NoGradGuard no_grad;
   const auto copy_all = [](const std::vector<torch::Tensor>& to, const std::vector<torch::Tensor>& values) {
@@ -104,9 +91,7 @@ ManipulationModel& torch_module(const ManipulationModelHandle& handle) {
 }
 
 ManipulationModelHandle make_handle(ManipulationModel model, ModelMetadata metadata) {
-  metadata.config = model->config();
-  return ManipulationModelHandle(
-      std::make_shared<ManipulationModelHandle::Impl>(ManipulationModelHandle::Impl{std::move(model), std::move(metadata)}));
+  return model_handles::make<ManipulationModelHandle>(std::move(model), std::move(metadata));
 }
 
 }  // namespace pickahead

@@ -25,11 +25,12 @@ std::string utc_now_iso8601() {
 
 std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
 
-void save(const torch::nn::Module& module, const std::string& format_tag, const std::string& metadata_json,
-          const std::string& path, const std::string& kind) {
+void save(const torch::nn::Module& module, const Format& format, const std::string& metadata_json,
+          const std::string& path) {
+  const std::string kind = format.kind;
   torch::serialize::OutputArchive archive;
   module.save(archive);
-  archive.write(format_key, c10::IValue(format_tag));
+  archive.write(format_key, c10::IValue(std::string(format.tag)));
   archive.write(metadata_key, c10::IValue(metadata_json));
   const std::string temporary = path + ".tmp";
   try {
@@ -42,8 +43,9 @@ void save(const torch::nn::Module& module, const std::string& format_tag, const 
   if (error) throw std::runtime_error(path + ": cannot write " + kind + ": " + error.message());
 }
 
-std::string open(torch::serialize::InputArchive& archive, const std::string& path, const std::string& format_tag,
-                 const std::string& kind) {
+std::string open(torch::serialize::InputArchive& archive, const std::string& path, const Format& format) {
+  const std::string kind = format.kind;
+  const std::string format_tag = format.tag;
   if (!std::filesystem::is_regular_file(path)) {
     throw std::runtime_error(path + ": cannot read " + kind + ": no such file");
   }
@@ -53,13 +55,13 @@ std::string open(torch::serialize::InputArchive& archive, const std::string& pat
     throw std::runtime_error(path + ": not a pickahead " + kind + " (not a LibTorch archive: " +
                              first_line(e.what_without_backtrace()) + ")");
   }
-  c10::IValue format;
-  if (!archive.try_read(format_key, format) || !format.isString()) {
+  c10::IValue stored_format;
+  if (!archive.try_read(format_key, stored_format) || !stored_format.isString()) {
     throw std::runtime_error(path + ": not a pickahead " + kind + " (a LibTorch archive without a " + format_key +
                              " entry)");
   }
-  if (format.toStringRef() != format_tag) {
-    throw std::runtime_error(path + ": not a " + kind + ": the file is \"" + format.toStringRef() +
+  if (stored_format.toStringRef() != format_tag) {
+    throw std::runtime_error(path + ": not a " + kind + ": the file is \"" + stored_format.toStringRef() +
                              "\", expected \"" + format_tag + "\"");
   }
   c10::IValue metadata_text;
@@ -70,11 +72,11 @@ std::string open(torch::serialize::InputArchive& archive, const std::string& pat
 }
 
 void load_parameters(torch::nn::Module& module, torch::serialize::InputArchive& archive, const std::string& path,
-                     const std::string& kind) {
+                     const Format& format) {
   try {
     module.load(archive);
   } catch (const c10::Error& e) {
-    throw std::runtime_error(path + ": damaged " + kind + ": " + first_line(e.what_without_backtrace()));
+    throw std::runtime_error(path + ": damaged " + format.kind + ": " + first_line(e.what_without_backtrace()));
   }
 }
 

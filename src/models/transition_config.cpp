@@ -101,26 +101,6 @@ TransitionModelConfig TransitionModelConfig::tiny(TransitionArchitecture archite
   return config;
 }
 
-nlohmann::json TransitionMetadata::to_json() const {
-  nlohmann::json json{{"config", config.to_json()}};
-  write_to(json);
-  return json;
-}
-
-TransitionMetadata TransitionMetadata::from_json(const nlohmann::json& json, const std::string& source) {
-  if (!json.is_object() || !json.contains("config")) {
-    throw std::runtime_error(source + ": transition model metadata has no \"config\" object");
-  }
-  TransitionMetadata metadata;
-  try {
-    metadata.config = TransitionModelConfig::from_json(json.at("config"));
-    metadata.read_from(json);
-  } catch (const std::exception& e) {
-    throw std::runtime_error(source + ": malformed transition model metadata: " + e.what());
-  }
-  return metadata;
-}
-
 float transition_value(float depth_m, double depth_min_m, double depth_max_m) {
   if (!(depth_m > 0.0f)) return -1.0f;
   const double unit = std::clamp((depth_max_m - depth_m) / (depth_max_m - depth_min_m), 0.0, 1.0);

@@ -11,8 +11,7 @@ namespace pickahead {
 
 namespace {
 
-constexpr const char* format_tag = "pickahead.transition_model v1";
-constexpr const char* kind = "transition model";
+constexpr model_archive::Format file_format{"pickahead.transition_model v1", "transition model"};
 constexpr double leaky_slope = 0.2;  // pix2pix / BicycleGAN
 constexpr int kernel = 4;            // 4 x 4 convolutions with stride 2 and padding 1 halve the size
 
@@ -92,29 +91,6 @@ namespace {
 
 int level_width(const TransitionModelConfig& config, int level) {
   return config.generator_width * std::min(1 << level, 8);
-}
-
-std::vector<std::string> differences(const TransitionModelConfig& expected, const TransitionModelConfig& found) {
-  std::vector<std::string> out;
-  const auto a = expected.to_json();
-  const auto b = found.to_json();
-  for (const auto& [key, value] : a.items()) {
-    if (!b.contains(key) || b.at(key) != value) {
-      out.push_back(key + ": expected " + value.dump() + ", found " + (b.contains(key) ? b.at(key).dump() : "nothing"));
-    }
-  }
-  return out;
-}
-
-std::string join(const std::vector<std::string>& parts) {
-  std::string out;
-  for (const auto& p : parts) out += (out.empty() ? "" : "; ") + p;
-  return out;
-}
-
-TransitionMetadata open_archive(torch::serialize::InputArchive& archive, const std::string& path) {
-  const std::string text = model_archive::open(archive, path, format_tag, kind);
-  return TransitionMetadata::from_json(parse_json(text, path + " (metadata)"), path);
 }
 
 }  // namespace
@@ -245,112 +221,19 @@ torch::Tensor transition_windows_to_tensor(const std::vector<float>& windows) {
 }
 
 void save_transition_model(const TransitionModel& model, TransitionMetadata metadata, const std::string& path) {
-  const auto diff = differences(model->config(), metadata.config);
-  if (!diff.empty()) throw std::runtime_error(path + ": metadata config is not the model's config: " + join(diff));
-  if (metadata.created_at.empty()) metadata.created_at = model_archive::utc_now_iso8601();
-  model_archive::save(*model, format_tag, metadata.to_json().dump(), path, kind);
+  model_archive::save_model(model, std::move(metadata), path, file_format);
 }
 
 TransitionModel load_transition_model(const std::string& path, TransitionMetadata* metadata) {
-  torch::serialize::InputArchive archive;
-  const TransitionMetadata stored = open_archive(archive, path);
-  TransitionModel model(stored.config);
-  model_archive::load_parameters(*model, archive, path, kind);
-  model->eval();
-  if (metadata != nullptr) *metadata = stored;
-  return model;
+  return model_archive::load_model<TransitionModel>(path, file_format, metadata);
 }
 
 void load_transition_model_into(TransitionModel& model, const std::string& path, TransitionMetadata* metadata) {
-  torch::serialize::InputArchive archive;
-  const TransitionMetadata stored = open_archive(archive, path);
-  const auto diff = differences(model->config(), stored.config);
-  if (!diff.empty()) throw std::runtime_error(path + ": transition model config does not match: " + join(diff));
-  model_archive::load_parameters(*model, archive, path, kind);
-  if (metadata != nullptr) *metadata = stored;
-}
-
-// ---- handle ----
-
-struct TransitionModelHandle::Impl {
-  TransitionModel model;
-  TransitionMetadata metadata;
-};
-
-TransitionModelHandle::TransitionModelHandle(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
-
-TransitionModelHandle TransitionModelHandle::create(const TransitionModelConfig& config, std::uint64_t seed) {
-  torch::manual_seed(seed);
-  TransitionModel model(config);
-  model->eval();
-  TransitionMetadata metadata;
-  metadata.config = config;
-  return make_handle(model, metadata);
-}
-
-TransitionModelHandle TransitionModelHandle::load(const std::string& path) {
-  TransitionMetadata metadata;
-  TransitionModel model = load_transition_model(path, &metadata);
-  return make_handle(model, metadata);
-}
-
-TransitionModelHandle TransitionModelHandle::load(const std::string& path, TransitionArchitecture expected) {
-  TransitionModelHandle handle = load(path);
-  if (handle.config().architecture != expected) {
-    throw std::runtime_error(path + ": a " + to_string(handle.config().architecture) + " transition model, expected " +
-                             to_string(expected));
-  }
-  return handle;
-}
-
-void TransitionModelHandle::save(const std::string& path, TransitionMetadata metadata) const {
-  metadata.config = config();
-  save_transition_model(impl_->model, metadata, path);
-}
-
-const TransitionModelConfig& TransitionModelHandle::config() const { return impl_->model->config(); }
-const TransitionMetadata& TransitionModelHandle::metadata() const { return impl_->metadata; }
-
-std::vector<float> TransitionModelHandle::generate(const TransitionBatch& batch) const {
-  const TransitionModelConfig& c = config();
-  const auto n = static_cast<std::size_t>(batch.count());
-  const std::size_t window_values = transition_window_px * transition_window_px;
-  const std::size_t z_values = c.uses_latent() ? n * static_cast<std::size_t>(c.latent_size) : 0;
-  if (batch.before.size() != n * window_values || batch.primitive.size() != n || batch.z.size() != z_values) {
-    throw std::invalid_argument("TransitionModelHandle::generate: " + std::to_string(n) + " rewards, " +
-                                std::to_string(batch.primitive.size()) + " primitives, " +
-                                std::to_string(batch.before.size()) + " window values (expected " +
-                                std::to_string(n * window_values) + "), " + std::to_string(batch.z.size()) +
-                                " latent values (expected " + std::to_string(z_values) + ")");
-  }
-  c10::InferenceMode inference;  // no autograd bookkeeping at all (measured: as fast as NoGradGuard here)
-  TransitionModel& model = impl_->model;
-  const bool was_training = model->is_training();
-  model->eval();
-  const auto before = transition_windows_to_tensor(batch.before);
-  const auto primitive = torch::tensor(batch.primitive, torch::kInt64);
-  const auto reward = torch::tensor(batch.reward, torch::kFloat32);
-  torch::Tensor z;
-  if (c.uses_latent()) {
-    z = torch::from_blob(const_cast<float*>(batch.z.data()), {static_cast<int64_t>(n), c.latent_size}, torch::kFloat32);
-  }
-  const torch::Tensor out =
-      model->generate(before, transition_condition(primitive, reward), z, batch.keep_dropout).contiguous();
-  if (was_training) model->train();
-  return {out.data_ptr<float>(), out.data_ptr<float>() + out.numel()};
+  model_archive::load_model_into(model, path, file_format, metadata);
 }
 
 TransitionMetadata read_transition_metadata(const std::string& path) {
-  torch::serialize::InputArchive archive;
-  return open_archive(archive, path);
-}
-
-TransitionModel& torch_module(const TransitionModelHandle& handle) { return handle.impl()->model; }
-
-TransitionModelHandle make_handle(TransitionModel model, TransitionMetadata metadata) {
-  metadata.config = model->config();
-  return TransitionModelHandle(std::make_shared<TransitionModelHandle::Impl>(
-      TransitionModelHandle::Impl{std::move(model), std::move(metadata)}));
+  return model_archive::read_metadata<TransitionMetadata>(path, file_format);
 }
 
 }  // namespace pickahead

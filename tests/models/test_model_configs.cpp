@@ -1,6 +1,8 @@
 // The model configs are described once (ConfigSchema): reading, writing and validation agree.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "config_schema_checks.hpp"
@@ -63,6 +65,15 @@ TEST(TransitionModelConfig, SchemaReadsWhatItWritesAndRefusesOutOfRange) {
   }
   EXPECT_EQ(TransitionModelConfig::schema().info("architecture").choices,
             (std::vector<std::string>{"bicycle", "pix2pix", "vae"}));
+}
+
+TEST(TransitionModelConfig, TheDocsNameEveryField) {
+  std::ifstream file(std::string(PICKAHEAD_DOCS_DIR) + "/transition.md");
+  const std::string docs{std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>()};
+  ASSERT_FALSE(docs.empty());
+  for (const FieldInfo& field : TransitionModelConfig::schema().fields()) {
+    EXPECT_NE(docs.find(field.name), std::string::npos) << field.name << " is not in docs/transition.md";
+  }
 }
 
 TEST(TransitionModelConfig, ValidateNamesTheFieldAndItsRange) {

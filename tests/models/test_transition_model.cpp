@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <random>
+#include <stdexcept>
 
 #include "pickahead/models/manipulation_model.hpp"
 #include "pickahead/models/transition_model.hpp"
@@ -179,6 +180,14 @@ TEST(TransitionModel, SaveLoadRoundTripAndRefusals) {
   EXPECT_THROW(TransitionModelHandle::load(temp_path("missing.pt")), std::runtime_error);
   std::filesystem::remove(path);
   std::filesystem::remove(manipulation);
+}
+
+TEST(TransitionModelHandle, AnEmptyHandleIsALogicErrorNotACrash) {
+  const TransitionModelHandle empty;
+  EXPECT_TRUE(empty.empty());
+  EXPECT_THROW(empty.config(), std::logic_error);
+  EXPECT_THROW(empty.metadata(), std::logic_error);
+  EXPECT_THROW(empty.generate({}), std::logic_error);
 }
 
 TEST(TransitionModelConfig, JsonRoundTripAndErrorsNameTheField) {

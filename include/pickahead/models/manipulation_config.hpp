@@ -26,6 +26,7 @@
 
 #include "pickahead/core/config_schema.hpp"
 #include "pickahead/core/types.hpp"
+#include "pickahead/models/model_metadata.hpp"
 
 namespace pickahead {
 
@@ -81,31 +82,8 @@ struct ManipulationModelConfig {
   bool operator==(const ManipulationModelConfig&) const = default;
 };
 
-// Human-readable differences, e.g. "conv_channels.conv3: expected 48, found 8"; empty when equal.
-std::vector<std::string> config_differences(const ManipulationModelConfig& expected,
-                                            const ManipulationModelConfig& found);
-
-// Where a saved model (manipulation or transition) came from.
-struct ModelProvenance {
-  std::string dataset_id;        // the dataset the model was trained on (path or name)
-  std::string training_command;  // the command line that trained it
-  std::string git_revision;      // revision of the code that trained it
-  std::string created_at;        // ISO 8601 UTC; filled in by save when empty
-  nlohmann::json extra = nlohmann::json::object();  // free-form (training statistics, ...)
-
-  void write_to(nlohmann::json& json) const;
-  // Absent fields stay empty; throws nlohmann::json exceptions for fields of the wrong type.
-  void read_from(const nlohmann::json& json);
-};
-
 // Stored with every saved manipulation model.
-struct ModelMetadata : ModelProvenance {
-  ManipulationModelConfig config;
-
-  nlohmann::json to_json() const;
-  // Throws std::runtime_error naming `source` when fields are missing or malformed.
-  static ModelMetadata from_json(const nlohmann::json& json, const std::string& source);
-};
+using ModelMetadata = SavedModelMetadata<ManipulationModelConfig>;
 
 // The model's input value of one depth (m from the camera), see ManipulationModelConfig.
 float normalized_depth(float depth_m, double depth_min_m, double depth_max_m);

@@ -21,7 +21,7 @@
 
 #include "pickahead/core/config_schema.hpp"
 #include "pickahead/core/types.hpp"
-#include "pickahead/models/manipulation_config.hpp"  // ModelProvenance
+#include "pickahead/models/model_metadata.hpp"
 
 namespace pickahead {
 
@@ -75,13 +75,7 @@ struct TransitionModelConfig {
 };
 
 // Stored with every saved transition model.
-struct TransitionMetadata : ModelProvenance {
-  TransitionModelConfig config;
-
-  nlohmann::json to_json() const;
-  // Throws std::runtime_error naming `source` when fields are missing or malformed.
-  static TransitionMetadata from_json(const nlohmann::json& json, const std::string& source);
-};
+using TransitionMetadata = SavedModelMetadata<TransitionModelConfig>;
 
 // Depth (m, 0 = no measurement) <-> window value in [-1, 1].
 float transition_value(float depth_m, double depth_min_m, double depth_max_m);

@@ -26,28 +26,25 @@ double elapsed_ms(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
-void check_config(const RewardMapConfig& config) {
-  if (config.rotations < 1 || config.rotations > max_rotations) {
-    throw std::invalid_argument("reward maps: rotations must be in [1, " + std::to_string(max_rotations) + "], got " +
-                                std::to_string(config.rotations));
-  }
-  if (!(config.max_angle_rad >= 0.0 && config.max_angle_rad <= std::numbers::pi)) {
-    throw std::invalid_argument("reward maps: max_angle_rad must be in [0, pi], got " +
-                                std::to_string(config.max_angle_rad));
-  }
-  if (!(config.region_side_m >= 0.0) || !(config.outside_depth_m >= 0.0)) {
-    throw std::invalid_argument("reward maps: region_side_m and outside_depth_m must be >= 0");
-  }
-}
+// Also for configs set in code: the angles and the canvas size follow from these fields.
+void check_config(const RewardMapConfig& config) { RewardMapConfig::schema().check_ranges(config, "maps"); }
 
 }  // namespace
 
-void RewardMapConfig::read(ConfigReader& reader) {
-  reader.read("rotations", rotations, 1, max_rotations);
-  reader.read("max_angle_rad", max_angle_rad, 0.0, std::numbers::pi);
-  reader.read("region_side_m", region_side_m, 0.0, max_region_side_m);
-  reader.read("outside_depth_m", outside_depth_m, 0.0, max_outside_depth_m);
+const ConfigSchema<RewardMapConfig>& RewardMapConfig::schema() {
+  using C = RewardMapConfig;
+  static const auto schema =
+      ConfigSchema<C>()
+          .field("rotations", &C::rotations, 1, max_rotations, "R, the rotations of the image")
+          .field("max_angle_rad", &C::max_angle_rad, 0.0, std::numbers::pi, "angles linspace(-max, max, R)")
+          .field("region_side_m", &C::region_side_m, 0.0, max_region_side_m, "centres covered, 0 = the whole image")
+          .field("outside_depth_m", &C::outside_depth_m, 0.0, max_outside_depth_m, "depth outside the image");
+  return schema;
 }
+
+void RewardMapConfig::read(ConfigReader& reader) { schema().read(reader, *this); }
+
+nlohmann::json RewardMapConfig::to_json() const { return schema().to_json(*this); }
 
 std::vector<double> reward_map_angles(const RewardMapConfig& config) {
   check_config(config);

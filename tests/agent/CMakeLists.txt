@@ -5,6 +5,8 @@ target_link_libraries(test_agent PRIVATE pickahead::agent)
 # (~0.7 s start-up each).
 add_executable(test_reward_maps test_reward_maps.cpp test_reward_uncertainty.cpp test_transition_predictor.cpp)
 target_link_libraries(test_reward_maps PRIVATE pickahead::agent_learned GTest::gtest_main pickahead_warnings)
+# The checks every config schema must pass.
+target_include_directories(test_reward_maps PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
 add_test(NAME agent_reward_maps COMMAND test_reward_maps)
 # Passive OpenMP waiting: with spinning threads, tests slow down 5-20x while other processes load the cores.
 set_tests_properties(agent_reward_maps PROPERTIES TIMEOUT 120 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "config_schema_checks.hpp"
 #include "pickahead/robot/robot.hpp"
 
 namespace pickahead {
@@ -42,6 +43,10 @@ TEST(BinGeometry, MarginShrinksOrGrowsTheArea) {
   EXPECT_FALSE(b.contains_xy(0.097, 0.0, -b.wall_thickness_m));
   // A margin larger than half the bin leaves nothing.
   EXPECT_FALSE(b.contains_xy(0.0, 0.0, 0.09));
+}
+
+TEST(RobotTimeModel, SchemaReadsWhatItWritesAndRefusesOutOfRange) {
+  test::expect_consistent_schema(RobotTimeModel::schema(), RobotTimeModel{}, "time");
 }
 
 TEST(RobotTimeModel, CostsAndConfig) {

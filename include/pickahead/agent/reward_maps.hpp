@@ -17,7 +17,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "pickahead/core/config.hpp"
+#include "pickahead/core/config_schema.hpp"
 #include "pickahead/core/types.hpp"
 #include "pickahead/image/orthographic_image.hpp"
 #include "pickahead/models/manipulation_config.hpp"
@@ -36,7 +36,9 @@ struct RewardMapConfig {
   // Depth used for canvas pixels outside the image (crop_window's outside_depth_m); 0 = no measurement.
   double outside_depth_m = 0.0;
 
+  static const ConfigSchema<RewardMapConfig>& schema();  // every field with its JSON name and range
   void read(ConfigReader& reader);
+  nlohmann::json to_json() const;
 };
 
 std::vector<double> reward_map_angles(const RewardMapConfig& config);

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "pickahead/core/config.hpp"
+#include "pickahead/core/config_schema.hpp"
 #include "pickahead/core/types.hpp"
 #include "pickahead/image/orthographic_image.hpp"
 
@@ -30,7 +30,9 @@ struct RobotTimeModel {
   double shift_s = 4.0;
 
   double cost_of(Primitive p) const { return is_grasp(p) ? grasp_s : shift_s; }
+  static const ConfigSchema<RobotTimeModel>& schema();  // every field with its JSON name and range
   void read(ConfigReader& reader);
+  nlohmann::json to_json() const;
 };
 
 class Robot {

@@ -73,18 +73,19 @@ void add_collect_command(CLI::App& app, Commands& commands) {
       ->check(CLI::Range(0, 10000000))->capture_default_str();
   cmd->add_option("--episode-actions", c.episode_actions, "actions per scene")
       ->check(CLI::Range(1, 10000000))->capture_default_str();
+  const auto& training = ManipulationTrainingConfig::schema();
   cmd->add_option("--epochs", c.training.max_epochs, "at most this many epochs per retraining")
-      ->check(CLI::Range(1, 100000))->capture_default_str();
+      ->check(field_range(training, "max_epochs"))->capture_default_str();
   cmd->add_option("--lr", c.training.learning_rate, "Adam learning rate of the retraining")
-      ->check(CLI::Range(1e-7, 1.0))->capture_default_str();
+      ->check(field_range(training, "learning_rate"))->capture_default_str();
   cmd->add_option("--steps-per-epoch", c.training.max_steps_per_epoch, "cap per epoch (0: full pass)")
-      ->check(CLI::Range(0, 100000000))->capture_default_str();
+      ->check(field_range(training, "max_steps_per_epoch"))->capture_default_str();
   cmd->add_flag("--inline-training", options->inline_training,
                 "retrain between actions (the robot waits) instead of beside the collection, one interval behind");
   cmd->add_option("--model-config", options->model_config, "JSON file with the architecture of M (widths)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--rotations", c.policy.maps.rotations, "rotations of the reward maps")
-      ->check(CLI::Range(1, 64))->capture_default_str();
+      ->check(field_range(RewardMapConfig::schema(), "rotations"))->capture_default_str();
   cmd->add_flag("--json", options->json, "print the summary as one JSON object on the last line");
   commands.push_back({cmd, [options](const Invocation&) { return collect_command(*options); }});
 }

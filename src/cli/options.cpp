@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <stdexcept>
+#include <type_traits>
+#include <variant>
 
 #include "pickahead/core/config.hpp"
 #include "pickahead/sim/robot_factory.hpp"
@@ -43,6 +46,20 @@ void PolicyOptions::add_to(CLI::App& app, const char* default_name) {
       ->check(CLI::ExistingFile);
   app.add_option("--policy-config", spec.policy_config_path, "JSON file with learned-policy settings (docs/config.md)")
       ->check(CLI::ExistingFile);
+}
+
+CLI::Validator field_range(const std::vector<FieldInfo>& fields, std::string_view name) {
+  const FieldInfo& field = find_field(fields, name);
+  return std::visit(
+      [&](const auto& range) -> CLI::Validator {
+        using Range = std::decay_t<decltype(range)>;
+        if constexpr (std::is_same_v<Range, std::monostate>) {
+          throw std::out_of_range("config field " + std::string(name) + " has no range");
+        } else {
+          return CLI::Range(range.min, range.max);
+        }
+      },
+      field.range);
 }
 
 void add_json_flag(CLI::App& app, bool& json) {

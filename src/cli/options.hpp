@@ -7,6 +7,7 @@
 #include <string>
 
 #include "pickahead/agent/policy_registry.hpp"
+#include "pickahead/core/config_schema.hpp"
 #include "pickahead/robot/robot.hpp"
 #include "pickahead/sim/sim_config.hpp"
 
@@ -36,6 +37,14 @@ struct PolicyOptions {
 
   void add_to(CLI::App& app, const char* default_name);
 };
+
+// The range of a config field (dotted name) as a CLI check, so that an option and the config file it
+// stands for accept the same values. Throws std::out_of_range for a field without a range.
+CLI::Validator field_range(const std::vector<FieldInfo>& fields, std::string_view name);
+template <typename Config>
+CLI::Validator field_range(const ConfigSchema<Config>& schema, std::string_view name) {
+  return field_range(schema.fields(), name);
+}
 
 // --json: the result as one JSON object on the last line of stdout.
 void add_json_flag(CLI::App& app, bool& json);

@@ -148,13 +148,14 @@ void add_train_manipulation(CLI::App& train, Commands& commands) {
   cmd->add_option("--teacher", o->teacher, "distil from this model (soft targets on all outputs)")->check(CLI::ExistingFile);
   cmd->add_option("--distillation-weight", o->training.distillation_weight,
                   "share of the loss on the teacher's outputs (with --teacher)")
-      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+      ->check(field_range(ManipulationTrainingConfig::schema(), "distillation_weight"))->capture_default_str();
   cmd->add_option("--model-config", o->model_config, "JSON file with the architecture of M (widths), without --init")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--epochs", o->training.max_epochs, "at most this many epochs")->check(CLI::Range(1, 100000))->capture_default_str();
-  cmd->add_option("--patience", o->training.patience, "early stopping patience")->check(CLI::Range(1, 100000))->capture_default_str();
-  cmd->add_option("--batch", o->training.batch_size, "batch size")->check(CLI::Range(2, 4096))->capture_default_str();
-  cmd->add_option("--lr", o->training.learning_rate, "Adam learning rate")->check(CLI::Range(1e-7, 1.0))->capture_default_str();
+  const auto& m = ManipulationTrainingConfig::schema();
+  cmd->add_option("--epochs", o->training.max_epochs, "at most this many epochs")->check(field_range(m, "max_epochs"))->capture_default_str();
+  cmd->add_option("--patience", o->training.patience, "early stopping patience")->check(field_range(m, "patience"))->capture_default_str();
+  cmd->add_option("--batch", o->training.batch_size, "batch size")->check(field_range(m, "batch_size"))->capture_default_str();
+  cmd->add_option("--lr", o->training.learning_rate, "Adam learning rate")->check(field_range(m, "learning_rate"))->capture_default_str();
   cmd->add_option("--seed", o->training.seed, "seed")->capture_default_str();
   add_json_flag(*cmd, o->json);
   commands.push_back({cmd, [o](const Invocation& i) { return train_manipulation_command(*o, i); }});
@@ -172,10 +173,11 @@ void add_train_transition(CLI::App& train, Commands& commands) {
   cmd->add_option("--model-config", o->model_config, "JSON file with the network's widths (see docs/config.md)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--training-config", o->training_config, "JSON file with training settings")->check(CLI::ExistingFile);
-  cmd->add_option("--epochs", o->training.epochs, "epochs")->check(CLI::Range(1, 1000000))->capture_default_str();
+  const auto& t = TransitionTrainingConfig::schema();
+  cmd->add_option("--epochs", o->training.epochs, "epochs")->check(field_range(t, "epochs"))->capture_default_str();
   cmd->add_option("--steps-per-epoch", o->training.max_steps_per_epoch, "cap per epoch (0: full pass)")
-      ->check(CLI::Range(0, 100000000))->capture_default_str();
-  cmd->add_option("--batch", o->training.batch_size, "batch size")->check(CLI::Range(2, 4096))->capture_default_str();
+      ->check(field_range(t, "max_steps_per_epoch"))->capture_default_str();
+  cmd->add_option("--batch", o->training.batch_size, "batch size")->check(field_range(t, "batch_size"))->capture_default_str();
   cmd->add_option("--seed", o->training.seed, "seed")->capture_default_str();
   add_json_flag(*cmd, o->json);
   commands.push_back({cmd, [o](const Invocation& i) { return train_transition_command(*o, i); }});

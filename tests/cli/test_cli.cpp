@@ -44,10 +44,16 @@ std::filesystem::path temp_dir() {
 }
 
 TEST(Cli, HelpOnEverySubcommand) {
-  for (const char* sub : {"", "render ", "run "}) {
+  for (const char* sub : {"", "render ", "run ", "collect ", "train manipulation ", "train transition ", "dataset info ",
+                          "dataset curve ", "dataset export ", "eval grasp-rate ", "eval transition ", "predict "}) {
     const Result r = run(std::string(sub) + "--help");
     EXPECT_EQ(r.exit_code, 0) << sub << r.output;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << r.output;
+  }
+  // The policies --help offers are the registry's.
+  const Result run_help = run("run --help");
+  for (const char* name : {"random", "heuristic", "single", "multiple"}) {
+    EXPECT_NE(run_help.output.find(name), std::string::npos) << name << "\n" << run_help.output;
   }
 }
 
@@ -59,6 +65,10 @@ TEST(Cli, BadArgumentsExitTwoNamingTheArgument) {
       {"run --duration abc", "--duration"},
       {"render --objects blocks", "--out"},
       {"", "subcommand"},
+      // Options that stand for config fields take their ranges from the config's schema.
+      {"train manipulation --db /etc/hostname --out /dev/null --batch 1", "--batch"},
+      {"collect --db /dev/null --rotations 0", "--rotations"},
+      {"eval grasp-rate --policy greedy", "--policy"},
   };
   for (const auto& [arguments, named] : cases) {
     const Result r = run(arguments);

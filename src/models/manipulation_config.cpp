@@ -61,11 +61,7 @@ void ManipulationModelConfig::read(ConfigReader& reader) {
 }
 
 ManipulationModelConfig ManipulationModelConfig::from_json(const nlohmann::json& json) {
-  ManipulationModelConfig config;
-  ConfigReader reader(json, "model");
-  config.read(reader);
-  reader.reject_unknown_fields();
-  return config;
+  return read_config<ManipulationModelConfig>(json, "model");
 }
 
 nlohmann::json ManipulationModelConfig::to_json() const { return schema().to_json(*this); }

@@ -65,10 +65,7 @@ TransitionModelConfig TransitionModelConfig::from_json(const nlohmann::json& jso
   if (json.is_object() && json.contains("architecture") && json.at("architecture").is_string()) {
     config = defaults(transition_architecture_from_string(json.at("architecture").get<std::string>()));
   }
-  ConfigReader reader(json, "transition_model");
-  config.read(reader);
-  reader.reject_unknown_fields();
-  return config;
+  return read_config(json, "transition_model", config);
 }
 
 nlohmann::json TransitionModelConfig::to_json() const { return schema().to_json(*this); }

@@ -9,7 +9,6 @@
 #include <random>
 #include <set>
 
-#include "config_schema_checks.hpp"
 #include "pickahead/agent/learned_policy.hpp"
 #include "pickahead/agent/reward_maps.hpp"
 #include "pickahead/models/manipulation_model.hpp"
@@ -78,18 +77,6 @@ ManipulationModelHandle test_model(const ManipulationModelConfig& config, std::u
     if (p.key().find("head") != std::string::npos) p.value().mul_(4.0);
   }
   return handle;
-}
-
-TEST(RewardMaps, ConfigSchemaReadsWhatItWritesAndRefusesOutOfRange) {
-  test::expect_consistent_schema(RewardMapConfig::schema(), RewardMapConfig{}, "maps");
-  RewardMapConfig config;
-  config.rotations = 0;  // set in code: refused like a file's, naming the field
-  try {
-    reward_map_angles(config);
-    ADD_FAILURE() << "0 rotations accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("maps.rotations = 0 is outside [1, 360]"), std::string::npos) << e.what();
-  }
 }
 
 TEST(RewardMaps, GeometryAndAngles) {

@@ -163,6 +163,25 @@ TEST(ConfigReader, FailedReadLeavesTheValueUnchanged) {
   EXPECT_EQ(x, 1.0);
 }
 
+struct Counted {
+  int count = 3;
+  int other = 4;
+  void read(ConfigReader& reader) { reader.read("count", count, 0, 9); }
+};
+
+TEST(ReadConfig, ReadsIntoTheGivenConfigAndRejectsUnknownFields) {
+  const Counted read = read_config<Counted>(json::parse(R"({"count": 7})"), "counted");
+  EXPECT_EQ(read.count, 7);
+  EXPECT_EQ(read.other, 4);
+  EXPECT_EQ(read_config(json::parse("{}"), "counted", Counted{5, 6}).count, 5);  // the given config's values stay
+  try {
+    read_config<Counted>(json::parse(R"({"other": 1})"), "counted");
+    FAIL() << "no ConfigError";
+  } catch (const ConfigError& error) {
+    EXPECT_TRUE(contains(error.what(), "unknown config field counted.other")) << error.what();
+  }
+}
+
 TEST(ConfigError, IsAnInvalidArgument) {
   EXPECT_THROW(read_settings(json::parse(R"({"count": "x"})")), std::invalid_argument);
 }

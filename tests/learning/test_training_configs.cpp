@@ -12,22 +12,13 @@
 namespace pickahead {
 namespace {
 
-template <typename Config>
-Config read_config(const nlohmann::json& json) {
-  Config config;
-  ConfigReader reader(json, "training");
-  config.read(reader);
-  reader.reject_unknown_fields();
-  return config;
-}
-
 TEST(ManipulationTrainingConfig, SchemaReadsWhatItWritesAndRefusesOutOfRange) {
   test::expect_consistent_schema(ManipulationTrainingConfig::schema(), ManipulationTrainingConfig{}, "training");
   ManipulationTrainingConfig config;
   config.seed = std::numeric_limits<std::uint64_t>::max();  // written before, but not read
   config.batch_size = 7;
   config.augment_half_turn = false;
-  const auto read = read_config<ManipulationTrainingConfig>(nlohmann::json::parse(config.to_json().dump()));
+  const auto read = read_config<ManipulationTrainingConfig>(nlohmann::json::parse(config.to_json().dump()), "training");
   EXPECT_EQ(read.seed, config.seed);
   EXPECT_EQ(read.to_json(), config.to_json());
 }
@@ -40,7 +31,7 @@ TEST(ManipulationTrainingConfig, RangesAreTheCommandLinesRanges) {
   EXPECT_EQ(schema.range<int>("max_epochs").max, 100000);
   EXPECT_EQ(schema.range<double>("learning_rate").min, 1e-7);
   EXPECT_EQ(schema.range<std::uint64_t>("seed").max, std::numeric_limits<std::uint64_t>::max());
-  EXPECT_THROW(read_config<ManipulationTrainingConfig>({{"batch_size", 1}}), ConfigError);
+  EXPECT_THROW(read_config<ManipulationTrainingConfig>({{"batch_size", 1}}, "training"), ConfigError);
 }
 
 TEST(TransitionTrainingConfig, SchemaReadsWhatItWritesAndRefusesOutOfRange) {
@@ -48,7 +39,7 @@ TEST(TransitionTrainingConfig, SchemaReadsWhatItWritesAndRefusesOutOfRange) {
   TransitionTrainingConfig config;
   config.seed = 3000000000u;  // above the int the seed used to be read through
   config.l1_weight = 0.1 + 0.2;
-  const auto read = read_config<TransitionTrainingConfig>(nlohmann::json::parse(config.to_json().dump()));
+  const auto read = read_config<TransitionTrainingConfig>(nlohmann::json::parse(config.to_json().dump()), "training");
   EXPECT_EQ(read.seed, config.seed);
   EXPECT_EQ(read.l1_weight, config.l1_weight);
   EXPECT_EQ(read.to_json(), config.to_json());

@@ -42,6 +42,16 @@ class ConfigReader {
   std::set<std::string> read_fields_;
 };
 
+// `config` with the fields of a JSON object read by config.read(reader) (absent fields keep their
+// values); unknown fields throw ConfigError naming the path.
+template <typename Config>
+Config read_config(const nlohmann::json& json, const std::string& path, Config config = {}) {
+  ConfigReader reader(json, path);
+  config.read(reader);
+  reader.reject_unknown_fields();
+  return config;
+}
+
 // Parses JSON text, throwing ConfigError with `source` (e.g. a file name) and the parser's message.
 nlohmann::json parse_json(const std::string& text, const std::string& source);
 nlohmann::json read_json_file(const std::string& path);

@@ -136,6 +136,22 @@ TEST(Cli, GraspRateFailuresArePicturedAndListed) {
   std::filesystem::remove_all(dir);
 }
 
+// The learned `multiple` policy (shipped M) in the simulation: it grasps, and the episode's bookkeeping
+// holds (robot time from the time model, picks at most the objects there are).
+TEST(Cli, MultipleActsInTheSimulation) {
+  const Result r = run(std::string("run --policy multiple --model ") + PICKAHEAD_MODELS_DIR +
+                       "/manipulation.pt --objects blocks --count 8 --duration 40 --seed 3 --no-sensor-model --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(last_line(r.output));
+  EXPECT_EQ(j["policy"], "multiple");
+  EXPECT_GT(j["grasp_attempts"].get<int>(), 0);
+  EXPECT_GT(j["grasp_successes"].get<int>(), 0) << r.output;
+  EXPECT_LE(j["picks"].get<int>() + j["objects_lost"].get<int>(), 8);
+  EXPECT_LE(j["robot_time_s"].get<double>(), 40.0);
+  EXPECT_DOUBLE_EQ(j["robot_time_s"].get<double>(),
+                   2.5 * j["images"].get<int>() + 6.5 * j["grasp_attempts"].get<int>() + 4.0 * j["shifts"].get<int>());
+}
+
 TEST(Cli, RenderWritesASixteenBitDepthImage) {
   const auto dir = temp_dir();
   const auto depth = dir / "depth.png", color = dir / "color.png";

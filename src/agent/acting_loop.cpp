@@ -45,7 +45,7 @@ class ActingLoop {
 
   LoopResult run() {
     policy_.reset();
-    while (result_.actions < settings_.max_actions && result_.grasp_successes < settings_.stop_after_grasp_successes) {
+    while (!limits_reached()) {
       if (!state_ && !measure(bins_[bin_slot_])) break;
       if (!iterate()) break;
     }
@@ -55,6 +55,10 @@ class ActingLoop {
 
  private:
   double elapsed_s() const { return robot_.robot_time_s() - start_s_; }
+  // The action and success limits (the duration ends the loop where an image or action does not fit).
+  bool limits_reached() const {
+    return result_.actions >= settings_.max_actions || result_.grasp_successes >= settings_.stop_after_grasp_successes;
+  }
   const RobotTimeModel& time() const { return robot_.time_model(); }
 
   // Step 1; false when the duration leaves no time for the image.
@@ -135,9 +139,7 @@ class ActingLoop {
     const Observation before = std::move(*state_);
     step.before = &before;
     state_.reset();
-    const bool continues =
-        result_.actions < settings_.max_actions && result_.grasp_successes < settings_.stop_after_grasp_successes;
-    if (continues || settings_.observe_after_last_action) {
+    if (!limits_reached() || settings_.observe_after_last_action) {
       if (predictor_) state_ = predictor_->predict(before, choice, outcome);
       if (!state_) measure(before.bin);
     }

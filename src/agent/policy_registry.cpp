@@ -13,7 +13,9 @@ const std::vector<std::string>& policy_names() {
   return names;
 }
 
-bool policy_is_learned(const std::string& name) { return name == "single" || name == "multiple"; }
+namespace {
+bool is_learned(const std::string& name) { return name == "single" || name == "multiple"; }
+}  // namespace
 
 std::unique_ptr<Policy> make_policy(const std::string& name, const PolicySpec& spec) {
   const auto& names = policy_names();
@@ -22,7 +24,7 @@ std::unique_ptr<Policy> make_policy(const std::string& name, const PolicySpec& s
     for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
     throw std::invalid_argument("unknown policy \"" + name + "\" (expected one of " + known + ")");
   }
-  if (policy_is_learned(name)) {
+  if (is_learned(name)) {
     if (spec.model_path.empty()) throw ConfigError("policy " + name + " needs a manipulation model (--model FILE)");
     LearnedPolicyConfig config;
     if (!spec.policy_config_path.empty()) {

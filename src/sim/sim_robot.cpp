@@ -124,12 +124,11 @@ void SimRobot::set_object_velocity(std::size_t index, const std::array<double, 6
 bool SimRobot::settle() {
   auto& w = *world_;
   Stepper stepper(w, config_.physics, statistics_.physics_steps);
-  const int check_every = settle_check_steps;
   std::vector<char> slow_before(w.objects.size(), 0);
   const int max_steps = static_cast<int>(config_.physics.settle_max_s / w.model->opt.timestep);
   w.save();
   try {
-    for (int s = 0; s < max_steps; s += check_every) {
+    for (int s = 0; s < max_steps; s += settle_check_steps) {
       // Objects slow at two checks in a row are at rest (not at the top of a bounce): they sleep.
       double fastest = 0.0;
       for (std::size_t i = 0; i < w.objects.size(); ++i) {
@@ -140,7 +139,7 @@ bool SimRobot::settle() {
         if (!w.is_asleep(i)) fastest = std::max(fastest, speed);
       }
       if (fastest < config_.physics.settle_speed_m_per_s && s > 0) return true;
-      for (int i = 0; i < check_every; ++i) stepper.once();
+      for (int i = 0; i < settle_check_steps; ++i) stepper.once();
     }
   } catch (const BlowUp&) {
     w.restore();

@@ -20,7 +20,7 @@ namespace pickahead {
 struct Choice {
   Action action;
   std::optional<double> estimated_reward;  // psi of the action, when the policy estimates one
-  // sigma_a (eq. 6) of that estimate, when the observation carries a variance (a predicted state)
+  // sigma_a (eq. 6) of that estimate: from the observation's variance, 0 on a measured image
   std::optional<double> estimated_sigma;
 };
 

@@ -18,8 +18,6 @@ struct PolicySpec {
 
 // The names make_policy knows, baselines first.
 const std::vector<std::string>& policy_names();
-// True for the policies that need PolicySpec::model_path.
-bool policy_is_learned(const std::string& name);
 
 // Throws std::invalid_argument naming the value and the known names for an unknown name, and ConfigError
 // for a learned policy without a model or a baseline given a policy config file (or a bad config file).

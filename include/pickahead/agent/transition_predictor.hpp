@@ -53,7 +53,8 @@ struct PredictionRule {
   // t of a predicted state is at most this: with K - 1, the robot takes an image every K actions.
   int max_predicted_steps = 1000000;
   // T's reward condition for grasps: the outcome the robot measured (the gripper knows whether it holds
-  // something) instead of M's estimate. Shifts are always conditioned on M's estimate.
+  // something) instead of M's estimate. Shifts are always conditioned on M's estimate; a choice without
+  // an estimate (a baseline policy) is conditioned on the measured outcome.
   bool condition_on_outcome = false;
 };
 

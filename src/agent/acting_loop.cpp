@@ -23,6 +23,12 @@ double Observation::max_variance_m2() const {
   return variance_m2.empty() ? 0.0 : static_cast<double>(*std::max_element(variance_m2.begin(), variance_m2.end()));
 }
 
+int LoopResult::blind_grasps() const {
+  int blind = 0;
+  for (std::size_t t = 1; t < grasp_attempts_by_step.size(); ++t) blind += grasp_attempts_by_step[t];
+  return blind;
+}
+
 namespace {
 
 // The loop's state between iterations; one object so that each step of the header comment is a method.
@@ -126,8 +132,16 @@ class ActingLoop {
     result_.physics_resets += outcome.physics_reset ? 1 : 0;
     result_.predicted_actions += predicted ? 1 : 0;
     if (is_grasp(choice.action.primitive)) {
+      const bool success = outcome.reward > 0.5;
       ++result_.grasp_attempts;
-      result_.grasp_successes += outcome.reward > 0.5 ? 1 : 0;
+      result_.grasp_successes += success ? 1 : 0;
+      const auto t = static_cast<std::size_t>(state_->steps_since_image);
+      if (result_.grasp_attempts_by_step.size() <= t) {
+        result_.grasp_attempts_by_step.resize(t + 1, 0);
+        result_.grasp_successes_by_step.resize(t + 1, 0);
+      }
+      ++result_.grasp_attempts_by_step[t];
+      result_.grasp_successes_by_step[t] += success ? 1 : 0;
       result_.picks += outcome.objects_moved_to_other_bin;
     } else {
       ++result_.shifts;

@@ -34,6 +34,7 @@ std::unique_ptr<Policy> make_policy(const std::string& name, const PolicySpec& s
       reader.reject_unknown_fields();
     }
     config.objective = grasp_objective_from_string(name);  // the name wins over the file
+    if (spec.lcb_alpha) config.lcb_alpha = *spec.lcb_alpha;
     return std::make_unique<LearnedPolicy>(ManipulationModelHandle::load(spec.model_path), config);
   }
   if (!spec.policy_config_path.empty()) {

@@ -95,9 +95,8 @@ TransitionPrediction TransitionPredictor::apply(Observation& state, const Action
 
 std::optional<Observation> TransitionStatePredictor::predict(const Observation& before, const Choice& choice,
                                                             const Outcome& outcome) {
-  if (before.steps_since_image + 1 > rule_.max_predicted_steps) return std::nullopt;
-  const bool measured = rule_.condition_on_outcome && is_grasp(choice.action.primitive);
-  const double reward = measured ? outcome.reward : choice.estimated_reward.value_or(outcome.reward);
+  if (!rule_.predicts_after(before, choice, outcome)) return std::nullopt;
+  const double reward = rule_.reward_condition(choice, outcome);
   Observation after = before;
   last_ = predictor_.apply(after, choice.action, reward);
   return after;

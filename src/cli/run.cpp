@@ -1,6 +1,10 @@
 // pickahead run: the Box and Blocks Test, one episode or several with consecutive seeds.
 
+#include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <optional>
 #include <iostream>
 #include <memory>
 #include <random>
@@ -8,43 +12,112 @@
 
 #include "command.hpp"
 #include "options.hpp"
+#include "pickahead/agent/prediction_config.hpp"
 #include "pickahead/experiments/box_and_blocks.hpp"
 
 namespace pickahead::cli {
 
 namespace {
 
+// Picking without looking: --transition and the options that override the prediction config file.
+struct PredictionOptions {
+  std::string transition;  // empty: no prediction (an image before every action)
+  std::string config_file = "models/prediction.json";
+  std::optional<double> alpha, sigma_image2;
+  std::optional<int> horizon, samples;
+  std::optional<bool> image_after_failed_blind_grasp;
+
+  bool enabled() const { return !transition.empty(); }
+  // The config file's settings (when the file exists), with the options above in their place.
+  PredictionConfig config() const {
+    PredictionConfig config = std::filesystem::exists(config_file) ? read_prediction_config(config_file) : PredictionConfig{};
+    config.transition = transition;
+    if (alpha) config.lcb_alpha = *alpha;
+    if (sigma_image2) config.sigma_image2 = *sigma_image2;
+    if (horizon) config.horizon = *horizon;
+    if (samples) config.samples = *samples;
+    if (image_after_failed_blind_grasp) config.image_after_failed_blind_grasp = *image_after_failed_blind_grasp;
+    // A fixed horizon given on the command line replaces the file's threshold unless one is given too.
+    if (horizon && !sigma_image2) config.sigma_image2 = std::numeric_limits<double>::infinity();
+    return config;
+  }
+};
+
 struct RunOptions {
   SceneOptions scene;
   PolicyOptions policy;
+  PredictionOptions prediction;
   double duration_s = 120.0;
   int repeat = 1;
+  bool paired = false;  // each seed without and with prediction, and the paired gain
   bool json = false;
 };
 
 int run(const RunOptions& o) {
   const RobotFactory robots = o.scene.robot_factory();
-  const auto policy = make_policy(o.policy.name, o.policy.spec);  // the loop resets it for each episode
-  std::vector<EpisodeResult> episodes;
-  for (int r = 0; r < o.repeat; ++r) {
-    const std::uint64_t seed = o.scene.seed + static_cast<std::uint64_t>(r);
-    const auto robot = robots.make(seed);
-    std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
-    EpisodeLimits limits;
-    limits.duration_s = o.duration_s;
-    EpisodeResult result = run_episode(*robot, *policy, limits, rng);
-    result.objects = o.scene.objects;
-    result.count = o.scene.count;
-    result.seed = seed;
-    episodes.push_back(result);
-    if (o.repeat > 1) {
-      std::fprintf(stderr, "\r[%d/%d] seed %llu: %d picks, %.1f%% grasp rate", r + 1, o.repeat,
-                   static_cast<unsigned long long>(seed), result.picks, 100 * result.grasp_rate());
-      if (r + 1 == o.repeat) std::fprintf(stderr, "\n");
-    }
+  std::optional<PredictionConfig> prediction;
+  PolicySpec spec = o.policy.spec;
+  if (o.prediction.enabled()) {
+    prediction = o.prediction.config();
+    spec.lcb_alpha = prediction->lcb_alpha;
+  } else if (o.paired) {
+    throw CLI::ValidationError("--paired", "compares with and without prediction: give --transition too");
   }
+  const auto policy = make_policy(o.policy.name, spec);  // the loop resets it for each episode
+  const int total = o.repeat * (o.paired ? 2 : 1);
+  int done = 0;
+  const auto start = std::chrono::steady_clock::now();
+  // The episodes of every seed, with or without the predictor.
+  const auto episodes_of = [&](bool predict) {
+    std::vector<EpisodeResult> episodes;
+    for (int r = 0; r < o.repeat; ++r) {
+      const std::uint64_t seed = o.scene.seed + static_cast<std::uint64_t>(r);
+      const auto robot = robots.make(seed);
+      std::mt19937_64 rng(seed ^ 0x9e3779b97f4a7c15ULL);
+      EpisodeLimits limits;
+      limits.duration_s = o.duration_s;
+      std::unique_ptr<ObservationPredictor> predictor;
+      if (predict) {
+        predictor = make_state_predictor(*prediction, seed);
+        limits.image_above_sigma2 = prediction->sigma_image2;
+      }
+      EpisodeResult result = run_episode(*robot, *policy, limits, rng, predictor.get());
+      result.prediction = predict ? prediction->transition : "";
+      result.objects = o.scene.objects;
+      result.count = o.scene.count;
+      result.seed = seed;
+      episodes.push_back(result);
+      if (total > 1) {
+        ++done;
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::fprintf(stderr, "%s%s %d/%d episodes, ETA %s: seed %llu%s: %d picks, %.1f%% grasp rate, %d images%s",
+                     stderr_is_terminal() ? "\r\033[K" : "", progress_bar(done, total).c_str(), done, total,
+                     format_duration(elapsed / done * (total - done)).c_str(), static_cast<unsigned long long>(seed),
+                     predict ? " (prediction)" : "", result.picks, 100 * result.grasp_rate(), result.images,
+                     stderr_is_terminal() && done < total ? "" : "\n");
+      }
+    }
+    return episodes;
+  };
+
+  if (o.paired) {
+    const std::vector<EpisodeResult> without = episodes_of(false);
+    const std::vector<EpisodeResult> with = episodes_of(true);
+    std::cout << prediction_gain_table(without, with);
+    if (o.json) {
+      nlohmann::json summary = prediction_gain_json(without, with);
+      summary["prediction"] = prediction->to_json();
+      std::cout << summary.dump() << std::endl;
+    }
+    return 0;
+  }
+  const std::vector<EpisodeResult> episodes = episodes_of(prediction.has_value());
   std::cout << summary_table(episodes);
-  if (o.json) std::cout << summary_json(episodes).dump() << std::endl;
+  if (o.json) {
+    nlohmann::json summary = summary_json(episodes);
+    summary["prediction"] = prediction ? prediction->to_json() : nlohmann::json();
+    std::cout << summary.dump() << std::endl;
+  }
   return 0;
 }
 
@@ -59,6 +132,23 @@ void add_run_command(CLI::App& app, Commands& commands) {
   cmd->add_option("--repeat", options->repeat, "episodes with seeds seed, seed+1, ...; prints mean +- standard error")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
+  PredictionOptions& p = options->prediction;
+  cmd->add_option("--transition", p.transition,
+                  "predict the state after each action instead of measuring it (picking without looking): a "
+                  "transition model file, or the baselines 'nothing' / 'removed' (they need --horizon)");
+  cmd->add_option("--prediction-config", p.config_file,
+                  "JSON with the prediction settings (docs/config.md); used when it exists")->capture_default_str();
+  cmd->add_option("--alpha", p.alpha, "lower confidence bound psi - alpha sigma_a (eq. 8) on predicted states")
+      ->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--sigma-image2", p.sigma_image2, "a new image when the chosen action's sigma_a^2 exceeds this")
+      ->check(CLI::Range(0.0, 1e6));
+  cmd->add_option("--horizon", p.horizon, "at most K actions on predicted states after each image (0: no limit)")
+      ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--samples", p.samples, "N latent samples of the transition model")->check(CLI::Range(2, 1000));
+  cmd->add_option("--image-after-failed-blind-grasp", p.image_after_failed_blind_grasp,
+                  "take a new image after a grasp on a predicted state failed (true/false)");
+  cmd->add_flag("--paired", options->paired,
+                "run every seed without and with prediction and print the paired PPH gain (needs --transition)");
   add_json_flag(*cmd, options->json);
   commands.push_back({cmd, [options](const Invocation&) { return run(*options); }});
 }

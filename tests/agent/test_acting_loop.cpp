@@ -187,6 +187,29 @@ TEST(ActingLoop, APredictorReplacesImagesUntilItDeclines) {
   }
   // Robot time: images only when taken.
   EXPECT_DOUBLE_EQ(result.robot_time_s, 2 * robot.time_model().image_s + 8 * robot.time_model().grasp_s);
+  // Grasps by prediction step.
+  EXPECT_EQ(result.grasp_attempts_by_step, (std::vector<int>{2, 2, 2, 2}));
+  EXPECT_EQ(result.grasp_successes_by_step, (std::vector<int>{2, 2, 2, 2}));
+  EXPECT_EQ(result.blind_grasps(), 6);
+}
+
+// Failed grasps are counted at the step they were chosen on; the predictor decides whether to look again.
+TEST(ActingLoop, CountsGraspsByPredictionStepWithFailures) {
+  ScriptedRobot robot;
+  robot.objects = {20, 0};
+  int grasp = 0;
+  robot.fail = [&grasp](const Action&) { return ++grasp % 3 == 2; };  // the 2nd, 5th, 8th grasp fail
+  ScriptedPolicy policy;
+  UnchangedPredictor predictor;
+  predictor.max_steps = 2;
+  LoopSettings settings;
+  settings.max_actions = 9;
+  std::mt19937_64 rng(1);
+  const LoopResult result = run_acting_loop(robot, policy, settings, rng, nullptr, &predictor);
+  EXPECT_EQ(result.images, 3);
+  EXPECT_EQ(result.grasp_attempts_by_step, (std::vector<int>{3, 3, 3}));
+  EXPECT_EQ(result.grasp_successes_by_step, (std::vector<int>{3, 0, 3})) << "every failure was at t = 1";
+  EXPECT_EQ(result.grasp_successes, 6);
 }
 
 TEST(ActingLoop, OnAPredictedStateNoActionOrTooMuchUncertaintyMeansLookAgainNotEmpty) {

@@ -152,6 +152,51 @@ TEST(Cli, MultipleActsInTheSimulation) {
                    2.5 * j["images"].get<int>() + 6.5 * j["grasp_attempts"].get<int>() + 4.0 * j["shifts"].get<int>());
 }
 
+// Picking without looking with the shipped M and T: fewer images than grasps, the prediction fields in
+// the JSON line, and the same episode again from the same seed.
+TEST(Cli, RunWithPredictionGraspsWithoutLookingEveryTime) {
+  const std::string models = PICKAHEAD_MODELS_DIR;
+  const std::string command = "run --policy single --model " + models + "/manipulation.pt --transition " + models +
+                              "/transition-bicycle.pt --prediction-config " + models +
+                              "/prediction.json --objects blocks --count 10 --duration 30 --seed 2 "
+                              "--no-sensor-model --horizon 3 --json";
+  const Result r = run(command);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(last_line(r.output));
+  const int attempts = j["grasp_attempts"].get<int>(), images = j["images"].get<int>();
+  EXPECT_GT(attempts, 0) << r.output;
+  EXPECT_LT(images, attempts) << r.output;
+  EXPECT_GT(j["blind_grasps"].get<int>(), 0);
+  EXPECT_EQ(j["prediction"]["horizon"], 3);
+  const auto& by_step = j["grasp_rate_by_step"];
+  ASSERT_TRUE(by_step.is_array());
+  EXPECT_GE(by_step.size(), 2u);
+  EXPECT_LE(by_step.size(), 4u) << "the horizon allows t = 0 to 3 only";
+  int sum = 0;
+  for (const auto& n : j["grasp_attempts_by_step"]) sum += n.get<int>();
+  EXPECT_EQ(sum, attempts);
+  EXPECT_EQ(sum - j["grasp_attempts_by_step"][0].get<int>(), j["blind_grasps"].get<int>());
+  EXPECT_DOUBLE_EQ(j["robot_time_s"].get<double>(), 2.5 * images + 6.5 * attempts + 4.0 * j["shifts"].get<int>());
+  auto again = nlohmann::json::parse(last_line(run(command).output));
+  auto first = j;
+  again.erase("wall_time_s");
+  first.erase("wall_time_s");
+  EXPECT_EQ(again, first) << "not reproducible from the seed";
+}
+
+TEST(Cli, RunWithABaselinePredictorNeedsAHorizon) {
+  const std::string base = std::string("run --policy single --model ") + PICKAHEAD_MODELS_DIR +
+                           "/manipulation.pt --objects blocks --count 6 --duration 30 --seed 4 --no-sensor-model ";
+  const Result without = run(base + "--transition removed");
+  EXPECT_NE(without.exit_code, 0);
+  EXPECT_NE(without.output.find("horizon"), std::string::npos) << without.output;
+  const Result with = run(base + "--transition removed --horizon 2 --json");
+  ASSERT_EQ(with.exit_code, 0) << with.output;
+  const auto j = nlohmann::json::parse(last_line(with.output));
+  EXPECT_EQ(j["prediction"]["transition"], "removed");
+  EXPECT_LT(j["images"].get<int>(), j["grasp_attempts"].get<int>()) << with.output;
+}
+
 TEST(Cli, RenderWritesASixteenBitDepthImage) {
   const auto dir = temp_dir();
   const auto depth = dir / "depth.png", color = dir / "color.png";

@@ -87,6 +87,12 @@ struct LoopResult {
   int objects_lost = 0;
   int physics_resets = 0;
   double robot_time_s = 0.0; // used by this run
+  // By prediction step t (index; 0: on a measured image), grasps executed on a state t actions after its
+  // image, and how many of them succeeded.
+  std::vector<int> grasp_attempts_by_step;
+  std::vector<int> grasp_successes_by_step;
+
+  int blind_grasps() const;  // grasps on predicted states (t >= 1)
 
   double grasp_rate() const { return grasp_attempts ? static_cast<double>(grasp_successes) / grasp_attempts : 0.0; }
 };

@@ -3,6 +3,7 @@
 // the learned policies over a manipulation model ("single", "multiple"; learned_policy.hpp).
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@ namespace pickahead {
 struct PolicySpec {
   std::string model_path;          // manipulation model file (learned policies only)
   std::string policy_config_path;  // LearnedPolicyConfig JSON (learned policies only, optional)
+  std::optional<double> lcb_alpha; // overrides the config's lcb_alpha (learned policies; baselines ignore it)
 };
 
 // The names make_policy knows, baselines first.

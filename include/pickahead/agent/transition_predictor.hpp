@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "pickahead/agent/acting_loop.hpp"
+#include "pickahead/agent/prediction_rule.hpp"
 #include "pickahead/core/types.hpp"
 #include "pickahead/image/orthographic_image.hpp"
 #include "pickahead/models/transition_model_handle.hpp"
@@ -48,16 +49,7 @@ class TransitionPredictor {
   std::mt19937_64 rng_;
 };
 
-// The acting loop's predictor: every next state from T, up to `max_predicted_steps` in a row.
-struct PredictionRule {
-  // t of a predicted state is at most this: with K - 1, the robot takes an image every K actions.
-  int max_predicted_steps = 1000000;
-  // T's reward condition for grasps: the outcome the robot measured (the gripper knows whether it holds
-  // something) instead of M's estimate. Shifts are always conditioned on M's estimate; a choice without
-  // an estimate (a baseline policy) is conditioned on the measured outcome.
-  bool condition_on_outcome = false;
-};
-
+// The acting loop's predictor: every next state from T, as the PredictionRule allows.
 class TransitionStatePredictor final : public ObservationPredictor {
  public:
   TransitionStatePredictor(TransitionPredictor& predictor, PredictionRule rule) : predictor_(predictor), rule_(rule) {}

@@ -4,12 +4,14 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "pickahead/agent/acting_loop.hpp"
 #include "pickahead/agent/policy.hpp"
 #include "pickahead/robot/robot.hpp"
 
@@ -17,6 +19,7 @@ namespace pickahead {
 
 struct EpisodeResult {
   std::string policy;
+  std::string prediction;   // the loop's predictor (a transition model file, "nothing", "removed"); empty: none
   std::string objects;
   int count = 0;
   std::uint64_t seed = 0;
@@ -27,6 +30,10 @@ struct EpisodeResult {
   int shifts = 0;
   int images = 0;
   int predicted_actions = 0;  // actions chosen on a predicted image (no new image before them)
+  int blind_grasps = 0;       // grasps chosen on a predicted image
+  // By prediction step t (index; 0: on a measured image): grasps executed and how many succeeded.
+  std::vector<int> grasp_attempts_by_step;
+  std::vector<int> grasp_successes_by_step;
   int refused = 0;          // actions refused for a wall collision (cost no robot time)
   int bin_switches = 0;
   int objects_lost = 0;
@@ -43,10 +50,18 @@ struct EpisodeResult {
 struct EpisodeLimits {
   double duration_s = 120.0;        // robot time
   int max_refusals_per_image = 20;  // then a new image is taken
+  // With a predictor: a new image instead of an action on a predicted state whose sigma_a^2 exceeds this.
+  double image_above_sigma2 = std::numeric_limits<double>::infinity();
 };
 
 // Runs one episode on `robot` from its current state, starting in bin 0 (the loop's settings from `limits`).
-EpisodeResult run_episode(Robot& robot, Policy& policy, const EpisodeLimits& limits, std::mt19937_64& rng);
+// With a `predictor` (agent/prediction_config.hpp), states after actions are predicted instead of
+// measured as it and limits.image_above_sigma2 allow (picking without looking, paper III-E).
+EpisodeResult run_episode(Robot& robot, Policy& policy, const EpisodeLimits& limits, std::mt19937_64& rng,
+                          ObservationPredictor* predictor = nullptr);
+
+// Grasp rate by prediction step over episodes (pooled: successes / attempts per step; null for no attempts).
+nlohmann::json grasp_rate_by_step_json(const std::vector<EpisodeResult>& episodes);
 
 // Mean and standard error of the mean over episodes.
 struct MeanStderr {
@@ -54,6 +69,26 @@ struct MeanStderr {
   double stderr_ = 0.0;
 };
 MeanStderr mean_stderr(const std::vector<double>& values);
+
+// The paired, same-seed difference b - a of two runs over the same seeds: mean, standard error and the
+// two-sided 95 % confidence interval (Student's t with n - 1 degrees of freedom).
+struct PairedDifference {
+  int pairs = 0;
+  double mean = 0.0;
+  double stderr_ = 0.0;
+  double ci95_low = 0.0;
+  double ci95_high = 0.0;
+  nlohmann::json to_json() const;
+};
+// Throws std::invalid_argument naming the sizes when a and b differ in length.
+PairedDifference paired_difference(const std::vector<double>& a, const std::vector<double>& b);
+// The two-sided 95 % quantile of Student's t distribution (exact to 3 decimals; the normal 1.96 above 120).
+double student_t95(int degrees_of_freedom);
+
+// Episodes without and with prediction on the same seeds (in the same order): a table of both and the
+// paired PPH gain, for people; and as JSON ("without", "with", "pph_gain", "grasp_rate_change", "images_saved").
+std::string prediction_gain_table(const std::vector<EpisodeResult>& without, const std::vector<EpisodeResult>& with);
+nlohmann::json prediction_gain_json(const std::vector<EpisodeResult>& without, const std::vector<EpisodeResult>& with);
 
 // A plain-text table of the episodes and their mean +- standard error, for people.
 std::string summary_table(const std::vector<EpisodeResult>& episodes);

@@ -10,7 +10,7 @@
 //
 // Baselines listed in the evaluation:
 //   - "nothing changes": the prediction is the before window itself (no function needed);
-//   - "object removed": object_removed_prediction below.
+//   - "object removed": object_removed_prediction (agent/object_removed.hpp).
 
 #include <array>
 #include <cstdint>
@@ -20,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pickahead/agent/object_removed.hpp"
 #include "pickahead/core/types.hpp"
 
 namespace pickahead {
@@ -67,8 +68,6 @@ struct TransitionMetricsReport {
   TransitionMetrics success;  // reward >= success_reward_threshold (a grasp that held its object)
   TransitionMetrics failure;  // reward below it
 };
-
-inline constexpr double success_reward_threshold = 0.5;
 
 // Collects prediction errors over (before, true after, prediction) triples and gives the metrics overall,
 // by primitive and by reward. Pixels where before or true_after is 0 (no measurement) are excluded from
@@ -122,22 +121,5 @@ nlohmann::json to_json(const TransitionMetrics& metrics);
 // The overall keys above, plus "by_primitive" (one object per primitive name, e.g. "grasp_050") and
 // "by_reward" ({"success": ..., "failure": ...}).
 nlohmann::json to_json(const TransitionMetricsReport& report);
-
-// Baseline "object removed" (a depth heuristic, not a model): what a successful grasp should leave.
-// For a failed grasp (reward < success_reward_threshold) or a shift it returns the before window
-// unchanged. For a successful grasp it removes the object between the jaws: starting from the nearest
-// (smallest depth) valid pixel among the window's central pixels, it grows a region over 4-neighbours
-// whose depth differs from their grown neighbour by less than object_continuity_step_m and that lie
-// between the pre-shaped jaws (|x| <= opening/2 + finger thickness) and within object_half_length_m
-// along y; the region is filled with the deepest valid depth on its outer boundary ring (what lies
-// below the object) or, when the ring has none, the window's deepest depth.
-// before_window_m: size_px x size_px, side side_m. Throws std::invalid_argument naming the sizes when
-// the window does not have size_px^2 values, and naming the value for size_px < 1 or side_m <= 0.
-std::vector<float> object_removed_prediction(const std::vector<float>& before_window_m, int size_px, double side_m,
-                                             Primitive primitive, double reward);
-
-// The heuristic's limits, exposed so that tests and captions can name them.
-inline constexpr double object_continuity_step_m = 0.004;  // larger depth steps are the object's edge
-inline constexpr double object_half_length_m = 0.035;      // along gripper y, from the window centre
 
 }  // namespace pickahead

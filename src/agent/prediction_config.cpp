@@ -1,0 +1,90 @@
+#include "pickahead/agent/prediction_config.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include "pickahead/agent/baseline_predictors.hpp"
+#include "pickahead/agent/transition_predictor.hpp"
+
+namespace pickahead {
+
+namespace {
+
+constexpr int max_samples = 1000;
+constexpr double max_lcb_alpha = 100.0;
+constexpr double max_sigma_image2 = 1e6;
+constexpr int max_horizon = 1000000;
+
+// The loop's predictor owning the TransitionPredictor it uses.
+class OwningTransitionStatePredictor final : public ObservationPredictor {
+ public:
+  OwningTransitionStatePredictor(TransitionPredictor predictor, PredictionRule rule)
+      : predictor_(std::move(predictor)), state_predictor_(predictor_, rule) {}
+  std::optional<Observation> predict(const Observation& before, const Choice& choice, const Outcome& outcome) override {
+    return state_predictor_.predict(before, choice, outcome);
+  }
+
+ private:
+  TransitionPredictor predictor_;
+  TransitionStatePredictor state_predictor_;
+};
+
+}  // namespace
+
+void PredictionConfig::read(ConfigReader& reader) {
+  reader.read("transition", transition);
+  reader.read("samples", samples, 2, max_samples);
+  reader.read("lcb_alpha", lcb_alpha, 0.0, max_lcb_alpha);
+  reader.read("sigma_image2", sigma_image2, 0.0, max_sigma_image2);
+  reader.read("horizon", horizon, 0, max_horizon);
+  reader.read("condition_on_outcome", condition_on_outcome);
+  reader.read("image_after_failed_blind_grasp", image_after_failed_blind_grasp);
+  reader.read("seed", seed, 0, std::numeric_limits<std::uint64_t>::max());
+}
+
+nlohmann::json PredictionConfig::to_json() const {
+  nlohmann::json j = {{"transition", transition},
+                      {"samples", samples},
+                      {"lcb_alpha", lcb_alpha},
+                      {"horizon", horizon},
+                      {"condition_on_outcome", condition_on_outcome},
+                      {"image_after_failed_blind_grasp", image_after_failed_blind_grasp},
+                      {"seed", seed}};
+  if (std::isfinite(sigma_image2)) j["sigma_image2"] = sigma_image2;
+  return j;
+}
+
+PredictionRule PredictionConfig::rule() const {
+  PredictionRule rule;
+  if (horizon > 0) rule.max_predicted_steps = horizon;
+  rule.condition_on_outcome = condition_on_outcome;
+  rule.image_after_failed_blind_grasp = image_after_failed_blind_grasp;
+  return rule;
+}
+
+bool PredictionConfig::uses_baseline() const { return is_baseline_prediction_name(transition); }
+
+PredictionConfig read_prediction_config(const std::string& path) {
+  PredictionConfig config = read_config<PredictionConfig>(read_json_file(path), path);
+  if (!config.uses_baseline() && std::filesystem::path(config.transition).is_relative()) {
+    config.transition = (std::filesystem::path(path).parent_path() / config.transition).string();
+  }
+  return config;
+}
+
+std::unique_ptr<ObservationPredictor> make_state_predictor(const PredictionConfig& config, std::uint64_t run_seed) {
+  if (config.uses_baseline()) {
+    if (config.horizon <= 0) {
+      throw ConfigError("prediction: the baseline '" + config.transition +
+                        "' has no uncertainty to decide when to look again; give it a horizon > 0");
+    }
+    return std::make_unique<BaselineStatePredictor>(baseline_prediction_from_string(config.transition), config.rule());
+  }
+  if (!std::filesystem::exists(config.transition)) {
+    throw ConfigError("prediction.transition: no such model file '" + config.transition + "'");
+  }
+  TransitionPredictor predictor(TransitionModelHandle::load(config.transition), config.samples, config.seed ^ run_seed);
+  return std::make_unique<OwningTransitionStatePredictor>(std::move(predictor), config.rule());
+}
+
+}  // namespace pickahead

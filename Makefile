@@ -15,18 +15,16 @@ $(BUILD_DIR)/CMakeCache.txt: | deps
 build: deps $(BUILD_DIR)/CMakeCache.txt
 	cmake --build $(BUILD_DIR) -j$(JOBS)
 
-# Main job: the Box and Blocks Test (40 cubes, 120 s of robot time) with the heuristic and with the
-# learned `single` policy on the shipped manipulation model; then four actions predicted ahead from one
-# image with the shipped transition model, compared with the true images (picture: predict-sequence.png).
+# Main job: picking without looking (paper III-E, Table I). Box and Blocks (40 cubes, 120 s of robot
+# time) with the learned `single` policy on the shipped manipulation model, on three seeds, each without
+# and with the shipped transition model predicting the images in between: the paired PPH gain and the
+# images saved. Then four actions predicted ahead from one image, compared with the true images
+# (picture: predict-sequence.png).
 demo: build
-	$(BUILD_DIR)/src/cli/pickahead run --policy heuristic --objects blocks --count 40 --seed 1 --duration 120
-	@if [ -f models/manipulation.pt ]; then \
-	  $(BUILD_DIR)/src/cli/pickahead run --policy single --model models/manipulation.pt --objects blocks --count 40 --seed 1 --duration 120; \
-	fi
-	@if [ -f models/manipulation.pt ] && [ -f models/transition-bicycle.pt ]; then \
-	  $(BUILD_DIR)/src/cli/pickahead predict --model models/manipulation.pt --transition models/transition-bicycle.pt \
-	    --objects mixed --count 25 --seed 1 --steps 4 --out predict-sequence.png; \
-	fi
+	$(BUILD_DIR)/src/cli/pickahead run --policy single --model models/manipulation.pt \
+	  --transition models/transition-bicycle.pt --paired --objects blocks --count 40 --seed 1000 --repeat 3 --duration 120
+	$(BUILD_DIR)/src/cli/pickahead predict --model models/manipulation.pt --transition models/transition-bicycle.pt \
+	  --objects mixed --count 25 --seed 1 --steps 4 --out predict-sequence.png
 
 test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)

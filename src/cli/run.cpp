@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <optional>
 #include <iostream>
@@ -12,7 +13,10 @@
 
 #include "command.hpp"
 #include "options.hpp"
+#include "pickahead/agent/learned_policy.hpp"
 #include "pickahead/agent/prediction_config.hpp"
+#include "pickahead/experiments/blind_grasp_diagnosis.hpp"
+#include "pickahead/image/png_io.hpp"
 #include "pickahead/experiments/box_and_blocks.hpp"
 
 namespace pickahead::cli {
@@ -50,6 +54,7 @@ struct RunOptions {
   double duration_s = 120.0;
   int repeat = 1;
   bool paired = false;  // each seed without and with prediction, and the paired gain
+  std::string diagnose_dir;  // pictures and a list of the blind grasps, judged against the truth
   bool json = false;
 };
 
@@ -64,6 +69,14 @@ int run(const RunOptions& o) {
     throw CLI::ValidationError("--paired", "compares with and without prediction: give --transition too");
   }
   const auto policy = make_policy(o.policy.name, spec);  // the loop resets it for each episode
+  const auto* learned = dynamic_cast<const LearnedPolicy*>(policy.get());
+  if (!o.diagnose_dir.empty()) {
+    if (!learned || !prediction) {
+      throw CLI::ValidationError("--diagnose", "judges blind grasps: needs a learned policy and --transition");
+    }
+    std::filesystem::create_directories(o.diagnose_dir);
+  }
+  nlohmann::json diagnoses = nlohmann::json::array();
   const int total = o.repeat * (o.paired ? 2 : 1);
   int done = 0;
   const auto start = std::chrono::steady_clock::now();
@@ -81,7 +94,22 @@ int run(const RunOptions& o) {
         predictor = make_state_predictor(*prediction, seed);
         limits.image_above_sigma2 = prediction->sigma_image2;
       }
-      EpisodeResult result = run_episode(*robot, *policy, limits, rng, predictor.get());
+      std::optional<BlindGraspDiagnosis> diagnosis;
+      if (predict && !o.diagnose_dir.empty()) diagnosis.emplace(*robot, *learned);
+      EpisodeResult result = run_episode(*robot, *policy, limits, rng, predictor.get(), diagnosis ? &*diagnosis : nullptr);
+      if (diagnosis) {
+        nlohmann::json d = diagnosis->to_json();
+        d["seed"] = seed;
+        diagnoses.push_back(d);
+        const RgbImage picture = diagnosis->picture();
+        if (picture.width > 0) {
+          write_rgb_png((std::filesystem::path(o.diagnose_dir) / ("blind-failures-" + std::to_string(seed) + ".png")).string(),
+                        picture);
+        }
+        std::fprintf(stderr, "seed %llu: %d blind grasps, %d failed, %d of them with psi >= %.1f on the truth\n",
+                     static_cast<unsigned long long>(seed), d["blind_grasps"].get<int>(), d["failures"].get<int>(),
+                     d["failures_good_on_truth"].get<int>(), good_grasp_psi);
+      }
       result.prediction = predict ? prediction->transition : "";
       result.objects = o.scene.objects;
       result.count = o.scene.count;
@@ -100,10 +128,18 @@ int run(const RunOptions& o) {
     return episodes;
   };
 
+  const auto write_diagnoses = [&] {
+    if (o.diagnose_dir.empty()) return;
+    const auto path = std::filesystem::path(o.diagnose_dir) / "blind-grasps.json";
+    std::ofstream(path) << diagnoses.dump(1) << "\n";
+    std::printf("wrote %s and blind-failures-SEED.png (rows: failed blind grasps; columns: predicted | true | "
+                "|difference| 0-20 mm | psi predicted | psi true)\n", path.string().c_str());
+  };
   if (o.paired) {
     const std::vector<EpisodeResult> without = episodes_of(false);
     const std::vector<EpisodeResult> with = episodes_of(true);
     std::cout << prediction_gain_table(without, with);
+    write_diagnoses();
     if (o.json) {
       nlohmann::json summary = prediction_gain_json(without, with);
       summary["prediction"] = prediction->to_json();
@@ -113,6 +149,7 @@ int run(const RunOptions& o) {
   }
   const std::vector<EpisodeResult> episodes = episodes_of(prediction.has_value());
   std::cout << summary_table(episodes);
+  write_diagnoses();
   if (o.json) {
     nlohmann::json summary = summary_json(episodes);
     summary["prediction"] = prediction ? prediction->to_json() : nlohmann::json();
@@ -147,6 +184,9 @@ void add_run_command(CLI::App& app, Commands& commands) {
   cmd->add_option("--samples", p.samples, "N latent samples of the transition model")->check(CLI::Range(2, 1000));
   cmd->add_option("--image-after-failed-blind-grasp", p.image_after_failed_blind_grasp,
                   "take a new image after a grasp on a predicted state failed (true/false)");
+  cmd->add_option("--diagnose", options->diagnose_dir,
+                  "folder for pictures and a list of the grasps on predicted states, judged against the true "
+                  "state (simulation only)");
   cmd->add_flag("--paired", options->paired,
                 "run every seed without and with prediction and print the paired PPH gain (needs --transition)");
   add_json_flag(*cmd, options->json);

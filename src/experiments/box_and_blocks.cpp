@@ -38,13 +38,13 @@ nlohmann::json EpisodeResult::to_json() const {
 }
 
 EpisodeResult run_episode(Robot& robot, Policy& policy, const EpisodeLimits& limits, std::mt19937_64& rng,
-                          ObservationPredictor* predictor) {
+                          ObservationPredictor* predictor, LoopObserver* observer) {
   const auto start = std::chrono::steady_clock::now();
   LoopSettings settings;
   settings.duration_s = limits.duration_s;
   settings.max_refusals_per_image = limits.max_refusals_per_image;
   settings.image_above_sigma2 = limits.image_above_sigma2;
-  const LoopResult loop = run_acting_loop(robot, policy, settings, rng, nullptr, predictor);
+  const LoopResult loop = run_acting_loop(robot, policy, settings, rng, observer, predictor);
   EpisodeResult result;
   result.policy = policy.name();
   result.duration_s = limits.duration_s;

@@ -190,11 +190,31 @@ TEST(Cli, RunWithABaselinePredictorNeedsAHorizon) {
   const Result without = run(base + "--transition removed");
   EXPECT_NE(without.exit_code, 0);
   EXPECT_NE(without.output.find("horizon"), std::string::npos) << without.output;
-  const Result with = run(base + "--transition removed --horizon 2 --json");
+  const auto dir = temp_dir() / "diagnose";
+  const Result with = run(base + "--transition removed --horizon 2 --diagnose " + dir.string() + " --json");
   ASSERT_EQ(with.exit_code, 0) << with.output;
   const auto j = nlohmann::json::parse(last_line(with.output));
   EXPECT_EQ(j["prediction"]["transition"], "removed");
   EXPECT_LT(j["images"].get<int>(), j["grasp_attempts"].get<int>()) << with.output;
+  // Every blind grasp judged against the truth, failures pictured.
+  std::ifstream file(dir / "blind-grasps.json");
+  ASSERT_TRUE(file) << with.output;
+  const auto diagnoses = nlohmann::json::parse(file);
+  ASSERT_EQ(diagnoses.size(), 1u);
+  EXPECT_EQ(diagnoses[0]["blind_grasps"], j["blind_grasps"]);
+  int failures = 0;
+  for (const auto& g : diagnoses[0]["grasps"]) {
+    EXPECT_GE(g["t"].get<int>(), 1);
+    EXPECT_LE(g["t"].get<int>(), 2);
+    failures += g["success"].get<bool>() ? 0 : 1;
+  }
+  EXPECT_EQ(diagnoses[0]["failures"].get<int>(), failures);
+  EXPECT_EQ(std::filesystem::exists(dir / "blind-failures-4.png"), failures > 0);
+  const Result baseline = run("run --policy heuristic --objects blocks --count 6 --duration 30 --transition removed "
+                               "--horizon 2 --diagnose " + dir.string());
+  EXPECT_NE(baseline.exit_code, 0);
+  EXPECT_NE(baseline.output.find("needs a learned policy"), std::string::npos) << baseline.output;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Cli, RenderWritesASixteenBitDepthImage) {

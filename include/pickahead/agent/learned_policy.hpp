@@ -141,6 +141,7 @@ class LearnedPolicy final : public Policy {
   void observe(const Action& action, const Outcome& outcome) override;
   void reset() override { failed_grasps_.clear(); }
 
+  const ManipulationModelHandle& model() const { return model_; }
   const LearnedPolicyConfig& config() const { return config_; }
   LearnedPolicyConfig& config() { return config_; }  // e.g. to lower epsilon during collection
   // The last decision (nothing if the last call found the bin empty) and the maps it was made on.

@@ -58,7 +58,7 @@ struct EpisodeLimits {
 // With a `predictor` (agent/prediction_config.hpp), states after actions are predicted instead of
 // measured as it and limits.image_above_sigma2 allow (picking without looking, paper III-E).
 EpisodeResult run_episode(Robot& robot, Policy& policy, const EpisodeLimits& limits, std::mt19937_64& rng,
-                          ObservationPredictor* predictor = nullptr);
+                          ObservationPredictor* predictor = nullptr, LoopObserver* observer = nullptr);
 
 // Grasp rate by prediction step over episodes (pooled: successes / attempts per step; null for no attempts).
 nlohmann::json grasp_rate_by_step_json(const std::vector<EpisodeResult>& episodes);

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -52,6 +53,9 @@ class Robot {
   // Robot time used since construction (or the last reset), in seconds.
   virtual double robot_time_s() const = 0;
   virtual const RobotTimeModel& time_model() const = 0;
+  // The bin as it is now, free of robot time and sensor noise and without disturbing the run: for judging
+  // predictions against the truth in simulation. A real robot has none.
+  virtual std::optional<OrthographicImage> ground_truth_image(int /*bin*/) { return std::nullopt; }
 };
 
 // Makes the robot of one scene: for the simulation a fresh scene per seed (sim::sim_robot_factory); a

@@ -41,6 +41,8 @@ class SimRobot final : public Robot {
   int bin_count() const override;
   BinGeometry bin(int index) const override;
   OrthographicImage take_image(int bin) override;
+  // render_depth without the sensor model (which alone draws from the scene's random generator).
+  std::optional<OrthographicImage> ground_truth_image(int bin) override { return render_depth(bin, false); }
   Outcome execute(const Action& action) override;
   double robot_time_s() const override { return robot_time_s_; }
   const RobotTimeModel& time_model() const override { return config_.time; }

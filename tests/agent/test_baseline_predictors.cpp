@@ -111,14 +111,15 @@ std::filesystem::path write_file(const std::string& name, const std::string& tex
 TEST(PredictionConfig, ReadsFieldsResolvesTheModelNextToTheFileAndNamesBadFields) {
   const auto path = write_file("prediction.json",
                                R"({"transition": "t.pt", "lcb_alpha": 2.5, "sigma_image2": 0.004, "horizon": 3,
-                                   "samples": 8, "image_after_failed_blind_grasp": true})");
+                                   "samples": 8, "image_after_failed_blind_grasp": false})");
   const PredictionConfig config = read_prediction_config(path.string());
   EXPECT_EQ(config.transition, (path.parent_path() / "t.pt").string());
   EXPECT_EQ(config.lcb_alpha, 2.5);
   EXPECT_EQ(config.sigma_image2, 0.004);
   EXPECT_EQ(config.samples, 8);
   EXPECT_EQ(config.rule().max_predicted_steps, 3);
-  EXPECT_TRUE(config.rule().image_after_failed_blind_grasp);
+  EXPECT_FALSE(config.rule().image_after_failed_blind_grasp);
+  EXPECT_TRUE(PredictionConfig{}.rule().image_after_failed_blind_grasp) << "the default";
   EXPECT_TRUE(config.rule().condition_on_outcome);
   // Round trip; an infinite threshold is left out.
   EXPECT_EQ(read_config<PredictionConfig>(config.to_json(), "p").to_json(), config.to_json());

@@ -26,7 +26,9 @@ struct PredictionConfig {
   // besides sigma_image2. The baselines, which have no sigma, need one.
   int horizon = 0;
   bool condition_on_outcome = true;             // PredictionRule::condition_on_outcome
-  bool image_after_failed_blind_grasp = false;  // PredictionRule::image_after_failed_blind_grasp
+  // PredictionRule::image_after_failed_blind_grasp: on by default, it raised the blind grasp rate on development
+  // seeds (README, "Picking without looking").
+  bool image_after_failed_blind_grasp = true;
   std::uint64_t seed = 0;                       // of T's latent samples (the run's seed is mixed in)
 
   // Fields by the names above; an absent sigma_image2 means no threshold (to_json leaves it out then).

@@ -22,13 +22,16 @@ namespace {
 
 struct UncertaintyScene {
   OrthographicImage image;
+  BinGeometry bin;
   std::vector<float> variance;
   ManipulationModelHandle model = ManipulationModelHandle::load(PICKAHEAD_MODELS_DIR "/manipulation.pt");
   RewardMapConfig maps_config;  // 16 rotations, whole image
   RewardMaps maps;
 
   UncertaintyScene() {
-    image = mixed_bin_image();
+    BinScene scene = mixed_bin_scene();
+    image = std::move(scene.image);
+    bin = scene.bin;
     variance.assign(image.data().size(), 0.0f);
     constexpr int window_px = 64;
     constexpr double window_side_m = 0.128;
@@ -107,25 +110,64 @@ BENCHMARK(BM_RewardUncertainty)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillis
 // The reward maps themselves (agent/reward_maps.hpp) over the same image, 16 rotations. Arg 0: side of
 // the covered region in mm (0 = every cell inside the image: the lower bound of any sigma_a for all
 // cells, which needs at least this one pass of M; 244 = the original's region); arg 1: 0 = the shipped M,
-// 1 = a freshly initialised M of the tiny widths of the tests.
+// 1 = a freshly initialised M of the tiny widths of the tests; arg 2: 1 = only the cells whose centre is
+// in the bin (cells_in_bin, what the policy computes).
 void BM_RewardMaps(benchmark::State& state) {
   const UncertaintyScene& scene = uncertainty_scene();
   const bool tiny = state.range(1) != 0;
+  const bool in_bin = state.range(2) != 0;
   const ManipulationModelHandle model =
       tiny ? ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 1) : scene.model;
   RewardMapConfig config = scene.maps_config;
   config.region_side_m = static_cast<double>(state.range(0)) / 1000.0;
+  const RewardMapGeometry geometry = reward_map_geometry(scene.image, model.config(), config);
+  const CellBlocks cells = in_bin ? cells_in_bin(geometry, scene.image, scene.bin) : all_cell_blocks(geometry);
   RewardMaps maps;
-  for (auto _ : state) maps = compute_reward_maps(model, scene.image, config);
-  state.counters["cells_per_rotation"] = maps.geometry.rows * maps.geometry.cols;
+  for (auto _ : state) maps = compute_reward_maps(model, scene.image, config, cells);
+  state.counters["cells_per_rotation"] = static_cast<double>(cell_count(cells)) / geometry.rotations();
   state.counters["canvas_px"] = maps.geometry.canvas_px;
   state.counters["forward_ms"] = maps.timing.forward_ms;
   state.counters["resample_ms"] = maps.timing.resample_ms;
   state.counters["output_ms"] = maps.timing.output_ms;
   state.SetLabel(std::string(tiny ? "tiny M" : "shipped M") +
-                 (state.range(0) == 0 ? ", whole image" : ", " + std::to_string(state.range(0)) + " mm region"));
+                 (state.range(0) == 0 ? ", whole image" : ", " + std::to_string(state.range(0)) + " mm region") +
+                 (in_bin ? ", cells in the bin" : ""));
 }
-BENCHMARK(BM_RewardMaps)->Args({0, 0})->Args({244, 0})->Args({150, 0})->Args({0, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RewardMaps)
+    ->Args({0, 0, 0})
+    ->Args({244, 0, 0})
+    ->Args({150, 0, 0})
+    ->Args({0, 1, 0})
+    ->Args({0, 0, 1})
+    ->Unit(benchmark::kMillisecond);
+
+// RewardMapCache (agent/reward_maps.hpp) after a change of the image, on the cells in the bin: the maps
+// of the image are cached, then the changed image is computed (timed), alternately. Arg: side of the
+// changed square in mm at the image centre, turned by 0.3 rad (128 = a whole window of T; 40 = about one
+// object removed).
+void BM_RewardMapUpdate(benchmark::State& state) {
+  const UncertaintyScene& scene = uncertainty_scene();
+  const double side_m = static_cast<double>(state.range(0)) / 1000.0;
+  OrthographicImage changed = scene.image;
+  constexpr int patch_px = 32;
+  const std::vector<float> raised(patch_px * patch_px, static_cast<float>(scene.image.camera().z - 0.01));
+  patch_window(changed, changed.data(), WindowPose{{0.0, 0.0}, 0.3}, side_m, patch_px, raised, PatchMode::replace);
+  const RewardMapGeometry geometry = reward_map_geometry(scene.image, scene.model.config(), scene.maps_config);
+  const CellBlocks region = cells_in_bin(geometry, scene.image, scene.bin);
+  RewardMapCache cache;
+  double recomputed = 0.0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    cache.compute(scene.model, scene.image, scene.maps_config, region);
+    state.ResumeTiming();
+    cache.compute(scene.model, changed, scene.maps_config, region);
+    recomputed += static_cast<double>(cache.last_update().recomputed);
+  }
+  state.counters["cells"] = recomputed / static_cast<double>(state.iterations());
+  state.counters["region_cells"] = static_cast<double>(cell_count(region));
+  state.SetLabel(std::to_string(state.range(0)) + " mm changed");
+}
+BENCHMARK(BM_RewardMapUpdate)->Arg(128)->Arg(40)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace pickahead

@@ -5,13 +5,24 @@
 // BM_TransitionGenerator: the generator alone on a batch of N (nearly all of the above).
 // BM_PredictionStep: one whole step of the predict-instead-of-measure loop (docs/transition.md,
 // "Prediction with uncertainty"): T with N = 20 + patching, M's reward maps over 16 rotations on the
-// predicted image, and the exact lower-confidence-bound choice with sigma_a (eq. 6, 8).
+// predicted image, and the lower-confidence-bound choice with the exact sigma_a (eq. 6, 8). Arg:
+//   0: maps over the whole image, recomputed from scratch, and lower_confidence_bound_choice over all
+//      cells (the step as it was before the policy computed only what it needs);
+//   1: the learned policy's decide() (`single`, defaults): maps of the cells in the bin only, updated
+//      from the maps of the measured image before (RewardMapCache) where T changed the image;
+//   2: as 1, with the change limited to the pixels T moved by more than change_threshold_m (what a
+//      change mask in T gives; today's T rewrites its whole window).
+// Each iteration starts from the measured image, on which the policy decides untimed (t = 0), as the loop does.
+// Counters: the parts of a step (ms) and the cells recomputed per step.
 //   pickahead_bench --benchmark_filter='BM_TransitionPrediction|BM_PredictionStep'
 
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+#include <cmath>
 #include <filesystem>
 
+#include "pickahead/agent/learned_policy.hpp"
 #include "pickahead/agent/reward_uncertainty.hpp"
 #include "pickahead/agent/transition_predictor.hpp"
 #include "bench_scenes.hpp"
@@ -27,12 +38,15 @@ TransitionModelHandle bench_transition_model() {
 
 struct PredictionScene {
   OrthographicImage image;
+  BinGeometry bin;
   Action action;
   TransitionModelHandle transition = bench_transition_model();
   ManipulationModelHandle manipulation = ManipulationModelHandle::load(PICKAHEAD_MODELS_DIR "/manipulation.pt");
 
   PredictionScene() {
-    image = mixed_bin_image();
+    BinScene scene = mixed_bin_scene();
+    image = std::move(scene.image);
+    bin = scene.bin;
     image.image_to_world({0.0, 0.0}, action.pose.x, action.pose.y);
     action.pose.a = 0.3;
     action.primitive = Primitive::grasp_050;
@@ -70,19 +84,62 @@ void BM_TransitionGenerator(benchmark::State& state) {
 }
 BENCHMARK(BM_TransitionGenerator)->Arg(20)->Unit(benchmark::kMillisecond);
 
+// Mode 2 of BM_PredictionStep: T's change below this is sensor noise, not a change (the camera's 0.8 mm
+// noise, doubled).
+constexpr double change_threshold_m = 0.0016;
+
+double since_ms(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
 void BM_PredictionStep(benchmark::State& state) {
   const PredictionScene& scene = prediction_scene();
+  const int mode = static_cast<int>(state.range(0));
   TransitionPredictor predictor(scene.transition, 20, 1);
   const RewardMapConfig maps_config;  // 16 rotations
+  LearnedPolicy policy(scene.manipulation);
+  std::mt19937_64 rng(1);
+  const Observation measured = Observation::measured(scene.image, 0, scene.bin);
+  double transition_ms = 0.0, decide_ms = 0.0, maps_ms = 0.0, recomputed = 0.0;
   for (auto _ : state) {
-    Observation predicted = Observation::measured(scene.image, 0, BinGeometry{});
+    if (mode != 0) {
+      state.PauseTiming();
+      benchmark::DoNotOptimize(policy.decide(measured, rng));
+      state.ResumeTiming();
+    }
+    const auto start = std::chrono::steady_clock::now();
+    Observation predicted = measured;
     predictor.apply(predicted, scene.action, 1.0);
-    const RewardMaps maps = compute_reward_maps(scene.manipulation, predicted.image, maps_config);
-    benchmark::DoNotOptimize(lower_confidence_bound_choice(maps, scene.manipulation, predicted.image,
-                                                           predicted.variance_m2, maps_config, 1.0));
+    if (mode == 2) {
+      auto& depth = predicted.image.data();
+      const auto& before = measured.image.data();
+      for (std::size_t k = 0; k < depth.size(); ++k) {
+        if (std::abs(depth[k] - before[k]) <= change_threshold_m) depth[k] = before[k];
+      }
+    }
+    transition_ms += since_ms(start);
+    const auto decide_start = std::chrono::steady_clock::now();
+    if (mode == 0) {
+      const RewardMaps maps = compute_reward_maps(scene.manipulation, predicted.image, maps_config);
+      maps_ms += maps.timing.total_ms;
+      recomputed += static_cast<double>(cell_count(maps.computed));
+      benchmark::DoNotOptimize(lower_confidence_bound_choice(maps, scene.manipulation, predicted.image,
+                                                             predicted.variance_m2, maps_config, 1.0));
+    } else {
+      benchmark::DoNotOptimize(policy.decide(predicted, rng));
+      maps_ms += policy.last_maps().timing.total_ms;
+      recomputed += static_cast<double>(policy.last_map_update().recomputed);
+    }
+    decide_ms += since_ms(decide_start);
   }
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["transition_ms"] = transition_ms / n;
+  state.counters["maps_ms"] = maps_ms / n;
+  state.counters["decide_ms"] = decide_ms / n;
+  state.counters["cells"] = recomputed / n;
+  state.SetLabel(mode == 0 ? "whole maps, all cells" : mode == 1 ? "policy, as T patches" : "policy, change mask");
 }
-BENCHMARK(BM_PredictionStep)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PredictionStep)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace pickahead

@@ -51,10 +51,14 @@ class Validator {
             const LearnedPolicyConfig& config, const std::vector<Action>& failed_grasps)
       : maps_(maps), image_(image), bin_(bin), bin_index_(bin_index), config_(config), failed_grasps_(failed_grasps) {
     const auto& g = maps.geometry;
-    inside_.resize(static_cast<std::size_t>(g.rotations()) * g.rows * g.cols);
-    for (int r = 0; r < g.rotations(); ++r) {
-      for (int v = 0; v < g.rows; ++v) {
-        for (int u = 0; u < g.cols; ++u) {
+    inside_.assign(static_cast<std::size_t>(g.rotations()) * g.rows * g.cols, 0);
+    // Only computed cells can be valid (maps computed on the bin's cells hold every inside cell); maps
+    // that do not say which cells they hold hold all.
+    const CellBlocks blocks = maps.computed.empty() ? all_cell_blocks(g) : maps.computed;
+    for (int r = 0; r < g.rotations() && r < static_cast<int>(blocks.size()); ++r) {
+      const CellBlock& block = blocks[static_cast<std::size_t>(r)];
+      for (int v = block.v_begin; v < block.v_end; ++v) {
+        for (int u = block.u_begin; u < block.u_end; ++u) {
           const Pose p = g.pose(image, r, v, u);
           inside_[cell(r, v, u)] = bin.contains_xy(p.x, p.y) ? 1 : 0;
         }
@@ -448,18 +452,34 @@ std::string LearnedPolicy::name() const {
   return config_.selection == ActionSelection::greedy ? base : base + "_" + to_string(config_.selection);
 }
 
+const RewardMaps& LearnedPolicy::last_maps() const {
+  static const RewardMaps none;
+  const auto found = map_caches_.find(last_bin_);
+  return found == map_caches_.end() ? none : found->second.maps();
+}
+
+RewardMapCache::Update LearnedPolicy::last_map_update() const {
+  const auto found = map_caches_.find(last_bin_);
+  return found == map_caches_.end() ? RewardMapCache::Update{} : found->second.last_update();
+}
+
 std::optional<Choice> LearnedPolicy::decide(const Observation& observation, std::mt19937_64& rng) {
-  last_maps_ = compute_reward_maps(model_, observation.image, config_.maps);
+  // Step 1 looks only at cells whose centre is in the bin (and the grasp score at their neighbours).
+  const RewardMapGeometry geometry = reward_map_geometry(observation.image, model_.config(), config_.maps);
+  const CellBlocks region =
+      cells_in_bin(geometry, observation.image, observation.bin_geometry, config_.grasp_neighbourhood_cells);
+  last_bin_ = observation.bin;
+  const RewardMaps& maps = map_caches_[observation.bin].compute(model_, observation.image, config_.maps, region);
   std::optional<ActionUncertainty> uncertainty;
   if (observation.has_variance()) {
     uncertainty = ActionUncertainty{config_.lcb_alpha, config_.lcb_initial_candidates,
                                     [&](const std::vector<MapIndex>& cells) {
-                                      return reward_variance_exact(model_, last_maps_.geometry, observation.image,
+                                      return reward_variance_exact(model_, maps.geometry, observation.image,
                                                                    observation.variance_m2, config_.maps, cells);
                                     }};
   }
-  last_decision_ = choose_from_maps(last_maps_, observation.image, observation.bin_geometry, observation.bin, config_,
-                                    rng, failed_grasps_, uncertainty ? &*uncertainty : nullptr);
+  last_decision_ = choose_from_maps(maps, observation.image, observation.bin_geometry, observation.bin, config_, rng,
+                                    failed_grasps_, uncertainty ? &*uncertainty : nullptr);
   if (!last_decision_) return std::nullopt;
   Choice choice{last_decision_->action, last_decision_->estimated_reward, std::nullopt};
   // A measured image has no variance: sigma_a is 0, not unknown.

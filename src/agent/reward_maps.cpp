@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <string>
 #include <stdexcept>
 
 #include "pickahead/models/manipulation_model.hpp"
@@ -28,6 +30,159 @@ double elapsed_ms(std::chrono::steady_clock::time_point start) {
 
 // Also for configs set in code: the angles and the canvas size follow from these fields.
 void check_config(const RewardMapConfig& config) { RewardMapConfig::schema().check_ranges(config, "maps"); }
+
+// Canvas pixels of a cell's window beyond its top-left pixel 2u (the window is 32 px, the last of which no
+// output sees: manipulation_config.hpp).
+constexpr int last_window_tap = manipulation_receptive_field_px - 1;
+
+// Blocks of several rotations run as one batch when padding them to the largest of them costs at most
+// this fraction more canvas area than computing each alone (one forward per rotation pays a fixed cost
+// per layer; padding pays FLOPs). Measured with BM_RewardMaps (bench/).
+constexpr double max_batch_padding = 0.15;
+
+std::string block_name(const CellBlock& b) {
+  return "rows [" + std::to_string(b.v_begin) + ", " + std::to_string(b.v_end) + ") x columns [" +
+         std::to_string(b.u_begin) + ", " + std::to_string(b.u_end) + ")";
+}
+
+// Sub-canvas pixels of n cells: 2 (n - 1) + 32.
+int block_px(int cells) { return manipulation_map_stride_px * (cells - 1) + manipulation_window_px; }
+double block_area(int rows, int cols) { return static_cast<double>(block_px(rows)) * block_px(cols); }
+
+// Rotations whose blocks run as one batch, padded to `rows` x `cols` cells.
+struct BlockBatch {
+  std::vector<int> rotations;
+  int rows = 0;
+  int cols = 0;
+};
+
+// Greedy grouping, largest blocks first: a block joins the current batch while the padded area stays
+// within max_batch_padding of the blocks' own.
+std::vector<BlockBatch> batches_of(const CellBlocks& blocks) {
+  std::vector<int> order;
+  for (int r = 0; r < static_cast<int>(blocks.size()); ++r) {
+    if (!blocks[static_cast<std::size_t>(r)].empty()) order.push_back(r);
+  }
+  const auto area = [&](int r) {
+    const CellBlock& b = blocks[static_cast<std::size_t>(r)];
+    return block_area(b.rows(), b.cols());
+  };
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return area(a) > area(b); });
+  std::vector<BlockBatch> batches;
+  double own_area = 0.0;
+  for (const int r : order) {
+    const CellBlock& b = blocks[static_cast<std::size_t>(r)];
+    if (!batches.empty()) {
+      BlockBatch& last = batches.back();
+      const int rows = std::max(last.rows, b.rows());
+      const int cols = std::max(last.cols, b.cols());
+      const double padded = block_area(rows, cols) * static_cast<double>(last.rotations.size() + 1);
+      if (padded <= (1.0 + max_batch_padding) * (own_area + area(r))) {
+        last.rotations.push_back(r);
+        last.rows = rows;
+        last.cols = cols;
+        own_area += area(r);
+        continue;
+      }
+    }
+    batches.push_back({{r}, b.rows(), b.cols()});
+    own_area = area(r);
+  }
+  return batches;
+}
+
+// M on the cells of `blocks` (one per rotation), written into maps (whose geometry is the image's);
+// cells outside the blocks are left alone. Adds to maps.timing.
+void compute_blocks(ManipulationModel& module, const OrthographicImage& image, const RewardMapConfig& config,
+                    const CellBlocks& blocks, RewardMaps& maps) {
+  const auto& g = maps.geometry;
+  if (blocks.size() != g.angles.size()) {
+    throw std::invalid_argument("reward maps: " + std::to_string(blocks.size()) + " cell blocks for " +
+                                std::to_string(g.rotations()) + " rotations");
+  }
+  for (const CellBlock& b : blocks) {
+    if (!b.empty() && (b.v_begin < 0 || b.u_begin < 0 || b.v_end > g.rows || b.u_end > g.cols)) {
+      throw std::invalid_argument("reward maps: cell block " + block_name(b) + " leaves the maps of " +
+                                  std::to_string(g.rows) + " x " + std::to_string(g.cols) + " cells");
+    }
+  }
+  torch::NoGradGuard no_grad;
+  const std::size_t plane = static_cast<std::size_t>(g.rows) * static_cast<std::size_t>(g.cols);
+  for (const BlockBatch& batch : batches_of(blocks)) {
+    const auto start = std::chrono::steady_clock::now();
+    const int height = block_px(batch.rows);
+    const int width = block_px(batch.cols);
+    const std::size_t canvas_values = static_cast<std::size_t>(height) * static_cast<std::size_t>(width);
+    const auto n = static_cast<int64_t>(batch.rotations.size());
+    std::vector<float> input(canvas_values * batch.rotations.size());
+    // One sub-canvas per task (a block padded beyond the map continues the canvas's pixel grid).
+    at::parallel_for(0, n, 1, [&](int64_t begin, int64_t end) {
+      for (int64_t k = begin; k < end; ++k) {
+        const int r = batch.rotations[static_cast<std::size_t>(k)];
+        const CellBlock& b = blocks[static_cast<std::size_t>(r)];
+        const int col = manipulation_map_stride_px * b.u_begin;
+        const int row = manipulation_map_stride_px * b.v_begin;
+        std::vector<float> canvas =
+            crop_window_part(image, g.canvas_pose(r), g.canvas_side_m(), g.canvas_px, col, col + width, row,
+                             row + height, static_cast<float>(config.outside_depth_m));
+        normalize_depths(canvas, module->config());
+        std::copy(canvas.begin(), canvas.end(), input.begin() + static_cast<std::ptrdiff_t>(k * canvas_values));
+      }
+    });
+    maps.timing.resample_ms += elapsed_ms(start);
+
+    const auto forward_start = std::chrono::steady_clock::now();
+    const torch::Tensor tensor = torch::from_blob(input.data(), {n, 1, height, width});
+    const ManipulationOutput output = module->infer(tensor);
+    maps.timing.forward_ms += elapsed_ms(forward_start);
+
+    const auto output_start = std::chrono::steady_clock::now();
+    const torch::Tensor rewards = output.rewards().contiguous();
+    const torch::Tensor types = output.type_probabilities().contiguous();
+    if (rewards.size(2) != batch.rows || rewards.size(3) != batch.cols) {
+      throw std::logic_error("reward maps: the model gave " + std::to_string(rewards.size(2)) + " x " +
+                             std::to_string(rewards.size(3)) + " cells for a sub-canvas of " +
+                             std::to_string(batch.rows) + " x " + std::to_string(batch.cols));
+    }
+    const std::size_t block_plane = static_cast<std::size_t>(batch.rows) * static_cast<std::size_t>(batch.cols);
+    const auto copy_out = [&](const torch::Tensor& values, int channels, std::vector<float>& target) {
+      const float* data = values.data_ptr<float>();
+      for (int64_t k = 0; k < n; ++k) {
+        const int r = batch.rotations[static_cast<std::size_t>(k)];
+        const CellBlock& b = blocks[static_cast<std::size_t>(r)];
+        for (int c = 0; c < channels; ++c) {
+          const float* from = data + (static_cast<std::size_t>(k) * channels + static_cast<std::size_t>(c)) * block_plane;
+          float* to = target.data() + (static_cast<std::size_t>(r) * channels + static_cast<std::size_t>(c)) * plane;
+          for (int v = b.v_begin; v < b.v_end; ++v) {
+            const float* row = from + static_cast<std::size_t>(v - b.v_begin) * batch.cols;
+            std::copy(row, row + b.cols(), to + static_cast<std::size_t>(v) * g.cols + b.u_begin);
+          }
+        }
+      }
+    };
+    copy_out(rewards, primitive_count, maps.rewards);
+    copy_out(types, manipulation_type_count, maps.types);
+    maps.timing.output_ms += elapsed_ms(output_start);
+  }
+}
+
+// Changes in the weights (an optimizer step, copy_weights_from, a training pass over the BatchNorm
+// statistics) bump the version counters of the tensors they write.
+std::int64_t weights_version(const ManipulationModelHandle& model) {
+  ManipulationModel& module = torch_module(model);
+  std::int64_t version = 0;
+  for (const auto& p : module->parameters()) version += static_cast<std::int64_t>(p._version());
+  for (const auto& b : module->buffers()) version += static_cast<std::int64_t>(b._version());
+  return version;
+}
+
+bool same_image_geometry(const OrthographicImage& a, const OrthographicImage& b) {
+  const CameraPose& ca = a.camera();
+  const CameraPose& cb = b.camera();
+  return a.width() == b.width() && a.height() == b.height() && a.pixel_density() == b.pixel_density() &&
+         a.depth_min_m() == b.depth_min_m() && a.depth_max_m() == b.depth_max_m() && ca.x == cb.x && ca.y == cb.y &&
+         ca.z == cb.z && ca.a == cb.a;
+}
 
 }  // namespace
 
@@ -109,7 +264,172 @@ RewardMaps RewardMaps::zeros(const RewardMapGeometry& geometry) {
   const std::size_t plane = static_cast<std::size_t>(geometry.rows) * static_cast<std::size_t>(geometry.cols);
   maps.rewards.assign(plane * geometry.angles.size() * primitive_count, 0.0f);
   maps.types.assign(plane * geometry.angles.size() * manipulation_type_count, 0.0f);
+  maps.computed = all_cell_blocks(geometry);
   return maps;
+}
+
+CellBlocks all_cell_blocks(const RewardMapGeometry& geometry) {
+  return CellBlocks(geometry.angles.size(), CellBlock{0, geometry.rows, 0, geometry.cols});
+}
+
+CellBlocks cells_in_bin(const RewardMapGeometry& geometry, const OrthographicImage& image, const BinGeometry& bin,
+                        int margin_cells) {
+  const auto& g = geometry;
+  CellBlocks blocks(g.angles.size());
+  // The inner area's corners in the image plane.
+  std::vector<ImagePoint> corners;
+  for (const double sx : {-0.5, 0.5}) {
+    for (const double sy : {-0.5, 0.5}) {
+      corners.push_back(image.world_to_image(bin.center_x_m + sx * bin.inner_size_x_m,
+                                             bin.center_y_m + sy * bin.inner_size_y_m));
+    }
+  }
+  const auto inside = [&](int r, int v, int u) {
+    const Pose p = g.pose(image, r, v, u);
+    return bin.contains_xy(p.x, p.y);
+  };
+  for (int r = 0; r < g.rotations(); ++r) {
+    // The corners' cell coordinates (inverse of RewardMapGeometry::window_pose); the area is convex, so
+    // their bounding box holds every centre in it. One cell more on each side absorbs rounding.
+    const double a = g.angles[static_cast<std::size_t>(r)];
+    const double c = std::cos(a);
+    const double s = std::sin(a);
+    double u_min = std::numeric_limits<double>::max(), u_max = -u_min, v_min = u_min, v_max = -u_min;
+    for (const ImagePoint& p : corners) {
+      const double dx = p.x - g.center.x;
+      const double dy = p.y - g.center.y;
+      const double u = (dx * c - dy * s) / g.spacing_m + 0.5 * (g.cols - 1);
+      const double v = (dx * s + dy * c) / g.spacing_m + 0.5 * (g.rows - 1);
+      u_min = std::min(u_min, u);
+      u_max = std::max(u_max, u);
+      v_min = std::min(v_min, v);
+      v_max = std::max(v_max, v);
+    }
+    CellBlock b;
+    b.u_begin = std::max(0, static_cast<int>(std::floor(u_min)) - 1);
+    b.u_end = std::min(g.cols, static_cast<int>(std::floor(u_max)) + 2);
+    b.v_begin = std::max(0, static_cast<int>(std::floor(v_min)) - 1);
+    b.v_end = std::min(g.rows, static_cast<int>(std::floor(v_max)) + 2);
+    // Shrink to the exact bounding block of the cells the policy counts as inside.
+    const auto row_has = [&](int v) {
+      for (int u = b.u_begin; u < b.u_end; ++u) {
+        if (inside(r, v, u)) return true;
+      }
+      return false;
+    };
+    const auto col_has = [&](int u) {
+      for (int v = b.v_begin; v < b.v_end; ++v) {
+        if (inside(r, v, u)) return true;
+      }
+      return false;
+    };
+    while (!b.empty() && !row_has(b.v_begin)) ++b.v_begin;
+    while (!b.empty() && !row_has(b.v_end - 1)) --b.v_end;
+    while (!b.empty() && !col_has(b.u_begin)) ++b.u_begin;
+    while (!b.empty() && !col_has(b.u_end - 1)) --b.u_end;
+    if (b.empty()) {
+      b = {};
+    } else if (margin_cells > 0) {
+      b.v_begin = std::max(0, b.v_begin - margin_cells);
+      b.u_begin = std::max(0, b.u_begin - margin_cells);
+      b.v_end = std::min(g.rows, b.v_end + margin_cells);
+      b.u_end = std::min(g.cols, b.u_end + margin_cells);
+    }
+    blocks[static_cast<std::size_t>(r)] = b;
+  }
+  return blocks;
+}
+
+CellBlocks intersect(const CellBlocks& a, const CellBlocks& b) {
+  if (a.size() != b.size()) {
+    throw std::invalid_argument("intersect: " + std::to_string(a.size()) + " and " + std::to_string(b.size()) +
+                                " cell blocks");
+  }
+  CellBlocks both(a.size());
+  for (std::size_t r = 0; r < a.size(); ++r) {
+    CellBlock c{std::max(a[r].v_begin, b[r].v_begin), std::min(a[r].v_end, b[r].v_end),
+                std::max(a[r].u_begin, b[r].u_begin), std::min(a[r].u_end, b[r].u_end)};
+    if (!c.empty() && !a[r].empty() && !b[r].empty()) both[r] = c;
+  }
+  return both;
+}
+
+std::size_t cell_count(const CellBlocks& blocks) {
+  std::size_t count = 0;
+  for (const CellBlock& b : blocks) count += b.cells();
+  return count;
+}
+
+PixelBox changed_pixels(const OrthographicImage& before, const OrthographicImage& after) {
+  if (before.width() != after.width() || before.height() != after.height()) {
+    throw std::invalid_argument("changed_pixels: images of " + std::to_string(before.width()) + " x " +
+                                std::to_string(before.height()) + " and " + std::to_string(after.width()) + " x " +
+                                std::to_string(after.height()) + " px");
+  }
+  PixelBox box{after.width(), 0, after.height(), 0};
+  const float* a = before.data().data();
+  const float* b = after.data().data();
+  for (int v = 0; v < after.height(); ++v) {
+    const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(after.width());
+    int first = -1;
+    int last = -1;
+    for (int u = 0; u < after.width(); ++u) {
+      if (a[row + u] != b[row + u]) {
+        if (first < 0) first = u;
+        last = u;
+      }
+    }
+    if (first < 0) continue;
+    box.u_begin = std::min(box.u_begin, first);
+    box.u_end = std::max(box.u_end, last + 1);
+    box.v_begin = std::min(box.v_begin, v);
+    box.v_end = v + 1;
+  }
+  if (box.empty()) return {};
+  return box;
+}
+
+CellBlocks cells_seeing(const RewardMapGeometry& geometry, const OrthographicImage& image, const PixelBox& box) {
+  const auto& g = geometry;
+  CellBlocks blocks(g.angles.size());
+  if (box.empty()) return blocks;
+  // The box's area grown by one pixel (bilinear sampling of a coarse image reaches the neighbours).
+  const ImagePoint p0 = image.point_of_pixel(box.u_begin - 1.5, box.v_begin - 1.5);
+  const ImagePoint p1 = image.point_of_pixel(box.u_end + 0.5, box.v_end + 0.5);
+  const double rho = g.pixel_density;
+  const double half_canvas = 0.5 * g.canvas_px;
+  for (int r = 0; r < g.rotations(); ++r) {
+    const double c = std::cos(g.angles[static_cast<std::size_t>(r)]);
+    const double s = std::sin(g.angles[static_cast<std::size_t>(r)]);
+    double i_min = std::numeric_limits<double>::max(), i_max = -i_min, j_min = i_min, j_max = -i_min;
+    for (const double px : {p0.x, p1.x}) {
+      for (const double py : {p0.y, p1.y}) {
+        // Image-plane offset -> canvas frame -> canvas px (inverse of the canvas's WindowPose).
+        const double dx = px - g.center.x;
+        const double dy = py - g.center.y;
+        const double i = (dx * c - dy * s) * rho + half_canvas;
+        const double j = (dx * s + dy * c) * rho + half_canvas;
+        i_min = std::min(i_min, i);
+        i_max = std::max(i_max, i);
+        j_min = std::min(j_min, j);
+        j_max = std::max(j_max, j);
+      }
+    }
+    // Canvas pixels whose footprint may overlap the box, one more on each side.
+    const int x0 = static_cast<int>(std::floor(i_min)) - 1, x1 = static_cast<int>(std::floor(i_max)) + 1;
+    const int y0 = static_cast<int>(std::floor(j_min)) - 1, y1 = static_cast<int>(std::floor(j_max)) + 1;
+    // Cell u sees canvas pixels 2u .. 2u + 30.
+    const auto first_cell = [](int p) {
+      return static_cast<int>(std::ceil((p - last_window_tap) / static_cast<double>(manipulation_map_stride_px)));
+    };
+    const auto last_cell = [](int p) {
+      return static_cast<int>(std::floor(p / static_cast<double>(manipulation_map_stride_px)));
+    };
+    CellBlock b{std::max(0, first_cell(y0)), std::min(g.rows, last_cell(y1) + 1), std::max(0, first_cell(x0)),
+                std::min(g.cols, last_cell(x1) + 1)};
+    if (!b.empty()) blocks[static_cast<std::size_t>(r)] = b;
+  }
+  return blocks;
 }
 
 std::vector<float> reward_map_input(const OrthographicImage& image, const RewardMapGeometry& geometry,
@@ -132,34 +452,79 @@ std::vector<float> reward_map_input(const OrthographicImage& image, const Reward
 
 RewardMaps compute_reward_maps(const ManipulationModelHandle& model, const OrthographicImage& image,
                                const RewardMapConfig& config) {
+  return compute_reward_maps(model, image, config, all_cell_blocks(reward_map_geometry(image, model.config(), config)));
+}
+
+RewardMaps compute_reward_maps(const ManipulationModelHandle& model, const OrthographicImage& image,
+                               const RewardMapConfig& config, const CellBlocks& cells) {
   const auto start = std::chrono::steady_clock::now();
-  ManipulationModel& module = torch_module(model);
-  RewardMaps maps;
-  maps.geometry = reward_map_geometry(image, module->config(), config);
-  const auto& g = maps.geometry;
-
-  std::vector<float> input = reward_map_input(image, g, module->config(), config);
-  maps.timing.resample_ms = elapsed_ms(start);
-
-  const auto forward_start = std::chrono::steady_clock::now();
-  torch::NoGradGuard no_grad;
-  const torch::Tensor batch = torch::from_blob(input.data(), {g.rotations(), 1, g.canvas_px, g.canvas_px});
-  const ManipulationOutput output = module->infer(batch);
-  maps.timing.forward_ms = elapsed_ms(forward_start);
-
-  const auto output_start = std::chrono::steady_clock::now();
-  const torch::Tensor rewards = output.rewards().contiguous();
-  const torch::Tensor types = output.type_probabilities().contiguous();
-  if (rewards.size(2) != g.rows || rewards.size(3) != g.cols) {
-    throw std::logic_error("reward maps: the model gave " + std::to_string(rewards.size(2)) + " x " +
-                           std::to_string(rewards.size(3)) + " cells, the geometry expects " + std::to_string(g.rows) +
-                           " x " + std::to_string(g.cols));
-  }
-  maps.rewards.assign(rewards.data_ptr<float>(), rewards.data_ptr<float>() + rewards.numel());
-  maps.types.assign(types.data_ptr<float>(), types.data_ptr<float>() + types.numel());
-  maps.timing.output_ms = elapsed_ms(output_start);
+  RewardMaps maps = RewardMaps::zeros(reward_map_geometry(image, model.config(), config));
+  maps.computed = cells;
+  compute_blocks(torch_module(model), image, config, cells, maps);
   maps.timing.total_ms = elapsed_ms(start);
   return maps;
+}
+
+void recompute_cells(RewardMaps& maps, const ManipulationModelHandle& model, const OrthographicImage& image,
+                     const RewardMapConfig& config, const CellBlocks& cells) {
+  const auto start = std::chrono::steady_clock::now();
+  const RewardMapGeometry g = reward_map_geometry(image, model.config(), config);
+  if (g.rows != maps.geometry.rows || g.cols != maps.geometry.cols || g.angles != maps.geometry.angles ||
+      g.canvas_px != maps.geometry.canvas_px) {
+    throw std::invalid_argument("recompute_cells: the image and config give maps of " +
+                                std::to_string(g.rotations()) + " x " + std::to_string(g.rows) + " x " +
+                                std::to_string(g.cols) + " cells, the maps have " +
+                                std::to_string(maps.geometry.rotations()) + " x " + std::to_string(maps.geometry.rows) +
+                                " x " + std::to_string(maps.geometry.cols));
+  }
+  const auto within = [&](std::size_t r) {
+    const CellBlock& b = cells[r];
+    const CellBlock& c = maps.computed[r];
+    return b.empty() || (b.v_begin >= c.v_begin && b.v_end <= c.v_end && b.u_begin >= c.u_begin && b.u_end <= c.u_end);
+  };
+  for (std::size_t r = 0; r < cells.size() && r < maps.computed.size(); ++r) {
+    if (!within(r)) {
+      throw std::invalid_argument("recompute_cells: cells " + block_name(cells[r]) + " of rotation " +
+                                  std::to_string(r) + " leave the computed cells " + block_name(maps.computed[r]));
+    }
+  }
+  maps.timing = {};
+  compute_blocks(torch_module(model), image, config, cells, maps);
+  maps.timing.total_ms = elapsed_ms(start);
+}
+
+const RewardMaps& RewardMapCache::compute(const ManipulationModelHandle& model, const OrthographicImage& image,
+                                          const RewardMapConfig& config, const CellBlocks& region) {
+  update_ = {};
+  update_.region_cells = cell_count(region);
+  if (!fits(model, image, config, region)) {
+    maps_ = compute_reward_maps(model, image, config, region);
+    image_ = image;
+    config_ = config;
+    region_ = region;
+    model_ = model;
+    weights_version_ = weights_version(model);
+    update_.full = true;
+    update_.recomputed = update_.region_cells;
+    return maps_;
+  }
+  const CellBlocks changed = intersect(cells_seeing(maps_.geometry, image, changed_pixels(image_, image)), region_);
+  update_.recomputed = cell_count(changed);
+  if (update_.recomputed == 0) {
+    maps_.timing = {};
+  } else {
+    recompute_cells(maps_, model, image, config, changed);
+  }
+  image_ = image;
+  return maps_;
+}
+
+void RewardMapCache::clear() { *this = RewardMapCache(); }
+
+bool RewardMapCache::fits(const ManipulationModelHandle& model, const OrthographicImage& image,
+                          const RewardMapConfig& config, const CellBlocks& region) const {
+  return !model_.empty() && model_.impl() == model.impl() && weights_version_ == weights_version(model) &&
+         config_.to_json() == config.to_json() && region_ == region && same_image_geometry(image_, image);
 }
 
 Action map_action(const RewardMapGeometry& geometry, const OrthographicImage& image, const MapIndex& index,

@@ -162,8 +162,19 @@ void OrthographicImage::from_u16(const std::vector<std::uint16_t>& values) {
 
 std::vector<float> crop_window(const OrthographicImage& image, const WindowPose& pose, double side_m, int size_px,
                                float outside_depth_m) {
+  return crop_window_part(image, pose, side_m, size_px, 0, size_px, 0, size_px, outside_depth_m);
+}
+
+std::vector<float> crop_window_part(const OrthographicImage& image, const WindowPose& pose, double side_m, int size_px,
+                                    int col_begin, int col_end, int row_begin, int row_end, float outside_depth_m) {
   check_window_geometry(side_m, size_px);
-  std::vector<float> window(static_cast<std::size_t>(size_px) * static_cast<std::size_t>(size_px), 0.0f);
+  if (col_end < col_begin || row_end < row_begin) {
+    throw std::invalid_argument("crop_window_part: columns [" + std::to_string(col_begin) + ", " +
+                                std::to_string(col_end) + ") or rows [" + std::to_string(row_begin) + ", " +
+                                std::to_string(row_end) + ") run backwards");
+  }
+  const int part_cols = col_end - col_begin;
+  std::vector<float> window(static_cast<std::size_t>(part_cols) * static_cast<std::size_t>(row_end - row_begin), 0.0f);
   const WindowTransform transform(image, pose, side_m, size_px);
 
   // Enough samples per axis that each source pixel under the footprint is hit at least about once.
@@ -183,8 +194,8 @@ std::vector<float> crop_window(const OrthographicImage& image, const WindowPose&
   const double half_size = 0.5 * size_px;
   const double sample_step = 1.0 / samples_per_axis;
 
-  for (int j = 0; j < size_px; ++j) {
-    for (int i = 0; i < size_px; ++i) {
+  for (int j = row_begin; j < row_end; ++j) {
+    for (int i = col_begin; i < col_end; ++i) {
       double sum = 0.0;
       int valid_count = 0;
       for (int sj = 0; sj < samples_per_axis; ++sj) {
@@ -218,7 +229,8 @@ std::vector<float> crop_window(const OrthographicImage& image, const WindowPose&
         }
       }
       if (valid_count > 0) {
-        window[static_cast<std::size_t>(j) * size_px + i] = static_cast<float>(sum / valid_count);
+        window[static_cast<std::size_t>(j - row_begin) * part_cols + (i - col_begin)] =
+            static_cast<float>(sum / valid_count);
       }
     }
   }

@@ -14,6 +14,7 @@
 #include "hand_made_maps.hpp"
 #include "pickahead/agent/learned_policy.hpp"
 #include "pickahead/agent/reward_maps.hpp"
+#include "pickahead/agent/reward_uncertainty.hpp"
 #include "pickahead/models/manipulation_model.hpp"
 #include "pickahead/models/model_input.hpp"
 #include "pickahead/robot/gripper.hpp"
@@ -195,6 +196,236 @@ TEST(RewardMaps, RegionIsTheCentreOfTheWholeMap) {
   EXPECT_GT(high - low, 0.05) << "the test network's outputs barely vary; the comparison would be weak";
 }
 
+// Every cell of `blocks` agrees with `reference` (to float tolerance), every other cell is 0.
+void expect_maps_match(const RewardMaps& maps, const RewardMaps& reference, const CellBlocks& blocks,
+                       const std::string& what) {
+  const auto& g = maps.geometry;
+  ASSERT_EQ(maps.rewards.size(), reference.rewards.size()) << what;
+  ASSERT_EQ(maps.types.size(), reference.types.size()) << what;
+  int mismatches = 0;
+  for (int r = 0; r < g.rotations(); ++r) {
+    for (int v = 0; v < g.rows; ++v) {
+      for (int u = 0; u < g.cols; ++u) {
+        const bool computed = blocks[static_cast<std::size_t>(r)].contains(v, u);
+        for (int p = 0; p < primitive_count; ++p) {
+          const MapIndex i{r, primitive_from_index(p), v, u};
+          const float expected = computed ? reference.reward(i) : 0.0f;
+          if (std::abs(maps.reward(i) - expected) > 1e-5f && ++mismatches <= 5) {
+            ADD_FAILURE() << what << ": reward r " << r << " p " << p << " v " << v << " u " << u << ": "
+                          << maps.reward(i) << " vs " << expected;
+          }
+        }
+        for (int t = 0; t < manipulation_type_count; ++t) {
+          const auto type = static_cast<GraspType>(t);
+          const float expected = computed ? reference.type_probability(r, type, v, u) : 0.0f;
+          if (std::abs(maps.type_probability(r, type, v, u) - expected) > 1e-5f && ++mismatches <= 5) {
+            ADD_FAILURE() << what << ": type r " << r << " t " << t << " v " << v << " u " << u;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_EQ(mismatches, 0) << what;
+}
+
+// cells_in_bin is the exact bounding block of the cells the policy counts as inside (plus the margin).
+TEST(RewardMaps, CellsInBinBoundTheCellsWhoseCentreIsInTheBin) {
+  const BinGeometry bin = test_bin();
+  for (const double camera_yaw : {0.0, 0.4}) {
+    const OrthographicImage image = bin_image(bin, {}, camera_yaw);
+    RewardMapConfig config;  // 16 rotations
+    const auto g = reward_map_geometry(image, ManipulationModelConfig{}, config);
+    for (const int margin : {0, 2}) {
+      const CellBlocks blocks = cells_in_bin(g, image, bin, margin);
+      ASSERT_EQ(blocks.size(), 16u);
+      std::size_t inside_cells = 0;
+      for (int r = 0; r < g.rotations(); ++r) {
+        CellBlock bound{g.rows, 0, g.cols, 0};
+        for (int v = 0; v < g.rows; ++v) {
+          for (int u = 0; u < g.cols; ++u) {
+            const Pose p = g.pose(image, r, v, u);
+            if (!bin.contains_xy(p.x, p.y)) continue;
+            ++inside_cells;
+            bound = {std::min(bound.v_begin, v), std::max(bound.v_end, v + 1), std::min(bound.u_begin, u),
+                     std::max(bound.u_end, u + 1)};
+          }
+        }
+        const CellBlock grown{std::max(0, bound.v_begin - margin), std::min(g.rows, bound.v_end + margin),
+                              std::max(0, bound.u_begin - margin), std::min(g.cols, bound.u_end + margin)};
+        EXPECT_EQ(blocks[static_cast<std::size_t>(r)], grown) << "yaw " << camera_yaw << " rotation " << r;
+      }
+      if (margin == 0) {
+        std::printf("[ in bin ] yaw %.1f: %zu of %d cells have their centre in the bin, %zu in the blocks\n",
+                    camera_yaw, inside_cells, g.rotations() * g.rows * g.cols, cell_count(blocks));
+      }
+    }
+  }
+  // A bin elsewhere has no cell.
+  BinGeometry far = bin;
+  far.center_x_m += 2.0;
+  const OrthographicImage image = bin_image(bin, {});
+  const auto g = reward_map_geometry(image, ManipulationModelConfig{}, RewardMapConfig{});
+  EXPECT_EQ(cell_count(cells_in_bin(g, image, far)), 0u);
+}
+
+// Maps of some cells only equal the full maps there (the sub-canvases are the canvas's own pixels) and
+// are 0 elsewhere; recompute_cells rewrites the cells asked for.
+TEST(RewardMaps, MapsOfBlocksEqualTheFullMapsThere) {
+  const BinGeometry bin = test_bin();
+  const OrthographicImage image = bin_image(bin, test_blocks(bin), 0.4);
+  const auto model = test_model(ManipulationModelConfig{}, 24);
+  RewardMapConfig config;
+  config.rotations = 5;
+  config.outside_depth_m = 0.35;
+  const RewardMaps full = compute_reward_maps(model, image, config);
+  const auto& g = full.geometry;
+  EXPECT_EQ(full.computed, all_cell_blocks(g));
+  const CellBlocks in_bin = cells_in_bin(g, image, bin);
+  const RewardMaps part = compute_reward_maps(model, image, config, in_bin);
+  EXPECT_EQ(part.computed, in_bin);
+  expect_maps_match(part, full, in_bin, "cells in the bin");
+  EXPECT_LT(cell_count(in_bin), cell_count(all_cell_blocks(g)));
+
+  // Blocks of very different sizes (batched and alone), one empty, one on the map's last row and column.
+  CellBlocks odd(g.angles.size());
+  odd[0] = {0, 3, 0, g.cols};
+  odd[1] = {g.rows - 4, g.rows, g.cols - 1, g.cols};
+  odd[3] = {10, 30, 5, 12};
+  odd[4] = {2, 3, 7, 8};
+  const RewardMaps odd_maps = compute_reward_maps(model, image, config, odd);
+  expect_maps_match(odd_maps, full, odd, "odd blocks");
+
+  // Recomputing cells of other maps on this image rewrites exactly those cells.
+  const OrthographicImage empty_bin = bin_image(bin, {}, 0.4);
+  RewardMaps updated = compute_reward_maps(model, empty_bin, config, in_bin);
+  const RewardMaps empty_maps = updated;
+  const CellBlocks rewritten = intersect(odd, in_bin);
+  recompute_cells(updated, model, image, config, rewritten);
+  for (int r = 0; r < g.rotations(); ++r) {
+    for (int v = 0; v < g.rows; ++v) {
+      for (int u = 0; u < g.cols; ++u) {
+        const MapIndex i{r, Primitive::grasp_050, v, u};
+        const float expected = rewritten[static_cast<std::size_t>(r)].contains(v, u) ? full.reward(i)
+                                                                                     : empty_maps.reward(i);
+        ASSERT_NEAR(updated.reward(i), expected, 1e-5f) << "r " << r << " v " << v << " u " << u;
+      }
+    }
+  }
+  EXPECT_THROW(recompute_cells(updated, model, image, config, odd), std::invalid_argument);
+  CellBlocks outside(g.angles.size());
+  outside[0] = {0, g.rows + 1, 0, 1};
+  EXPECT_THROW(compute_reward_maps(model, image, config, outside), std::invalid_argument);
+}
+
+// A random rectangle of new depth somewhere in the image (also across the bin's edge and the image's).
+OrthographicImage with_random_patch(const OrthographicImage& image, std::mt19937_64& rng, bool at_edge) {
+  OrthographicImage changed = image;
+  std::uniform_int_distribution<int> size(1, 40);
+  const int w = size(rng), h = size(rng);
+  std::uniform_int_distribution<int> u0(-w / 2, image.width() - w / 2), v0(-h / 2, image.height() - h / 2);
+  int u = u0(rng), v = v0(rng);
+  if (at_edge) {  // straddling the wall tops of the image's margin
+    u = std::uniform_int_distribution<int>(0, 1)(rng) == 0 ? -w / 2 + 12 : image.width() - 12 - w / 2;
+  }
+  std::uniform_real_distribution<float> depth(0.29f, 0.35f);
+  const float d = depth(rng);
+  for (int y = std::max(0, v); y < std::min(image.height(), v + h); ++y) {
+    for (int x = std::max(0, u); x < std::min(image.width(), u + w); ++x) changed.at(x, y) = d;
+  }
+  return changed;
+}
+
+// The cells whose window does not see a changed pixel crop exactly the same window before and after:
+// cells_seeing misses none of the others.
+TEST(RewardMaps, CellsSeeingHoldEveryCellWhoseWindowChanged) {
+  const BinGeometry bin = test_bin();
+  std::mt19937_64 rng(31);
+  for (const double camera_yaw : {0.0, 0.4}) {
+    const OrthographicImage image = bin_image(bin, test_blocks(bin), camera_yaw);
+    RewardMapConfig config;
+    config.rotations = 3;
+    const auto g = reward_map_geometry(image, ManipulationModelConfig{}, config);
+    for (int trial = 0; trial < 6; ++trial) {
+      const OrthographicImage changed = with_random_patch(image, rng, trial % 2 == 1);
+      const PixelBox box = changed_pixels(image, changed);
+      ASSERT_FALSE(box.empty());
+      const CellBlocks seeing = cells_seeing(g, changed, box);
+      std::size_t differing = 0;
+      for (int r = 0; r < g.rotations(); ++r) {
+        const auto canvas = [&](const OrthographicImage& from) {
+          return crop_window_part(from, g.canvas_pose(r), g.canvas_side_m(), g.canvas_px, 0, g.canvas_px, 0,
+                                  g.canvas_px);
+        };
+        const std::vector<float> before = canvas(image), after = canvas(changed);
+        for (int v = 0; v < g.rows; ++v) {
+          for (int u = 0; u < g.cols; ++u) {
+            bool same = true;
+            for (int j = 2 * v; j < 2 * v + 31 && same; ++j) {
+              for (int i = 2 * u; i < 2 * u + 31; ++i) {
+                const std::size_t k = static_cast<std::size_t>(j) * g.canvas_px + i;
+                if (before[k] != after[k]) {
+                  same = false;
+                  break;
+                }
+              }
+            }
+            if (same) continue;
+            ++differing;
+            ASSERT_TRUE(seeing[static_cast<std::size_t>(r)].contains(v, u))
+                << "yaw " << camera_yaw << " trial " << trial << " r " << r << " v " << v << " u " << u;
+          }
+        }
+      }
+      EXPECT_GT(differing, 0u);
+      // Not much more than needed: the blocks hold at most a few times the cells that changed.
+      EXPECT_LT(cell_count(seeing), 4 * differing + 200) << "trial " << trial;
+    }
+  }
+  const OrthographicImage image = bin_image(bin, {});
+  EXPECT_TRUE(changed_pixels(image, image).empty());
+  EXPECT_THROW(changed_pixels(image, OrthographicImage(10, 10, 1000.0, 0.22, 0.41)), std::invalid_argument);
+}
+
+// The cache's maps after random patches equal a full recomputation of the region, at several rotations,
+// with patches inside the bin and at its edge; it recomputes less than the region for small patches,
+// nothing for an unchanged image, and everything when the model's weights or the region change.
+TEST(RewardMaps, CacheAfterPatchesEqualsAFullRecomputation) {
+  const BinGeometry bin = test_bin();
+  std::mt19937_64 rng(41);
+  for (const int rotations : {1, 4, 7}) {
+    const double camera_yaw = rotations == 4 ? 0.4 : 0.0;
+    OrthographicImage image = bin_image(bin, test_blocks(bin), camera_yaw);
+    const auto model = test_model(ManipulationModelConfig::tiny(), 25);
+    RewardMapConfig config;
+    config.rotations = rotations;
+    const auto g = reward_map_geometry(image, model.config(), config);
+    const CellBlocks region = cells_in_bin(g, image, bin, 1);
+    RewardMapCache cache;
+    cache.compute(model, image, config, region);
+    EXPECT_TRUE(cache.last_update().full);
+    for (int step = 0; step < 6; ++step) {
+      image = with_random_patch(image, rng, step % 3 == 2);
+      const RewardMaps& maps = cache.compute(model, image, config, region);
+      EXPECT_FALSE(cache.last_update().full);
+      EXPECT_LT(cache.last_update().recomputed, cache.last_update().region_cells);
+      expect_maps_match(maps, compute_reward_maps(model, image, config), region,
+                        "rotations " + std::to_string(rotations) + " step " + std::to_string(step));
+    }
+    cache.compute(model, image, config, region);
+    EXPECT_EQ(cache.last_update().recomputed, 0u);
+    // New weights: everything again.
+    {
+      torch::NoGradGuard no_grad;
+      torch_module(model)->parameters().front().add_(0.01);
+    }
+    const RewardMaps& retrained = cache.compute(model, image, config, region);
+    EXPECT_TRUE(cache.last_update().full);
+    expect_maps_match(retrained, compute_reward_maps(model, image, config), region, "new weights");
+    cache.compute(model, image, config, cells_in_bin(g, image, bin));
+    EXPECT_TRUE(cache.last_update().full);
+  }
+}
+
 
 // A cheap learned-policy config that always grasps (never shifts, never calls the bin empty).
 LearnedPolicyConfig always_grasping_config() {
@@ -320,6 +551,66 @@ TEST(LearnedPolicies, EndToEndWithANetwork) {
   EXPECT_THROW(read(R"({"maps": {"rotation": 8}})"), ConfigError);
 }
 
+// The policy's maps (cells in the bin, updated where the state changed) give the decisions that the full
+// maps of each state give, on measured and on predicted states (with sigma_a), for `single` and for
+// `multiple` with a neighbourhood score (which reads cells next to the bin's).
+TEST(LearnedPolicies, DecisionsOnTheCachedMapsEqualThoseOnFullMaps) {
+  const BinGeometry bin = test_bin();
+  const auto model = test_model(ManipulationModelConfig::tiny(), 26);
+  for (const bool multiple : {false, true}) {
+    LearnedPolicyConfig config;
+    config.maps.rotations = 4;
+    config.empty_below_reward = 0.0;
+    if (multiple) {
+      config.objective = GraspObjective::multiple;
+      config.multiple_min_grasp_reward = 0.0;
+      config.grasp_neighbourhood_cells = 2;
+    }
+    LearnedPolicy policy(model, config);
+    std::mt19937_64 rng(51);
+    Observation state = Observation::measured(bin_image(bin, test_blocks(bin)), 0, bin);
+    for (int step = 0; step < 6; ++step) {
+      if (step > 0) {  // a predicted state: a patch with a variance of (3 mm)^2
+        const OrthographicImage before = state.image;
+        state.image = with_random_patch(before, rng, step % 3 == 2);
+        const PixelBox box = changed_pixels(before, state.image);
+        if (state.variance_m2.empty()) state.variance_m2.assign(state.image.data().size(), 0.0f);
+        for (int v = box.v_begin; v < box.v_end; ++v) {
+          for (int u = box.u_begin; u < box.u_end; ++u) {
+            state.variance_m2[static_cast<std::size_t>(v) * state.image.width() + u] += 9e-6f;
+          }
+        }
+        state.source = ImageSource::predicted;
+        ++state.steps_since_image;
+      }
+      std::mt19937_64 rng_a(static_cast<std::uint64_t>(step)), rng_b(static_cast<std::uint64_t>(step));
+      const auto decided = policy.decide(state, rng_a);
+      if (step > 0) {
+        EXPECT_FALSE(policy.last_map_update().full);
+      }
+      const RewardMaps full = compute_reward_maps(model, state.image, config.maps);
+      std::optional<ActionUncertainty> uncertainty;
+      if (state.has_variance()) {
+        uncertainty = ActionUncertainty{config.lcb_alpha, config.lcb_initial_candidates,
+                                        [&](const std::vector<MapIndex>& cells) {
+                                          return reward_variance_exact(model, full.geometry, state.image,
+                                                                       state.variance_m2, config.maps, cells);
+                                        }};
+      }
+      const auto expected = choose_from_maps(full, state.image, bin, 0, config, rng_b, {},
+                                             uncertainty ? &*uncertainty : nullptr);
+      ASSERT_EQ(decided.has_value(), expected.has_value()) << "step " << step;
+      if (!expected) continue;
+      const MapIndex& a = policy.last_decision()->index;
+      const MapIndex& b = expected->index;
+      EXPECT_TRUE(a.rotation == b.rotation && a.primitive == b.primitive && a.v == b.v && a.u == b.u)
+          << "multiple " << multiple << " step " << step << ": r " << a.rotation << " v " << a.v << " u " << a.u
+          << " instead of r " << b.rotation << " v " << b.v << " u " << b.u;
+      EXPECT_NEAR(*decided->estimated_reward, expected->estimated_reward, 1e-5);
+      EXPECT_NEAR(*decided->estimated_sigma, expected->sigma.value_or(0.0), 1e-5);
+    }
+  }
+}
 
 }  // namespace
 }  // namespace pickahead

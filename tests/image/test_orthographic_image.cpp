@@ -326,6 +326,41 @@ TEST(CropWindow, RandomPosesSampleAPlaneWhereTheHeaderSays) {
   }
 }
 
+// A part of a window is the window's own pixels, bit for bit, also where it reaches beyond the window
+// (the grid continues: a larger window with the same pixel size and centre shifted to match).
+TEST(CropWindow, PartIsTheSamePixelsOfTheWholeWindow) {
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  OrthographicImage image(120, 90, 1000, 0.2, 0.5);
+  for (float& d : image.data()) d = unit(gen) < -0.9 ? 0.0f : static_cast<float>(0.3 + 0.05 * unit(gen));
+  for (int trial = 0; trial < 20; ++trial) {
+    const WindowPose pose{{0.02 * unit(gen), 0.02 * unit(gen)}, pi * unit(gen)};
+    const int size_px = 40;
+    const double side_m = trial % 2 == 0 ? 0.125 : 0.03;  // downsampled (k = 4) and bilinear (k = 1)
+    const float outside = trial % 3 == 0 ? 0.33f : 0.0f;
+    const std::vector<float> whole = crop_window(image, pose, side_m, size_px, outside);
+    std::uniform_int_distribution<int> index(0, size_px);
+    int c0 = index(gen), c1 = index(gen), r0 = index(gen), r1 = index(gen);
+    if (c0 > c1) std::swap(c0, c1);
+    if (r0 > r1) std::swap(r0, r1);
+    const std::vector<float> part = crop_window_part(image, pose, side_m, size_px, c0, c1, r0, r1, outside);
+    ASSERT_EQ(part.size(), static_cast<std::size_t>((c1 - c0) * (r1 - r0)));
+    for (int j = r0; j < r1; ++j) {
+      for (int i = c0; i < c1; ++i) {
+        ASSERT_EQ(part[static_cast<std::size_t>((j - r0) * (c1 - c0) + (i - c0))], whole[j * size_px + i])
+            << "trial " << trial << " pixel " << i << ", " << j;
+      }
+    }
+  }
+  // Beyond the window: the pixels of a window twice the size (same pixel size, same centre).
+  const WindowPose pose{{0.003, -0.004}, 0.6};
+  const std::vector<float> larger = crop_window(image, pose, 0.1, 40);
+  const std::vector<float> beyond = crop_window_part(image, pose, 0.05, 20, -10, 30, -10, 30);
+  ASSERT_EQ(beyond.size(), larger.size());
+  for (std::size_t k = 0; k < larger.size(); ++k) EXPECT_NEAR(beyond[k], larger[k], 1e-6) << "pixel " << k;
+  EXPECT_THROW(crop_window_part(image, pose, 0.05, 20, 5, 4, 0, 1), std::invalid_argument);
+}
+
 TEST(CropWindow, SixtyFourPixelCropIsFast) {
 #ifndef NDEBUG
   GTEST_SKIP() << "timing is only meaningful in an optimised build";

@@ -31,6 +31,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <random>
@@ -145,13 +146,19 @@ class LearnedPolicy final : public Policy {
   LearnedPolicyConfig& config() { return config_; }  // e.g. to lower epsilon during collection
   // The last decision (nothing if the last call found the bin empty) and the maps it was made on.
   const std::optional<PolicyDecision>& last_decision() const { return last_decision_; }
-  const RewardMaps& last_maps() const { return last_maps_; }
+  // Only the cells that can matter are computed (cells_in_bin, grown by grasp_neighbourhood_cells); the
+  // others are 0.
+  const RewardMaps& last_maps() const;
+  // What the last decision's maps cost: computed from scratch, or the cells updated.
+  RewardMapCache::Update last_map_update() const;
 
  private:
   ManipulationModelHandle model_;
   LearnedPolicyConfig config_;
   std::optional<PolicyDecision> last_decision_;
-  RewardMaps last_maps_;
+  // Per bin the maps of its last state, updated where the next state differs (RewardMapCache).
+  std::map<int, RewardMapCache> map_caches_;
+  int last_bin_ = -1;
   std::vector<Action> failed_grasps_;  // of every bin, most recent last
 };
 

@@ -13,6 +13,13 @@
 // a = angle[r]. The window of side 0.10 m and 32 px cropped at WindowPose{that point, angle[r]} is exactly
 // what M saw for that cell (same sample points; the test checks equality to 1e-4). In the world the
 // gripper is at image.image_to_world(point) with yaw camera.a + angle[r]; z comes from action_height.
+//
+// Fewer cells. M is a valid convolution network: cell (v, u) depends only on canvas pixels 2u .. 2u + 30
+// and 2v .. 2v + 30, so a block of cells is computed exactly from the sub-canvas that covers their windows
+// (same sample points; equal up to float rounding). The policy needs only the cells whose centre is in
+// the bin (cells_in_bin), and after a change of the image only the cells whose window sees a changed
+// pixel (changed_pixels, cells_seeing): RewardMapCache keeps the maps of the last image and recomputes
+// just those.
 
 #include <cstdint>
 #include <vector>
@@ -23,6 +30,7 @@
 #include "pickahead/models/manipulation_config.hpp"
 #include "pickahead/models/manipulation_model_handle.hpp"
 #include "pickahead/robot/action_height.hpp"
+#include "pickahead/robot/robot.hpp"
 
 namespace pickahead {
 
@@ -74,6 +82,49 @@ struct RewardMapGeometry {
 RewardMapGeometry reward_map_geometry(const OrthographicImage& image, const ManipulationModelConfig& model,
                                       const RewardMapConfig& config);
 
+// A block of one rotation's cells: rows [v_begin, v_end) x columns [u_begin, u_end).
+struct CellBlock {
+  int v_begin = 0;
+  int v_end = 0;
+  int u_begin = 0;
+  int u_end = 0;
+
+  bool empty() const { return v_end <= v_begin || u_end <= u_begin; }
+  int rows() const { return empty() ? 0 : v_end - v_begin; }
+  int cols() const { return empty() ? 0 : u_end - u_begin; }
+  std::size_t cells() const { return static_cast<std::size_t>(rows()) * static_cast<std::size_t>(cols()); }
+  bool contains(int v, int u) const { return v >= v_begin && v < v_end && u >= u_begin && u < u_end; }
+  bool operator==(const CellBlock&) const = default;
+};
+// One block per rotation.
+using CellBlocks = std::vector<CellBlock>;
+
+// Every cell of the maps, per rotation.
+CellBlocks all_cell_blocks(const RewardMapGeometry& geometry);
+// Per rotation the smallest block holding every cell whose centre lies in the bin
+// (BinGeometry::contains_xy of RewardMapGeometry::pose, the policy's valid cells), grown by
+// margin_cells on each side and clipped to the maps; empty where no centre is in the bin.
+CellBlocks cells_in_bin(const RewardMapGeometry& geometry, const OrthographicImage& image, const BinGeometry& bin,
+                        int margin_cells = 0);
+// Cells in both blocks, per rotation.
+CellBlocks intersect(const CellBlocks& a, const CellBlocks& b);
+std::size_t cell_count(const CellBlocks& blocks);
+
+// Image pixels [u_begin, u_end) x [v_begin, v_end).
+struct PixelBox {
+  int u_begin = 0;
+  int u_end = 0;
+  int v_begin = 0;
+  int v_end = 0;
+  bool empty() const { return u_end <= u_begin || v_end <= v_begin; }
+};
+// The bounding box of the pixels whose depth differs (exactly) between two images of the same size.
+// Throws std::invalid_argument for images of different sizes.
+PixelBox changed_pixels(const OrthographicImage& before, const OrthographicImage& after);
+// Per rotation the block of cells whose window may see a pixel of `box` (conservative: a canvas pixel
+// counts when its footprint comes within one pixel of the box); empty blocks where none does.
+CellBlocks cells_seeing(const RewardMapGeometry& geometry, const OrthographicImage& image, const PixelBox& box);
+
 struct RewardMapTiming {
   double resample_ms = 0.0;  // crop_window of the R canvases (parallel over rotations) + normalisation
   double forward_ms = 0.0;   // M on the batch [R, 1, N, N]
@@ -85,6 +136,8 @@ struct RewardMaps {
   RewardMapGeometry geometry;
   std::vector<float> rewards;  // [R, 6, rows, cols], sigmoid rewards, channel = index_of(Primitive)
   std::vector<float> types;    // [R, 3, rows, cols], type probabilities (GraspType order)
+  // Per rotation the cells that hold M's output; every other cell is 0 (reward and type probabilities).
+  CellBlocks computed;
   RewardMapTiming timing;
 
   float reward(int rotation, Primitive primitive, int v, int u) const {
@@ -108,6 +161,47 @@ struct RewardMaps {
 // running BatchNorm statistics, no dropout, whatever the module's mode).
 RewardMaps compute_reward_maps(const ManipulationModelHandle& model, const OrthographicImage& image,
                                const RewardMapConfig& config = {});
+
+// Only the cells of `cells` (one block per rotation; the others are 0): the same values as
+// compute_reward_maps there, up to float rounding, for the cost of the sub-canvases that cover them.
+RewardMaps compute_reward_maps(const ManipulationModelHandle& model, const OrthographicImage& image,
+                               const RewardMapConfig& config, const CellBlocks& cells);
+// Recomputes the cells of `cells` in `maps` on `image` (whose geometry must be maps.geometry's); each block
+// must lie within maps.computed. Timing: of this recomputation.
+void recompute_cells(RewardMaps& maps, const ManipulationModelHandle& model, const OrthographicImage& image,
+                     const RewardMapConfig& config, const CellBlocks& cells);
+
+// The maps of the last image, updated where the next image differs from it: the maps of a sequence of
+// images that change in small regions (a patched prediction, a grasp in a still scene) cost only the
+// cells whose window sees a changed pixel. The result equals compute_reward_maps(model, image, config,
+// region) up to float rounding. Everything else that the maps depend on (the model's weights, the config,
+// the region, the image's size, pixel density, depth range and camera pose) invalidates the cache.
+class RewardMapCache {
+ public:
+  struct Update {
+    bool full = false;             // computed from scratch (nothing cached, or the cache did not fit)
+    std::size_t recomputed = 0;    // cells computed by this call, over the rotations
+    std::size_t region_cells = 0;  // cells of the region
+  };
+
+  const RewardMaps& compute(const ManipulationModelHandle& model, const OrthographicImage& image,
+                            const RewardMapConfig& config, const CellBlocks& region);
+  const RewardMaps& maps() const { return maps_; }
+  const Update& last_update() const { return update_; }
+  void clear();
+
+ private:
+  bool fits(const ManipulationModelHandle& model, const OrthographicImage& image, const RewardMapConfig& config,
+            const CellBlocks& region) const;
+
+  RewardMaps maps_;
+  OrthographicImage image_;  // the image maps_ belong to
+  RewardMapConfig config_;
+  CellBlocks region_;
+  ManipulationModelHandle model_;      // the module the maps came from (kept, so that its identity holds)
+  std::int64_t weights_version_ = -1;  // sum of the version counters of its parameters and buffers
+  Update update_;
+};
 
 // The model's input for each rotation: [R, N, N] normalised canvases, row-major (for gradient and
 // uncertainty computations that need the same input).

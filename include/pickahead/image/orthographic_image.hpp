@@ -90,6 +90,12 @@ struct WindowPose {
 // `outside_depth_m` > 0, which is then used instead.
 std::vector<float> crop_window(const OrthographicImage& image, const WindowPose& pose, double side_m, int size_px,
                                float outside_depth_m = 0.0f);
+// The pixels [row_begin, row_end) x [col_begin, col_end) of crop_window(image, pose, side_m, size_px,
+// outside_depth_m), row-major, computed only there (the same sample points, hence the same values).
+// The indices may reach beyond [0, size_px): the window's pixel grid continues.
+std::vector<float> crop_window_part(const OrthographicImage& image, const WindowPose& pose, double side_m, int size_px,
+                                    int col_begin, int col_end, int row_begin, int row_end,
+                                    float outside_depth_m = 0.0f);
 
 enum class PatchMode { replace, add };
 // Writes a window back into a float image of the same geometry as `image` (values, row-major,

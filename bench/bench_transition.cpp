@@ -10,8 +10,8 @@
 //      cells (the step as it was before the policy computed only what it needs);
 //   1: the learned policy's decide() (`single`, defaults): maps of the cells in the bin only, updated
 //      from the maps of the measured image before (RewardMapCache) where T changed the image;
-//   2: as 1, with the change limited to the pixels T moved by more than change_threshold_m (what a
-//      change mask in T gives; today's T rewrites its whole window).
+//   2: as 1, with T's change kept only within change_radius_m of the action (about the one object a
+//      grasp removes: what a change mask in T would give; today's T rewrites and blurs its whole window).
 // Each iteration starts from the measured image, on which the policy decides untimed (t = 0), as the loop does.
 // Counters: the parts of a step (ms) and the cells recomputed per step.
 //   pickahead_bench --benchmark_filter='BM_TransitionPrediction|BM_PredictionStep'
@@ -84,9 +84,9 @@ void BM_TransitionGenerator(benchmark::State& state) {
 }
 BENCHMARK(BM_TransitionGenerator)->Arg(20)->Unit(benchmark::kMillisecond);
 
-// Mode 2 of BM_PredictionStep: T's change below this is sensor noise, not a change (the camera's 0.8 mm
-// noise, doubled).
-constexpr double change_threshold_m = 0.0016;
+// Mode 2 of BM_PredictionStep: the radius of the changed region around the action (a 2.5 cm cube's
+// half diagonal is 18 mm).
+constexpr double change_radius_m = 0.02;
 
 double since_ms(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -111,10 +111,13 @@ void BM_PredictionStep(benchmark::State& state) {
     Observation predicted = measured;
     predictor.apply(predicted, scene.action, 1.0);
     if (mode == 2) {
-      auto& depth = predicted.image.data();
-      const auto& before = measured.image.data();
-      for (std::size_t k = 0; k < depth.size(); ++k) {
-        if (std::abs(depth[k] - before[k]) <= change_threshold_m) depth[k] = before[k];
+      OrthographicImage& image = predicted.image;
+      const ImagePoint centre = image.world_to_image(scene.action.pose.x, scene.action.pose.y);
+      for (int v = 0; v < image.height(); ++v) {
+        for (int u = 0; u < image.width(); ++u) {
+          const ImagePoint p = image.point_of_pixel(u, v);
+          if (std::hypot(p.x - centre.x, p.y - centre.y) > change_radius_m) image.at(u, v) = measured.image.at(u, v);
+        }
       }
     }
     transition_ms += since_ms(start);
@@ -137,9 +140,44 @@ void BM_PredictionStep(benchmark::State& state) {
   state.counters["maps_ms"] = maps_ms / n;
   state.counters["decide_ms"] = decide_ms / n;
   state.counters["cells"] = recomputed / n;
-  state.SetLabel(mode == 0 ? "whole maps, all cells" : mode == 1 ? "policy, as T patches" : "policy, change mask");
+  state.SetLabel(mode == 0 ? "whole maps, all cells" : mode == 1 ? "policy, as T patches" : "policy, change within 20 mm");
 }
 BENCHMARK(BM_PredictionStep)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// The policy's choice alone (choose_from_maps, `single`, defaults) on the maps of the cells in the bin of
+// one predicted state (T's patch at the action): arg 0 without sigma_a (as on a measured image), 1 with
+// the lower confidence bound and the exact sigma_a of the candidates (reward_variance_exact).
+void BM_PolicyChoice(benchmark::State& state) {
+  const PredictionScene& scene = prediction_scene();
+  const bool with_sigma = state.range(0) != 0;
+  TransitionPredictor predictor(scene.transition, 20, 1);
+  Observation predicted = Observation::measured(scene.image, 0, scene.bin);
+  predictor.apply(predicted, scene.action, 1.0);
+  const LearnedPolicyConfig config;
+  const RewardMapGeometry geometry = reward_map_geometry(predicted.image, scene.manipulation.config(), config.maps);
+  const RewardMaps maps = compute_reward_maps(scene.manipulation, predicted.image, config.maps,
+                                              cells_in_bin(geometry, predicted.image, scene.bin));
+  int variance_calls = 0;
+  std::size_t variance_cells = 0;
+  const ActionUncertainty uncertainty{config.lcb_alpha, config.lcb_initial_candidates,
+                                      [&](const std::vector<MapIndex>& cells) {
+                                        ++variance_calls;
+                                        variance_cells += cells.size();
+                                        return reward_variance_exact(scene.manipulation, maps.geometry,
+                                                                     predicted.image, predicted.variance_m2,
+                                                                     config.maps, cells);
+                                      }};
+  std::mt19937_64 rng(1);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(choose_from_maps(maps, predicted.image, scene.bin, 0, config, rng, {},
+                                              with_sigma ? &uncertainty : nullptr));
+  }
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["variance_calls"] = variance_calls / n;
+  state.counters["variance_cells"] = static_cast<double>(variance_cells) / n;
+  state.SetLabel(with_sigma ? "with sigma_a" : "without sigma_a");
+}
+BENCHMARK(BM_PolicyChoice)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace pickahead

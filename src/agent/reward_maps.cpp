@@ -166,15 +166,7 @@ void compute_blocks(ManipulationModel& module, const OrthographicImage& image, c
   }
 }
 
-// Changes in the weights (an optimizer step, copy_weights_from, a training pass over the BatchNorm
-// statistics) bump the version counters of the tensors they write.
-std::int64_t weights_version(const ManipulationModelHandle& model) {
-  ManipulationModel& module = torch_module(model);
-  std::int64_t version = 0;
-  for (const auto& p : module->parameters()) version += static_cast<std::int64_t>(p._version());
-  for (const auto& b : module->buffers()) version += static_cast<std::int64_t>(b._version());
-  return version;
-}
+std::int64_t weights_version(const ManipulationModelHandle& model) { return torch_module(model)->weights_version(); }
 
 bool same_image_geometry(const OrthographicImage& a, const OrthographicImage& b) {
   const CameraPose& ca = a.camera();
@@ -360,13 +352,13 @@ std::size_t cell_count(const CellBlocks& blocks) {
   return count;
 }
 
-PixelBox changed_pixels(const OrthographicImage& before, const OrthographicImage& after) {
+std::vector<PixelBox> changed_pixels(const OrthographicImage& before, const OrthographicImage& after) {
   if (before.width() != after.width() || before.height() != after.height()) {
     throw std::invalid_argument("changed_pixels: images of " + std::to_string(before.width()) + " x " +
                                 std::to_string(before.height()) + " and " + std::to_string(after.width()) + " x " +
                                 std::to_string(after.height()) + " px");
   }
-  PixelBox box{after.width(), 0, after.height(), 0};
+  std::vector<PixelBox> rows;
   const float* a = before.data().data();
   const float* b = after.data().data();
   for (int v = 0; v < after.height(); ++v) {
@@ -379,41 +371,40 @@ PixelBox changed_pixels(const OrthographicImage& before, const OrthographicImage
         last = u;
       }
     }
-    if (first < 0) continue;
-    box.u_begin = std::min(box.u_begin, first);
-    box.u_end = std::max(box.u_end, last + 1);
-    box.v_begin = std::min(box.v_begin, v);
-    box.v_end = v + 1;
+    if (first >= 0) rows.push_back({first, last + 1, v, v + 1});
   }
-  if (box.empty()) return {};
-  return box;
+  return rows;
 }
 
-CellBlocks cells_seeing(const RewardMapGeometry& geometry, const OrthographicImage& image, const PixelBox& box) {
+CellBlocks cells_seeing(const RewardMapGeometry& geometry, const OrthographicImage& image,
+                        const std::vector<PixelBox>& boxes) {
   const auto& g = geometry;
   CellBlocks blocks(g.angles.size());
-  if (box.empty()) return blocks;
-  // The box's area grown by one pixel (bilinear sampling of a coarse image reaches the neighbours).
-  const ImagePoint p0 = image.point_of_pixel(box.u_begin - 1.5, box.v_begin - 1.5);
-  const ImagePoint p1 = image.point_of_pixel(box.u_end + 0.5, box.v_end + 0.5);
+  // The boxes' areas grown by one pixel (bilinear sampling of a coarse image reaches the neighbours).
+  std::vector<ImagePoint> corners;
+  for (const PixelBox& box : boxes) {
+    if (box.empty()) continue;
+    const ImagePoint p0 = image.point_of_pixel(box.u_begin - 1.5, box.v_begin - 1.5);
+    const ImagePoint p1 = image.point_of_pixel(box.u_end + 0.5, box.v_end + 0.5);
+    corners.insert(corners.end(), {p0, {p1.x, p0.y}, {p0.x, p1.y}, p1});
+  }
+  if (corners.empty()) return blocks;
   const double rho = g.pixel_density;
   const double half_canvas = 0.5 * g.canvas_px;
   for (int r = 0; r < g.rotations(); ++r) {
     const double c = std::cos(g.angles[static_cast<std::size_t>(r)]);
     const double s = std::sin(g.angles[static_cast<std::size_t>(r)]);
     double i_min = std::numeric_limits<double>::max(), i_max = -i_min, j_min = i_min, j_max = -i_min;
-    for (const double px : {p0.x, p1.x}) {
-      for (const double py : {p0.y, p1.y}) {
-        // Image-plane offset -> canvas frame -> canvas px (inverse of the canvas's WindowPose).
-        const double dx = px - g.center.x;
-        const double dy = py - g.center.y;
-        const double i = (dx * c - dy * s) * rho + half_canvas;
-        const double j = (dx * s + dy * c) * rho + half_canvas;
-        i_min = std::min(i_min, i);
-        i_max = std::max(i_max, i);
-        j_min = std::min(j_min, j);
-        j_max = std::max(j_max, j);
-      }
+    for (const ImagePoint& p : corners) {
+      // Image-plane offset -> canvas frame -> canvas px (inverse of the canvas's WindowPose).
+      const double dx = p.x - g.center.x;
+      const double dy = p.y - g.center.y;
+      const double i = (dx * c - dy * s) * rho + half_canvas;
+      const double j = (dx * s + dy * c) * rho + half_canvas;
+      i_min = std::min(i_min, i);
+      i_max = std::max(i_max, i);
+      j_min = std::min(j_min, j);
+      j_max = std::max(j_max, j);
     }
     // Canvas pixels whose footprint may overlap the box, one more on each side.
     const int x0 = static_cast<int>(std::floor(i_min)) - 1, x1 = static_cast<int>(std::floor(i_max)) + 1;

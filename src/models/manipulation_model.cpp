@@ -93,14 +93,21 @@ ManipulationOutput ManipulationModelImpl::forward(const torch::Tensor& x) {
   return {reward_head_->forward(h), type_head_->forward(h)};
 }
 
-ManipulationOutput ManipulationModelImpl::infer(const torch::Tensor& x) {
-  TORCH_CHECK(x.dim() == 4 && x.size(1) == 1, "ManipulationModel: expected input [N, 1, H, W], got ", x.sizes());
-  TORCH_CHECK(x.size(2) >= manipulation_receptive_field_px && x.size(3) >= manipulation_receptive_field_px,
-              "ManipulationModel: input must be at least ", manipulation_receptive_field_px, " px, got ", x.sizes());
+std::int64_t ManipulationModelImpl::weights_version() const {
+  std::int64_t version = 0;
+  for (const auto& p : parameters()) version += static_cast<std::int64_t>(p._version());
+  for (const auto& b : buffers()) version += static_cast<std::int64_t>(b._version());
+  return version;
+}
+
+const ManipulationModelImpl::FoldedWeights& ManipulationModelImpl::folded_weights() {
+  const std::int64_t version = weights_version();
+  if (folded_.version == version) return folded_;
   torch::NoGradGuard no_grad;
-  // Channels-last activations are oneDNN's native layout: no reorders between layers (15-25% faster).
+  // Channels-last weights match the activations' layout (oneDNN's native one).
   constexpr auto layout = torch::MemoryFormat::ChannelsLast;
-  torch::Tensor h = x.contiguous(layout);
+  FoldedWeights folded;
+  folded.version = version;
   torch::Tensor scale;  // affine of the previous block's BatchNorm, folded into the next convolution
   torch::Tensor shift;
   torch::Tensor weight;
@@ -108,15 +115,44 @@ ManipulationOutput ManipulationModelImpl::infer(const torch::Tensor& x) {
   for (std::size_t i = 0; i < convs_->size(); ++i) {
     const auto& conv = conv_at(convs_, i);
     fold_input_affine(conv.weight, conv.bias, scale, shift, weight, bias);
-    const auto stride = conv.options.stride();
-    h = torch::conv2d(h, weight.contiguous(layout), bias, {stride->at(0), stride->at(1)});
-    torch::leaky_relu_(h, config_.leaky_relu_slope);
+    folded.weights.push_back(weight.contiguous(layout));
+    folded.biases.push_back(bias.clone());
+    folded.strides.push_back(conv.options.stride()->at(0));
     batch_norm_affine(norm_at(norms_, i), scale, shift);
   }
   // Both heads as one 1x1 convolution.
   fold_input_affine(torch::cat({reward_head_->weight, type_head_->weight}, 0),
                     torch::cat({reward_head_->bias, type_head_->bias}, 0), scale, shift, weight, bias);
-  const torch::Tensor heads = torch::conv2d(h, weight.contiguous(layout), bias).contiguous();
+  folded.weights.push_back(weight.contiguous(layout));
+  folded.biases.push_back(bias.clone());
+  folded.strides.push_back(1);
+  folded_ = std::move(folded);
+  return folded_;
+}
+
+ManipulationOutput ManipulationModelImpl::infer(const torch::Tensor& x) {
+  TORCH_CHECK(x.dim() == 4 && x.size(1) == 1, "ManipulationModel: expected input [N, 1, H, W], got ", x.sizes());
+  TORCH_CHECK(x.size(2) >= manipulation_receptive_field_px && x.size(3) >= manipulation_receptive_field_px,
+              "ManipulationModel: input must be at least ", manipulation_receptive_field_px, " px, got ", x.sizes());
+  torch::NoGradGuard no_grad;
+  std::vector<torch::Tensor> weights;
+  std::vector<torch::Tensor> biases;
+  std::vector<int64_t> strides;
+  {
+    const std::lock_guard<std::mutex> lock(folded_mutex_);
+    const FoldedWeights& folded = folded_weights();
+    weights = folded.weights;
+    biases = folded.biases;
+    strides = folded.strides;
+  }
+  // Channels-last activations are oneDNN's native layout: no reorders between layers (15-25% faster).
+  torch::Tensor h = x.contiguous(torch::MemoryFormat::ChannelsLast);
+  const std::size_t layers = weights.size() - 1;
+  for (std::size_t i = 0; i < layers; ++i) {
+    h = torch::conv2d(h, weights[i], biases[i], {strides[i], strides[i]});
+    torch::leaky_relu_(h, config_.leaky_relu_slope);
+  }
+  const torch::Tensor heads = torch::conv2d(h, weights[layers], biases[layers]).contiguous();
   return {heads.narrow(1, 0, primitive_count).contiguous(),
           heads.narrow(1, primitive_count, manipulation_type_count).contiguous()};
 }

@@ -347,9 +347,9 @@ TEST(RewardMaps, CellsSeeingHoldEveryCellWhoseWindowChanged) {
     const auto g = reward_map_geometry(image, ManipulationModelConfig{}, config);
     for (int trial = 0; trial < 6; ++trial) {
       const OrthographicImage changed = with_random_patch(image, rng, trial % 2 == 1);
-      const PixelBox box = changed_pixels(image, changed);
-      ASSERT_FALSE(box.empty());
-      const CellBlocks seeing = cells_seeing(g, changed, box);
+      const std::vector<PixelBox> rows = changed_pixels(image, changed);
+      ASSERT_FALSE(rows.empty());
+      const CellBlocks seeing = cells_seeing(g, changed, rows);
       std::size_t differing = 0;
       for (int r = 0; r < g.rotations(); ++r) {
         const auto canvas = [&](const OrthographicImage& from) {
@@ -383,6 +383,23 @@ TEST(RewardMaps, CellsSeeingHoldEveryCellWhoseWindowChanged) {
   }
   const OrthographicImage image = bin_image(bin, {});
   EXPECT_TRUE(changed_pixels(image, image).empty());
+  // A rotated square changes rows of pixels whose bounding box in a canvas turned with it is much tighter
+  // than the image-axis box of all of them.
+  OrthographicImage turned = image;
+  patch_window(turned, turned.data(), WindowPose{{0.0, 0.0}, 0.6}, 0.1, 32, std::vector<float>(32 * 32, 0.3f),
+               PatchMode::replace);
+  const std::vector<PixelBox> rows = changed_pixels(image, turned);
+  PixelBox all{image.width(), 0, image.height(), 0};
+  for (const PixelBox& row : rows) {
+    EXPECT_EQ(row.v_end, row.v_begin + 1);
+    all = {std::min(all.u_begin, row.u_begin), std::max(all.u_end, row.u_end), std::min(all.v_begin, row.v_begin),
+           std::max(all.v_end, row.v_end)};
+  }
+  RewardMapConfig aligned;  // rotation 1 turned with the square
+  aligned.rotations = 2;
+  aligned.max_angle_rad = 0.6;
+  const auto g = reward_map_geometry(image, ManipulationModelConfig{}, aligned);
+  EXPECT_LT(cell_count(cells_seeing(g, turned, rows)), cell_count(cells_seeing(g, turned, {all})));
   EXPECT_THROW(changed_pixels(image, OrthographicImage(10, 10, 1000.0, 0.22, 0.41)), std::invalid_argument);
 }
 
@@ -573,11 +590,10 @@ TEST(LearnedPolicies, DecisionsOnTheCachedMapsEqualThoseOnFullMaps) {
       if (step > 0) {  // a predicted state: a patch with a variance of (3 mm)^2
         const OrthographicImage before = state.image;
         state.image = with_random_patch(before, rng, step % 3 == 2);
-        const PixelBox box = changed_pixels(before, state.image);
         if (state.variance_m2.empty()) state.variance_m2.assign(state.image.data().size(), 0.0f);
-        for (int v = box.v_begin; v < box.v_end; ++v) {
-          for (int u = box.u_begin; u < box.u_end; ++u) {
-            state.variance_m2[static_cast<std::size_t>(v) * state.image.width() + u] += 9e-6f;
+        for (const PixelBox& row : changed_pixels(before, state.image)) {
+          for (int u = row.u_begin; u < row.u_end; ++u) {
+            state.variance_m2[static_cast<std::size_t>(row.v_begin) * state.image.width() + u] += 9e-6f;
           }
         }
         state.source = ImageSource::predicted;

@@ -118,12 +118,15 @@ struct PixelBox {
   int v_end = 0;
   bool empty() const { return u_end <= u_begin || v_end <= v_begin; }
 };
-// The bounding box of the pixels whose depth differs (exactly) between two images of the same size.
-// Throws std::invalid_argument for images of different sizes.
-PixelBox changed_pixels(const OrthographicImage& before, const OrthographicImage& after);
-// Per rotation the block of cells whose window may see a pixel of `box` (conservative: a canvas pixel
-// counts when its footprint comes within one pixel of the box); empty blocks where none does.
-CellBlocks cells_seeing(const RewardMapGeometry& geometry, const OrthographicImage& image, const PixelBox& box);
+// The pixels whose depth differs (exactly) between two images of the same size: per image row with a
+// change, the box from its first to its last changed pixel; none when the images are equal. Throws
+// std::invalid_argument for images of different sizes.
+std::vector<PixelBox> changed_pixels(const OrthographicImage& before, const OrthographicImage& after);
+// Per rotation the block of cells whose window may see a pixel of `boxes` (conservative: a canvas pixel
+// counts when its footprint comes within one pixel of a box's bounding box in the canvas frame); empty
+// blocks where none does.
+CellBlocks cells_seeing(const RewardMapGeometry& geometry, const OrthographicImage& image,
+                        const std::vector<PixelBox>& boxes);
 
 struct RewardMapTiming {
   double resample_ms = 0.0;  // crop_window of the R canvases (parallel over rotations) + normalisation

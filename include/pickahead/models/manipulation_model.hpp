@@ -4,6 +4,8 @@
 // translation unit): only training code, src/models and the agent's reward maps should; everything else
 // uses the LibTorch-free ManipulationModelHandle.
 
+#include <cstdint>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -51,8 +53,24 @@ struct ManipulationModelImpl : torch::nn::Module {
 
   const ManipulationModelConfig& config() const { return config_; }
 
+  // Grows whenever a parameter or buffer is written (an optimizer step, copy_weights_from, a training
+  // pass over the BatchNorm statistics): the sum of their version counters. Equal values, equal weights.
+  std::int64_t weights_version() const;
+
  private:
+  // infer()'s convolutions with every BatchNorm folded in (the last one: both heads), made again when
+  // weights_version() moved on (folding costs ~100 small tensor operations per call otherwise).
+  struct FoldedWeights {
+    std::int64_t version = -1;
+    std::vector<torch::Tensor> weights;  // channels-last
+    std::vector<torch::Tensor> biases;
+    std::vector<int64_t> strides;
+  };
+  const FoldedWeights& folded_weights();
+
   ManipulationModelConfig config_;
+  FoldedWeights folded_;
+  std::mutex folded_mutex_;
   torch::nn::ModuleList convs_;  // the ten valid convolutions, then the optional 1x1 hidden block
   torch::nn::ModuleList norms_;
   torch::nn::Conv2d reward_head_{nullptr};

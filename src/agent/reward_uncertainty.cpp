@@ -142,11 +142,18 @@ torch::Tensor own_reward_gradients(ManipulationModel& module, const torch::Tenso
   return torch::autograd::grad({own.sum()}, {x})[0];
 }
 
-// Exact sigma^2 of cells, as reward_variance_exact, with the geometry and sampler given.
+// How a window's own gradient g and canvas variance Sigma^2 make sigma_a^2.
+enum class Propagation {
+  squared_gradients,   // eq. 6: sum g^2 Sigma^2
+  absolute_gradients,  // eq. 8 as written: (sum |g| Sigma)^2
+};
+
+// Exact sigma^2 of cells, as reward_variance_exact (or its eq. 8 form), with the geometry and sampler given.
 std::vector<float> exact_variances(ManipulationModel& module, const OrthographicImage& image,
                                    const RewardMapGeometry& g, const VarianceSampler& sampler,
                                    const RewardMapConfig& config, const std::vector<MapIndex>& cells,
-                                   int* gradients = nullptr) {
+                                   int* gradients = nullptr,
+                                   Propagation propagation = Propagation::squared_gradients) {
   for (const auto& c : cells) check_cell(g, c);
   const auto n = static_cast<int64_t>(cells.size());
   std::vector<float> result(cells.size(), 0.0f);
@@ -185,8 +192,11 @@ std::vector<float> exact_variances(ManipulationModel& module, const Orthographic
   const torch::Tensor all_variances = torch::from_blob(variances.data(), window_shape);
   const torch::Tensor gradient =
       own_reward_gradients(module, all_inputs.index_select(0, index), torch::tensor(primitives, torch::kLong));
+  const torch::Tensor window_variances = all_variances.index_select(0, index);
   const torch::Tensor sigma2 =
-      (gradient.square() * all_variances.index_select(0, index)).view({m, -1}).sum(1).contiguous();
+      propagation == Propagation::squared_gradients
+          ? (gradient.square() * window_variances).view({m, -1}).sum(1).contiguous()
+          : (gradient.abs() * window_variances.sqrt()).view({m, -1}).sum(1).square().contiguous();
   const float* values = sigma2.data_ptr<float>();
   for (int64_t k = 0; k < m; ++k) result[static_cast<std::size_t>(chosen[static_cast<std::size_t>(k)])] = values[k];
   return result;
@@ -338,6 +348,14 @@ std::vector<float> reward_variance_exact(const ManipulationModelHandle& model, c
                                          const std::vector<MapIndex>& cells) {
   return reward_variance_exact(model, reward_map_geometry(image, model.config(), config), image, variance, config,
                                cells);
+}
+
+std::vector<float> reward_variance_literal(const ManipulationModelHandle& model, const RewardMapGeometry& geometry,
+                                           const OrthographicImage& image, const std::vector<float>& variance,
+                                           const RewardMapConfig& config, const std::vector<MapIndex>& cells) {
+  ManipulationModel& module = torch_module(model);
+  const VarianceSampler sampler(image, variance, module->config());
+  return exact_variances(module, image, geometry, sampler, config, cells, nullptr, Propagation::absolute_gradients);
 }
 
 std::vector<float> reward_variance_brute_force(const ManipulationModelHandle& model, const OrthographicImage& image,

@@ -410,3 +410,62 @@ TEST(RewardUncertainty, ShortcutDiffersFromExact) {
 
 }  // namespace
 }  // namespace pickahead
+
+namespace pickahead {
+namespace {
+
+// Eq. 8 as written, per cell from scratch: crop, one forward and one backward of the cell's own reward,
+// then (sum |g| Sigma)^2 over the canvas pixels of its window.
+std::vector<double> literal_brute_force(const Scene& scene) {
+  ManipulationModel& module = torch_module(scene.model);
+  module->eval();
+  std::vector<double> result;
+  for (const MapIndex& c : scene.cells) {
+    const WindowPose pose = scene.geometry.window_pose(c.rotation, c.v, c.u);
+    std::vector<float> depth = crop_window(scene.image, pose, scene.geometry.window_side_m, manipulation_window_px,
+                                           static_cast<float>(scene.config.outside_depth_m));
+    normalize_depths(depth, module->config());
+    const std::vector<float> variance = input_variance_window(scene.image, scene.variance, pose,
+                                                              scene.geometry.window_side_m, manipulation_window_px,
+                                                              module->config());
+    const torch::Tensor x =
+        torch::tensor(depth).view({1, 1, manipulation_window_px, manipulation_window_px}).requires_grad_(true);
+    const torch::Tensor reward = torch::sigmoid(module->forward(x).reward_logits.flatten()[index_of(c.primitive)]);
+    const torch::Tensor gradient = torch::autograd::grad({reward}, {x})[0].flatten();
+    const auto g = gradient.accessor<float, 1>();
+    double sum = 0.0;
+    for (std::size_t k = 0; k < variance.size(); ++k) sum += std::abs(g[static_cast<int64_t>(k)]) * std::sqrt(double{variance[k]});
+    result.push_back(sum * sum);
+  }
+  return result;
+}
+
+TEST(RewardUncertainty, LiteralEquation8EqualsBruteForceAndBoundsEquation6) {
+  const Scene scene;
+  const auto literal =
+      reward_variance_literal(scene.model, scene.geometry, scene.image, scene.variance, scene.config, scene.cells);
+  const auto reference = literal_brute_force(scene);
+  const auto& exact = brute_force(scene);
+  ASSERT_EQ(literal.size(), reference.size());
+  const double peak = *std::max_element(reference.begin(), reference.end());
+  ASSERT_GT(peak, 0.0);
+  double ratio_sum = 0.0;
+  int seen = 0;
+  for (std::size_t i = 0; i < literal.size(); ++i) {
+    EXPECT_NEAR(literal[i], reference[i], 1e-4 * reference[i] + 1e-9 * peak) << "cell " << i;
+    if (exact[i] == 0.0f) {
+      EXPECT_EQ(literal[i], 0.0f) << "cell " << i;  // the same support as eq. 6
+      continue;
+    }
+    // Cauchy-Schwarz: (sum |g| Sigma)^2 >= sum g^2 Sigma^2, much larger over many pixels.
+    EXPECT_GE(literal[i], exact[i] * (1.0f - 1e-5f)) << "cell " << i;
+    ratio_sum += literal[i] / exact[i];
+    ++seen;
+  }
+  ASSERT_GT(seen, 0);
+  EXPECT_GT(ratio_sum / seen, 2.0) << "literal eq. 8 should exceed eq. 6 over a window of many uncertain pixels";
+  std::printf("[ literal ] mean literal / exact over %d cells: %.1f\n", seen, ratio_sum / seen);
+}
+
+}  // namespace
+}  // namespace pickahead

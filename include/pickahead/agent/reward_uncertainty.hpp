@@ -27,6 +27,8 @@
 //  - reward_variance_estimate: all cells at once, fully convolutionally, unbiased, from S random probes
 //    (relative standard deviation of one cell's estimate at most sqrt(2 / S)).
 //  - reward_variance_shortcut: the original implementation's shortcut, a baseline only.
+//  - reward_variance_literal: eq. 8's |dM/ds| Sigma as written (absolute gradients times standard
+//    deviations, summed, then squared), to compare with eq. 6.
 //  - reward_variance_brute_force: one crop, forward and backward per cell, the reference.
 
 #include <cstddef>
@@ -89,6 +91,15 @@ std::vector<float> reward_variance_exact(const ManipulationModelHandle& model, c
 std::vector<float> reward_variance_exact(const ManipulationModelHandle& model, const OrthographicImage& image,
                                          const std::vector<float>& variance, const RewardMapConfig& config,
                                          const std::vector<MapIndex>& cells);
+
+// (f) Eq. 8 read literally, sigma_a = |d psi_a / d s| Sigma = sum_ij |g_ij| Sigma_ij with g the cell's own
+// window gradient (as in reward_variance_exact) and Sigma the canvas standard deviation: the sigma_a of
+// pixel errors fully correlated in the gradient's signs, never below eq. 6's (sum |g| Sigma)^2 >=
+// sum g^2 Sigma^2. Returned squared (reward^2), to compare with the other forms. Throws as
+// reward_variance_exact.
+std::vector<float> reward_variance_literal(const ManipulationModelHandle& model, const RewardMapGeometry& geometry,
+                                           const OrthographicImage& image, const std::vector<float>& variance,
+                                           const RewardMapConfig& config, const std::vector<MapIndex>& cells);
 
 // (e) The reference: like reward_variance_exact, but one crop, one forward and one backward per cell.
 std::vector<float> reward_variance_brute_force(const ManipulationModelHandle& model, const OrthographicImage& image,

@@ -100,4 +100,95 @@ std::string line_plot_svg(const std::vector<PlotSeries>& series, const PlotOptio
   return svg.str();
 }
 
+std::string dual_axis_plot_svg(const std::vector<ErrorBarSeries>& series, const DualAxisPlotOptions& o) {
+  const double left = 70, right = 80, top = 40, bottom = 55;
+  const double w = o.width_px - left - right, h = o.height_px - top - bottom;
+  const double x_span = o.x_max > o.x_min ? o.x_max - o.x_min : 1.0;
+  const auto px = [&](double x) { return left + (std::clamp(x, o.x_min, o.x_min + x_span) - o.x_min) / x_span * w; };
+  const auto py = [&](double y, bool right_axis) {
+    const double lo = right_axis ? o.y2_min : o.y_min, hi = right_axis ? o.y2_max : o.y_max;
+    const double span = hi > lo ? hi - lo : 1.0;
+    return top + (1.0 - (std::clamp(y, lo, lo + span) - lo) / span) * h;
+  };
+  std::ostringstream svg;
+  char buffer[320];
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << o.width_px << "\" height=\"" << o.height_px
+      << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  svg << "<text x=\"" << o.width_px / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" << escape(o.title)
+      << "</text>\n";
+  // Ticks: the left axis with a grid, the right axis with labels only, the x axis with a grid.
+  for (const bool right_axis : {false, true}) {
+    const double lo = right_axis ? o.y2_min : o.y_min, hi = right_axis ? o.y2_max : o.y_max;
+    const double step = tick_step(hi - lo, 5);
+    for (double y = std::ceil(lo / step - 1e-9) * step; y <= hi + 1e-9 * step; y += step) {
+      const double yy = py(y, right_axis);
+      if (!right_axis) {
+        std::snprintf(buffer, sizeof buffer,
+                      "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ddd\"/>\n", left, yy, left + w, yy);
+        svg << buffer;
+      }
+      std::snprintf(buffer, sizeof buffer, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"%s\">%g</text>\n",
+                    right_axis ? left + w + 6 : left - 6, yy + 4, right_axis ? "start" : "end", y);
+      svg << buffer;
+    }
+  }
+  const double xs = tick_step(x_span, 10);
+  for (double x = std::ceil(o.x_min / xs - 1e-9) * xs; x <= o.x_max + 1e-9 * xs; x += xs) {
+    std::snprintf(buffer, sizeof buffer,
+                  "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ddd\"/><text x=\"%.1f\" "
+                  "y=\"%.1f\" text-anchor=\"middle\">%g</text>\n",
+                  px(x), top, px(x), top + h, px(x), top + h + 16, x);
+    svg << buffer;
+  }
+  svg << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << w << "\" height=\"" << h
+      << "\" fill=\"none\" stroke=\"black\"/>\n";
+  svg << "<text x=\"" << left + w / 2 << "\" y=\"" << o.height_px - 12 << "\" text-anchor=\"middle\">"
+      << escape(o.x_label) << "</text>\n";
+  svg << "<text transform=\"translate(18," << top + h / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
+      << escape(o.y_label) << "</text>\n";
+  svg << "<text transform=\"translate(" << o.width_px - 14 << "," << top + h / 2
+      << ") rotate(90)\" text-anchor=\"middle\">" << escape(o.y2_label) << "</text>\n";
+  for (const auto& m : o.vertical_markers) {
+    std::snprintf(buffer, sizeof buffer,
+                  "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#666\" stroke-dasharray=\"6,4\"/>"
+                  "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\" fill=\"#444\">",
+                  px(m.x), top, px(m.x), top + h, px(m.x), top - 4);
+    svg << buffer << escape(m.label) << "</text>\n";
+  }
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    const auto& s = series[k];
+    const std::size_t n = std::min(s.x.size(), s.y.size());
+    const char* dash = s.dashed ? " stroke-dasharray=\"5,3\"" : "";
+    if (s.line) {
+      svg << "<polyline fill=\"none\" stroke=\"" << s.color << "\" stroke-width=\"2\"" << dash << " points=\"";
+      for (std::size_t i = 0; i < n; ++i) {
+        std::snprintf(buffer, sizeof buffer, "%.1f,%.1f ", px(s.x[i]), py(s.y[i], s.right_axis));
+        svg << buffer;
+      }
+      svg << "\"/>\n";
+    }
+    for (std::size_t i = 0; i < n && s.markers; ++i) {
+      const double x = px(s.x[i]), y = py(s.y[i], s.right_axis);
+      if (i < s.error.size()) {
+        const double y0 = py(s.y[i] - s.error[i], s.right_axis), y1 = py(s.y[i] + s.error[i], s.right_axis);
+        std::snprintf(buffer, sizeof buffer,
+                      "<path d=\"M%.1f %.1fV%.1fM%.1f %.1fH%.1fM%.1f %.1fH%.1f\" stroke=\"%s\" fill=\"none\"/>\n", x, y0,
+                      y1, x - 4, y0, x + 4, x - 4, y1, x + 4, s.color.c_str());
+        svg << buffer;
+      }
+      std::snprintf(buffer, sizeof buffer, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3.5\" fill=\"%s\"/>\n", x, y,
+                    s.color.c_str());
+      svg << buffer;
+    }
+    const double ly = top + 16 + 18 * static_cast<double>(k);
+    std::snprintf(buffer, sizeof buffer,
+                  "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" stroke-width=\"2\"%s/><text "
+                  "x=\"%.1f\" y=\"%.1f\">",
+                  left + w - 200, ly, left + w - 176, ly, s.color.c_str(), dash, left + w - 170, ly + 4);
+    svg << buffer << escape(s.label) << "</text>\n";
+  }
+  svg << "</svg>\n";
+  return svg.str();
+}
+
 }  // namespace pickahead

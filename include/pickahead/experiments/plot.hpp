@@ -20,4 +20,32 @@ struct PlotOptions {
 
 std::string line_plot_svg(const std::vector<PlotSeries>& series, const PlotOptions& options);
 
+// A series of a plot with two y axes: points with vertical error bars, or a curve (e.g. a fit).
+struct ErrorBarSeries {
+  std::string label;
+  std::vector<double> x, y;
+  std::vector<double> error;  // half-length of each point's bar; empty: no bars
+  std::string color = "#1f77b4";
+  bool right_axis = false;    // against the right y axis
+  bool markers = true;        // draw the points
+  bool line = false;          // join them
+  bool dashed = false;        // the line dashed
+};
+
+struct DualAxisPlotOptions {
+  std::string title, x_label, y_label, y2_label;  // y2: the right axis
+  double x_min = 0.0, x_max = 1.0;
+  double y_min = 0.0, y_max = 1.0;
+  double y2_min = 0.0, y2_max = 1.0;
+  struct Marker {
+    double x = 0.0;
+    std::string label;
+  };
+  std::vector<Marker> vertical_markers;  // dashed vertical lines, labelled at the top
+  int width_px = 720, height_px = 420;
+};
+
+// Values outside an axis range are clipped to it.
+std::string dual_axis_plot_svg(const std::vector<ErrorBarSeries>& series, const DualAxisPlotOptions& options);
+
 }  // namespace pickahead

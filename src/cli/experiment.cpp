@@ -1,0 +1,181 @@
+// pickahead experiment grasp-rate-vs-step: the grasp rate and sigma_a^2 over the prediction step, the
+// fit, t* of eq. 9 and sigma_image^2 (paper IV-B, Fig. 7).
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "command.hpp"
+#include "options.hpp"
+#include "pickahead/core/config.hpp"
+#include "pickahead/experiments/grasp_rate_vs_step.hpp"
+
+namespace pickahead::cli {
+
+namespace {
+
+struct GraspRateVsStepOptions {
+  SceneOptions scene;
+  std::string manipulation = "models/manipulation.pt", transition = "models/transition-bicycle.pt", out;
+  std::string policy_config;
+  GraspRateVsStepConfig config;
+  bool no_sigma_forms = false;
+  bool json = false;
+};
+
+nlohmann::json records_json(const std::vector<StepRecord>& records) {
+  nlohmann::json out = nlohmann::json::array();
+  const auto optional = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  for (const StepRecord& r : records) {
+    out.push_back({{"seed", r.episode_seed}, {"step", r.step}, {"estimated_reward", r.estimated_reward},
+                   {"sigma_a", r.sigma_a}, {"success", r.success}, {"objects_left", r.objects_left},
+                   {"sigma2_literal", optional(r.sigma2_literal)}, {"sigma2_shortcut", optional(r.sigma2_shortcut)},
+                   {"sigma2_mc", optional(r.sigma2_mc)}});
+  }
+  return out;
+}
+
+void print_reliability(const char* name, const Reliability& table) {
+  std::printf("%s: %d grasps, ECE %.3f\n  %-11s %6s %9s %8s\n", name, table.count, table.expected_calibration_error,
+              "estimate", "count", "mean est", "rate");
+  for (const ReliabilityBin& b : table.bins) {
+    if (b.count == 0) continue;
+    std::printf("  %.1f - %.1f   %6d %9.3f %8.3f\n", b.lower, b.upper, b.count, b.mean_estimate, b.success_rate);
+  }
+}
+
+void print_result(const GraspRateVsStepResult& result, const GraspRateVsStepOptions& o) {
+  const PredictionStepAnalysis& a = result.analysis;
+  const GraspRateVsStepConfig& c = o.config;
+  std::printf("grasp rate over the prediction step: %s x %d, %d grasps per episode, %d episodes from seed %llu, "
+              "horizon H uniform in %d..%d, alpha %.3g, N = %d, T conditioned on the measured grasp outcome\n",
+              o.scene.objects.c_str(), o.scene.count, c.grasps, result.episodes,
+              static_cast<unsigned long long>(o.scene.seed), c.min_horizon, c.max_horizon, c.policy.lcb_alpha,
+              c.samples);
+  std::printf("%d grasp attempts, %d shifts, %d actions, %d images, grasp rate %.1f %%, %d physics resets\n\n",
+              a.attempts, result.shifts, result.actions, result.images, 100 * a.grasp_rate, result.physics_resets);
+  std::printf("%4s %8s %16s %22s %8s %8s %8s %8s %8s\n", "t", "attempts", "grasp rate", "sigma_a^2", "objects",
+              "psi", "lcb", "ECE psi", "ECE lcb");
+  for (const StepStatistics& s : a.steps) {
+    std::printf("%4d %8d %8.1f +- %4.1f %% %10.5f +- %8.5f %8.1f %8.3f %8.3f %8.3f %8.3f\n", s.step, s.attempts,
+                100 * s.grasp_rate, 100 * s.grasp_rate_stderr, s.sigma_a2_mean, s.sigma_a2_stderr, s.objects_left_mean,
+                s.estimated_reward_mean, s.lower_bound_mean, s.ece_psi, s.ece_lower_bound);
+  }
+  std::printf("\nfit (weighted by attempts): grasp rate = %.5f %+.5f t %+.6f t^2\n", a.fit[0], a.fit[1], a.fit[2]);
+  std::printf("eq. 9 with t_G = %.1f s, t_I = %.1f s: t* = %.2f%s (%.0f PPH of the fit)\n", a.config.grasp_s,
+              a.config.image_s, a.t_star, a.t_star_at_boundary ? " (at the largest step: eq. 9 still rises)" : "",
+              a.pph_at_t_star);
+  std::printf("sigma_a^2 fit (quadratic, weighted by attempts): %.3g %+.3g t %+.3g t^2 -> sigma_image^2 = %.4g\n\n",
+              a.sigma_a2_fit[0], a.sigma_a2_fit[1], a.sigma_a2_fit[2], a.sigma_image2);
+  print_reliability("reliability of psi, all grasps", a.psi_all);
+  print_reliability("reliability of psi - alpha sigma_a, all grasps", a.lower_bound_all);
+  print_reliability("reliability of psi, predicted states (t >= 1)", a.psi_predicted);
+  print_reliability("reliability of psi - alpha sigma_a, predicted states", a.lower_bound_predicted);
+  std::printf("alpha with the best calibration of psi - alpha sigma_a on predicted states: %.3g (ECE %.3f)\n\n",
+              a.alpha_best_ece, a.ece_at_alpha_best);
+  if (a.exact_vs_mc.count == 0) return;
+  std::printf("sigma_a^2 forms at the chosen grasp vs the Monte-Carlo reference (means, reward^2)\n");
+  std::printf("%4s %6s %11s %11s %11s %11s %9s %9s %9s\n", "t", "count", "eq. 6", "eq. 8 lit.", "shortcut", "MC",
+              "6 / MC", "8 / MC", "short/MC");
+  for (const StepStatistics& s : a.steps) {
+    const SigmaFormMeans& f = s.sigma_forms;
+    if (f.count == 0) continue;
+    const auto ratio = [&](double v) { return f.mc > 0.0 ? v / f.mc : 0.0; };
+    std::printf("%4d %6d %11.3g %11.3g %11.3g %11.3g %9.3g %9.3g %9.3g\n", s.step, f.count, f.exact, f.literal,
+                f.shortcut, f.mc, ratio(f.exact), ratio(f.literal), ratio(f.shortcut));
+  }
+  for (const auto& [name, c] : {std::pair{"eq. 6", a.exact_vs_mc}, std::pair{"eq. 8 literal", a.literal_vs_mc},
+                                std::pair{"shortcut", a.shortcut_vs_mc}}) {
+    std::printf("%-14s vs MC over %d grasps: Pearson(sigma) %.3f, Spearman %.3f, mean sigma^2 ratio %.3g\n", name,
+                c.count, c.pearson, c.spearman, c.ratio);
+  }
+  std::printf("scale on eq. 6 sigma_a that meets the MC reference on average: %.3g\n", a.sigma_scale_mc);
+}
+
+int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation& invocation) {
+  GraspRateVsStepConfig config = o.config;
+  config.seed = o.scene.seed;
+  config.object_count = o.scene.count;
+  config.sigma_forms = !o.no_sigma_forms;
+  if (!o.policy_config.empty()) {
+    const double alpha = config.policy.lcb_alpha;
+    const nlohmann::json json = read_json_file(o.policy_config);
+    ConfigReader reader(json, o.policy_config);
+    config.policy.read(reader);
+    reader.reject_unknown_fields();
+    config.policy.lcb_alpha = alpha;  // --alpha wins over the file
+  }
+  config.policy.objective = GraspObjective::single;
+  const bool tty = stderr_is_terminal();
+  const auto progress = [&](const GraspRateVsStepProgress& p) {
+    const double eta = p.elapsed_s / p.episode * (p.episodes - p.episode);
+    std::fprintf(stderr, "%s%s %d/%d episodes  %d grasp attempts  %s  ETA %s%s", tty ? "\r\033[K" : "",
+                 progress_bar(p.episode, p.episodes).c_str(), p.episode, p.episodes, p.attempts,
+                 format_duration(p.elapsed_s).c_str(), format_duration(eta).c_str(), tty ? "" : "\n");
+  };
+  const GraspRateVsStepResult result =
+      run_grasp_rate_vs_step(o.scene.robot_factory(), ManipulationModelHandle::load(o.manipulation),
+                             TransitionModelHandle::load(o.transition), config, progress);
+  if (tty) std::fprintf(stderr, "\n");
+  print_result(result, o);
+  nlohmann::json out = result.to_json();
+  out["objects"] = o.scene.objects;
+  out["count"] = o.scene.count;
+  out["seed"] = o.scene.seed;
+  out["model"] = o.manipulation;
+  out["transition"] = o.transition;
+  out["samples"] = config.samples;
+  out["min_horizon"] = config.min_horizon;
+  out["max_horizon"] = config.max_horizon;
+  out["condition_on_outcome"] = true;
+  out["command"] = invocation.command_line;
+  if (!o.out.empty()) {
+    std::filesystem::create_directories(o.out);
+    const std::string svg = (std::filesystem::path(o.out) / "grasp-rate-vs-step.svg").string();
+    std::ofstream(svg) << prediction_step_svg(result.analysis, "Grasp rate and sigma_a^2 over the prediction step (" +
+                                                                   std::to_string(result.analysis.attempts) +
+                                                                   " grasp attempts)");
+    std::ofstream((std::filesystem::path(o.out) / "result.json").string()) << out.dump(1) << "\n";
+    std::ofstream((std::filesystem::path(o.out) / "records.json").string()) << records_json(result.records).dump() << "\n";
+    std::printf("wrote %s, result.json and records.json (every grasp) in %s\n", svg.c_str(), o.out.c_str());
+  }
+  if (o.json) std::cout << out.dump() << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+void add_experiment_commands(CLI::App& app, Commands& commands) {
+  auto* experiment = app.add_subcommand("experiment", "the paper's experiments");
+  experiment->require_subcommand(1);
+
+  auto o = std::make_shared<GraspRateVsStepOptions>();
+  auto* cmd = experiment->add_subcommand(
+      "grasp-rate-vs-step", "grasp rate and sigma_a^2 over the prediction step, t* (eq. 9) and sigma_image^2 (Fig. 7)");
+  o->scene.add_to(*cmd, "mixed", 25);
+  cmd->add_option("--model", o->manipulation, "manipulation model M")->check(CLI::ExistingFile)->capture_default_str();
+  cmd->add_option("--transition", o->transition, "transition model T")->check(CLI::ExistingFile)->capture_default_str();
+  cmd->add_option("--policy-config", o->policy_config, "JSON file with learned-policy settings (docs/config.md)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--episodes", o->config.episodes, "episodes (seeds seed, seed+1, ...)")
+      ->check(CLI::Range(1, 100000))->capture_default_str();
+  cmd->add_option("--grasps", o->config.grasps, "successful grasps per episode")->check(CLI::Range(1, 500))->capture_default_str();
+  cmd->add_option("--max-actions", o->config.max_actions, "executed actions per episode at most")
+      ->check(CLI::Range(1, 100000))->capture_default_str();
+  cmd->add_option("--alpha", o->config.policy.lcb_alpha, "lower confidence bound psi - alpha sigma_a (eq. 8)")
+      ->check(CLI::Range(0.0, 1000.0))->capture_default_str();
+  cmd->add_option("--samples", o->config.samples, "N latent samples (and Monte-Carlo particles)")
+      ->check(CLI::Range(2, 1000))->capture_default_str();
+  cmd->add_option("--min-horizon", o->config.min_horizon, "smallest H: predicted actions after an image")
+      ->check(CLI::Range(0, 1000))->capture_default_str();
+  cmd->add_option("--max-horizon", o->config.max_horizon, "largest H")->check(CLI::Range(0, 1000))->capture_default_str();
+  cmd->add_flag("--no-sigma-forms", o->no_sigma_forms,
+                "skip the other sigma_a forms and the Monte-Carlo reference (faster)");
+  cmd->add_option("--out", o->out, "folder for grasp-rate-vs-step.svg, result.json and records.json");
+  add_json_flag(*cmd, o->json);
+  commands.push_back({cmd, [o](const Invocation& invocation) { return grasp_rate_vs_step_command(*o, invocation); }});
+}
+
+}  // namespace pickahead::cli

@@ -1,0 +1,437 @@
+#include "pickahead/experiments/prediction_step_analysis.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <cmath>
+#include <numeric>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+#include "pickahead/experiments/plot.hpp"
+
+namespace pickahead {
+
+namespace {
+
+constexpr int pph_grid_points = 10000;    // of optimal_prediction_step's first search
+constexpr int golden_iterations = 100;    // then ~1e-21 of a grid interval: to double precision
+constexpr double seconds_per_hour = 3600.0;
+constexpr int fit_curve_points = 200;   // of the fitted curves in the plot
+
+double mean(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+
+double stderr_of_mean(const std::vector<double>& v) {
+  if (v.size() < 2) return 0.0;
+  const double m = mean(v);
+  double ss = 0.0;
+  for (const double x : v) ss += (x - m) * (x - m);
+  return std::sqrt(ss / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()));
+}
+
+double pearson(const std::vector<double>& a, const std::vector<double>& b) {
+  const double ma = mean(a), mb = mean(b);
+  double sab = 0.0, saa = 0.0, sbb = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i] - mb) * (b[i] - mb);
+  }
+  return saa > 0.0 && sbb > 0.0 ? sab / std::sqrt(saa * sbb) : 0.0;
+}
+
+// Ranks from 1, ties sharing their mean rank.
+std::vector<double> ranks(const std::vector<double>& v) {
+  std::vector<std::size_t> order(v.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
+  std::vector<double> r(v.size());
+  for (std::size_t i = 0; i < order.size();) {
+    std::size_t j = i;
+    while (j + 1 < order.size() && v[order[j + 1]] == v[order[i]]) ++j;
+    const double rank = 0.5 * static_cast<double>(i + j) + 1.0;
+    for (std::size_t k = i; k <= j; ++k) r[order[k]] = rank;
+    i = j + 1;
+  }
+  return r;
+}
+
+// psi - alpha sigma_a of a record.
+double lower_bound(const StepRecord& r, double alpha) { return r.estimated_reward - alpha * r.sigma_a; }
+
+Reliability reliability_of(const std::vector<const StepRecord*>& records, double alpha, int bins) {
+  std::vector<double> estimates, outcomes;
+  for (const StepRecord* r : records) {
+    estimates.push_back(lower_bound(*r, alpha));
+    outcomes.push_back(r->success ? 1.0 : 0.0);
+  }
+  return reliability_table(estimates, outcomes, bins);
+}
+
+SigmaFormCorrelation correlate(const std::vector<double>& form2, const std::vector<double>& mc2) {
+  SigmaFormCorrelation c;
+  c.count = static_cast<int>(form2.size());
+  if (form2.empty()) return c;
+  std::vector<double> form_sigma(form2.size()), mc_sigma(mc2.size());
+  std::transform(form2.begin(), form2.end(), form_sigma.begin(), [](double v) { return std::sqrt(std::max(0.0, v)); });
+  std::transform(mc2.begin(), mc2.end(), mc_sigma.begin(), [](double v) { return std::sqrt(std::max(0.0, v)); });
+  c.pearson = pearson(form_sigma, mc_sigma);
+  c.spearman = pearson(ranks(form2), ranks(mc2));
+  const double m = mean(mc2);
+  c.ratio = m > 0.0 ? mean(form2) / m : 0.0;
+  return c;
+}
+
+nlohmann::json to_json(const SigmaFormCorrelation& c) {
+  return {{"count", c.count}, {"pearson_sigma", c.pearson}, {"spearman", c.spearman}, {"ratio_to_mc", c.ratio}};
+}
+
+}  // namespace
+
+std::vector<double> fit_polynomial(const std::vector<double>& x, const std::vector<double>& y,
+                                   const std::vector<double>& weights, int degree) {
+  if (x.size() != y.size() || x.size() != weights.size()) {
+    throw std::invalid_argument("fit_polynomial: " + std::to_string(x.size()) + " x, " + std::to_string(y.size()) +
+                                " y and " + std::to_string(weights.size()) + " weights");
+  }
+  if (degree < 0) throw std::invalid_argument("fit_polynomial: degree " + std::to_string(degree) + " < 0");
+  std::set<double> distinct;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (!(weights[i] >= 0.0)) {
+      throw std::invalid_argument("fit_polynomial: weight " + std::to_string(i) + " is " + std::to_string(weights[i]));
+    }
+    if (weights[i] > 0.0) distinct.insert(x[i]);
+  }
+  const auto n = static_cast<std::size_t>(degree) + 1;
+  if (distinct.size() < n) {
+    throw std::invalid_argument("fit_polynomial: " + std::to_string(distinct.size()) +
+                                " distinct x with a positive weight, a degree-" + std::to_string(degree) +
+                                " fit needs " + std::to_string(n));
+  }
+  // Normal equations A c = b with A = X^T W X, b = X^T W y, solved by Gaussian elimination with
+  // partial pivoting (n is 3 here: well conditioned for t up to tens).
+  std::vector<std::vector<double>> a(n, std::vector<double>(n + 1, 0.0));
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    std::vector<double> powers(2 * n - 1, 1.0);
+    for (std::size_t k = 1; k < powers.size(); ++k) powers[k] = powers[k - 1] * x[i];
+    for (std::size_t r = 0; r < n; ++r) {
+      for (std::size_t c = 0; c < n; ++c) a[r][c] += weights[i] * powers[r + c];
+      a[r][n] += weights[i] * powers[r] * y[i];
+    }
+  }
+  for (std::size_t col = 0; col < n; ++col) {
+    std::size_t pivot = col;
+    for (std::size_t r = col + 1; r < n; ++r) {
+      if (std::abs(a[r][col]) > std::abs(a[pivot][col])) pivot = r;
+    }
+    std::swap(a[col], a[pivot]);
+    for (std::size_t r = 0; r < n; ++r) {
+      if (r == col) continue;
+      const double factor = a[r][col] / a[col][col];
+      for (std::size_t c = col; c <= n; ++c) a[r][c] -= factor * a[col][c];
+    }
+  }
+  std::vector<double> coefficients(n);
+  for (std::size_t r = 0; r < n; ++r) coefficients[r] = a[r][n] / a[r][r];
+  return coefficients;
+}
+
+double evaluate_polynomial(const std::vector<double>& coefficients, double x) {
+  double value = 0.0;
+  for (auto it = coefficients.rbegin(); it != coefficients.rend(); ++it) value = value * x + *it;
+  return value;
+}
+
+double picks_per_hour(const std::vector<double>& rate, double t, double grasp_s, double image_s) {
+  return seconds_per_hour * evaluate_polynomial(rate, t) / (grasp_s + image_s / t);
+}
+
+double optimal_prediction_step(const std::vector<double>& rate, double grasp_s, double image_s, double t_max) {
+  if (!(t_max > 0.0) || !(grasp_s > 0.0) || !(image_s > 0.0)) {
+    throw std::invalid_argument("optimal_prediction_step: t_max " + std::to_string(t_max) + ", t_G " +
+                                std::to_string(grasp_s) + " s and t_I " + std::to_string(image_s) +
+                                " s must be > 0");
+  }
+  const auto pph = [&](double t) { return picks_per_hour(rate, t, grasp_s, image_s); };
+  const double h = t_max / pph_grid_points;
+  int best = 1;
+  for (int k = 2; k <= pph_grid_points; ++k) {
+    if (pph(k * h) > pph(best * h)) best = k;
+  }
+  // Golden section on the grid neighbours of the best point (PPH is smooth there).
+  double lo = std::max(h * 1e-3, (best - 1) * h), hi = std::min(t_max, (best + 1) * h);
+  const double ratio = (std::sqrt(5.0) - 1.0) / 2.0;
+  double a = hi - ratio * (hi - lo), b = lo + ratio * (hi - lo);
+  for (int i = 0; i < golden_iterations; ++i) {
+    if (pph(a) < pph(b)) {
+      lo = a;
+      a = b;
+      b = lo + ratio * (hi - lo);
+    } else {
+      hi = b;
+      b = a;
+      a = hi - ratio * (hi - lo);
+    }
+  }
+  const double t = 0.5 * (lo + hi);
+  return pph(t) >= pph(t_max) ? t : t_max;
+}
+
+nlohmann::json Reliability::to_json() const {
+  nlohmann::json table = nlohmann::json::array();
+  for (const auto& b : bins) {
+    table.push_back({{"lower", b.lower}, {"upper", b.upper}, {"count", b.count}, {"mean_estimate", b.mean_estimate},
+                     {"success_rate", b.success_rate}});
+  }
+  return {{"count", count}, {"ece", expected_calibration_error}, {"bins", table}};
+}
+
+Reliability reliability_table(const std::vector<double>& estimates, const std::vector<double>& outcomes, int bins) {
+  if (estimates.size() != outcomes.size()) {
+    throw std::invalid_argument("reliability_table: " + std::to_string(estimates.size()) + " estimates, " +
+                                std::to_string(outcomes.size()) + " outcomes");
+  }
+  if (bins < 1) throw std::invalid_argument("reliability_table: bins = " + std::to_string(bins) + " < 1");
+  Reliability table;
+  table.count = static_cast<int>(estimates.size());
+  std::vector<double> estimate_sum(static_cast<std::size_t>(bins), 0.0), outcome_sum(static_cast<std::size_t>(bins), 0.0);
+  table.bins.resize(static_cast<std::size_t>(bins));
+  for (std::size_t i = 0; i < estimates.size(); ++i) {
+    const double e = std::clamp(estimates[i], 0.0, 1.0);
+    const auto b = static_cast<std::size_t>(std::min(bins - 1, static_cast<int>(e * bins)));
+    ++table.bins[b].count;
+    estimate_sum[b] += e;
+    outcome_sum[b] += outcomes[i];
+  }
+  for (std::size_t b = 0; b < table.bins.size(); ++b) {
+    ReliabilityBin& bin = table.bins[b];
+    bin.lower = static_cast<double>(b) / bins;
+    bin.upper = static_cast<double>(b + 1) / bins;
+    if (bin.count == 0) continue;
+    bin.mean_estimate = estimate_sum[b] / bin.count;
+    bin.success_rate = outcome_sum[b] / bin.count;
+    table.expected_calibration_error +=
+        static_cast<double>(bin.count) / table.count * std::abs(bin.success_rate - bin.mean_estimate);
+  }
+  return table;
+}
+
+PredictionStepAnalysis analyse_prediction_steps(const std::vector<StepRecord>& records, const StepAnalysisConfig& config) {
+  if (records.empty()) throw std::invalid_argument("analyse_prediction_steps: no grasps recorded");
+  PredictionStepAnalysis out;
+  out.config = config;
+  int last_step = 0;
+  for (const StepRecord& r : records) {
+    if (r.step < 0) throw std::invalid_argument("analyse_prediction_steps: step " + std::to_string(r.step) + " < 0");
+    last_step = std::max(last_step, r.step);
+  }
+  std::vector<std::vector<const StepRecord*>> by_step(static_cast<std::size_t>(last_step) + 1);
+  std::vector<const StepRecord*> all, predicted;
+  for (const StepRecord& r : records) {
+    by_step[static_cast<std::size_t>(r.step)].push_back(&r);
+    all.push_back(&r);
+    if (r.step > 0) predicted.push_back(&r);
+  }
+
+  std::vector<double> fit_t, fit_rate, fit_sigma2, fit_weight;
+  for (std::size_t t = 0; t < by_step.size(); ++t) {
+    const auto& grasps = by_step[t];
+    StepStatistics s;
+    s.step = static_cast<int>(t);
+    s.attempts = static_cast<int>(grasps.size());
+    std::vector<double> sigma2, objects, psi, bound;
+    SigmaFormMeans& forms = s.sigma_forms;
+    for (const StepRecord* r : grasps) {
+      s.successes += r->success ? 1 : 0;
+      sigma2.push_back(r->sigma_a * r->sigma_a);
+      objects.push_back(r->objects_left);
+      psi.push_back(r->estimated_reward);
+      bound.push_back(lower_bound(*r, config.alpha));
+      if (r->sigma2_literal && r->sigma2_shortcut && r->sigma2_mc) {
+        ++forms.count;
+        forms.exact += r->sigma_a * r->sigma_a;
+        forms.literal += *r->sigma2_literal;
+        forms.shortcut += *r->sigma2_shortcut;
+        forms.mc += *r->sigma2_mc;
+      }
+    }
+    if (forms.count > 0) {
+      for (double* v : {&forms.exact, &forms.literal, &forms.shortcut, &forms.mc}) *v /= forms.count;
+    }
+    if (s.attempts > 0) {
+      const double p = static_cast<double>(s.successes) / s.attempts;
+      s.grasp_rate = p;
+      s.grasp_rate_stderr = std::sqrt(p * (1.0 - p) / s.attempts);
+      s.sigma_a2_mean = mean(sigma2);
+      s.sigma_a2_stderr = stderr_of_mean(sigma2);
+      s.objects_left_mean = mean(objects);
+      s.estimated_reward_mean = mean(psi);
+      s.lower_bound_mean = mean(bound);
+      s.ece_psi = reliability_of(grasps, 0.0, config.calibration_bins).expected_calibration_error;
+      s.ece_lower_bound = reliability_of(grasps, config.alpha, config.calibration_bins).expected_calibration_error;
+      fit_t.push_back(static_cast<double>(t));
+      fit_rate.push_back(s.grasp_rate);
+      fit_sigma2.push_back(s.sigma_a2_mean);
+      fit_weight.push_back(s.attempts);
+    }
+    out.attempts += s.attempts;
+    out.steps.push_back(s);
+  }
+  int successes = 0;
+  for (const auto& s : out.steps) successes += s.successes;
+  out.grasp_rate = static_cast<double>(successes) / out.attempts;
+
+  // Quadratic fits need three steps with grasps; with fewer, the degree the steps allow.
+  const int degree = std::min(2, static_cast<int>(fit_t.size()) - 1);
+  out.fit = fit_polynomial(fit_t, fit_rate, fit_weight, degree);
+  out.sigma_a2_fit = fit_polynomial(fit_t, fit_sigma2, fit_weight, degree);
+  out.fit.resize(3, 0.0);
+  out.sigma_a2_fit.resize(3, 0.0);
+  const double t_max = std::max(1.0, static_cast<double>(last_step));
+  out.t_star = optimal_prediction_step(out.fit, config.grasp_s, config.image_s, t_max);
+  out.t_star_at_boundary = out.t_star >= t_max;
+  out.pph_at_t_star = picks_per_hour(out.fit, out.t_star, config.grasp_s, config.image_s);
+  out.sigma_image2 = std::max(0.0, evaluate_polynomial(out.sigma_a2_fit, out.t_star));
+
+  out.psi_all = reliability_of(all, 0.0, config.calibration_bins);
+  out.lower_bound_all = reliability_of(all, config.alpha, config.calibration_bins);
+  out.psi_predicted = reliability_of(predicted, 0.0, config.calibration_bins);
+  out.lower_bound_predicted = reliability_of(predicted, config.alpha, config.calibration_bins);
+  if (!predicted.empty()) {
+    std::vector<double> alphas = {0.0};
+    for (int k = 0; k < config.alpha_grid_points; ++k) {
+      const double f = config.alpha_grid_points > 1 ? static_cast<double>(k) / (config.alpha_grid_points - 1) : 0.0;
+      alphas.push_back(config.alpha_grid_min * std::pow(config.alpha_grid_max / config.alpha_grid_min, f));
+    }
+    out.ece_at_alpha_best = reliability_of(predicted, 0.0, config.calibration_bins).expected_calibration_error;
+    for (const double alpha : alphas) {
+      const double ece = reliability_of(predicted, alpha, config.calibration_bins).expected_calibration_error;
+      if (ece < out.ece_at_alpha_best) {
+        out.ece_at_alpha_best = ece;
+        out.alpha_best_ece = alpha;
+      }
+    }
+  }
+
+  std::vector<double> exact2, literal2, shortcut2, mc2;
+  for (const StepRecord* r : predicted) {
+    if (!(r->sigma2_literal && r->sigma2_shortcut && r->sigma2_mc)) continue;
+    exact2.push_back(r->sigma_a * r->sigma_a);
+    literal2.push_back(*r->sigma2_literal);
+    shortcut2.push_back(*r->sigma2_shortcut);
+    mc2.push_back(*r->sigma2_mc);
+  }
+  out.exact_vs_mc = correlate(exact2, mc2);
+  out.literal_vs_mc = correlate(literal2, mc2);
+  out.shortcut_vs_mc = correlate(shortcut2, mc2);
+  const double exact_mean = mean(exact2);
+  out.sigma_scale_mc = exact_mean > 0.0 ? std::sqrt(mean(mc2) / exact_mean) : 0.0;
+  return out;
+}
+
+nlohmann::json PredictionStepAnalysis::to_json() const {
+  nlohmann::json rows = nlohmann::json::array(), calibration_rows = nlohmann::json::array(),
+                 form_rows = nlohmann::json::array();
+  for (const StepStatistics& s : steps) {
+    rows.push_back({{"step", s.step},
+                    {"attempts", s.attempts},
+                    {"successes", s.successes},
+                    {"grasp_rate", s.grasp_rate},
+                    {"grasp_rate_stderr", s.grasp_rate_stderr},
+                    {"sigma_a2_mean", s.sigma_a2_mean},
+                    {"sigma_a2_stderr", s.sigma_a2_stderr},
+                    {"objects_left_mean", s.objects_left_mean}});
+    calibration_rows.push_back({{"step", s.step},
+                                {"attempts", s.attempts},
+                                {"grasp_rate", s.grasp_rate},
+                                {"estimated_reward_mean", s.estimated_reward_mean},
+                                {"lower_bound_mean", s.lower_bound_mean},
+                                {"ece_psi", s.ece_psi},
+                                {"ece_lower_bound", s.ece_lower_bound}});
+    const SigmaFormMeans& f = s.sigma_forms;
+    const auto ratio = [&](double v) { return f.mc > 0.0 ? nlohmann::json(v / f.mc) : nlohmann::json(nullptr); };
+    if (f.count > 0) {
+      form_rows.push_back({{"step", s.step},
+                           {"count", f.count},
+                           {"exact", f.exact},
+                           {"literal", f.literal},
+                           {"shortcut", f.shortcut},
+                           {"mc", f.mc},
+                           {"exact_to_mc", ratio(f.exact)},
+                           {"literal_to_mc", ratio(f.literal)},
+                           {"shortcut_to_mc", ratio(f.shortcut)}});
+    }
+  }
+  return {{"steps", rows},
+          {"fit", fit},
+          {"t_star", t_star},
+          {"t_star_at_boundary", t_star_at_boundary},
+          {"pph_at_t_star", pph_at_t_star},
+          {"sigma_image2", sigma_image2},
+          {"sigma_a2_fit", sigma_a2_fit},
+          {"attempts", attempts},
+          {"grasp_rate", grasp_rate},
+          {"grasp_s", config.grasp_s},
+          {"image_s", config.image_s},
+          {"alpha", config.alpha},
+          {"calibration",
+           {{"by_step", calibration_rows},
+            {"psi", psi_all.to_json()},
+            {"lower_bound", lower_bound_all.to_json()},
+            {"psi_predicted", psi_predicted.to_json()},
+            {"lower_bound_predicted", lower_bound_predicted.to_json()},
+            {"alpha_best_ece", alpha_best_ece},
+            {"ece_at_alpha_best", ece_at_alpha_best}}},
+          {"sigma_forms",
+           {{"by_step", form_rows},
+            {"exact", pickahead::to_json(exact_vs_mc)},
+            {"literal", pickahead::to_json(literal_vs_mc)},
+            {"shortcut", pickahead::to_json(shortcut_vs_mc)},
+            {"sigma_scale_mc", sigma_scale_mc}}}};
+}
+
+std::string prediction_step_svg(const PredictionStepAnalysis& a, const std::string& title) {
+  ErrorBarSeries rate{"grasp rate (+- s.e.)", {}, {}, {}, "#1f4e9a"};
+  ErrorBarSeries sigma{"sigma_a^2 (+- s.e.)", {}, {}, {}, "#c0392b", true};
+  double sigma_max = 0.0;
+  for (const StepStatistics& s : a.steps) {
+    if (s.attempts == 0) continue;
+    rate.x.push_back(s.step);
+    rate.y.push_back(s.grasp_rate);
+    rate.error.push_back(s.grasp_rate_stderr);
+    sigma.x.push_back(s.step);
+    sigma.y.push_back(s.sigma_a2_mean);
+    sigma.error.push_back(s.sigma_a2_stderr);
+    sigma_max = std::max(sigma_max, s.sigma_a2_mean + s.sigma_a2_stderr);
+  }
+  const double t_max = a.steps.empty() ? 1.0 : std::max(1.0, static_cast<double>(a.steps.back().step));
+  char label[160];
+  std::snprintf(label, sizeof label, "fit %.4f %+.4f t %+.5f t^2", a.fit[0], a.fit[1], a.fit[2]);
+  ErrorBarSeries rate_fit{label, {}, {}, {}, "#1f4e9a", false, false, true, true};
+  ErrorBarSeries sigma_fit{"sigma_a^2 fit", {}, {}, {}, "#c0392b", true, false, true, true};
+  for (int k = 0; k <= fit_curve_points; ++k) {
+    const double t = t_max * k / fit_curve_points;
+    rate_fit.x.push_back(t);
+    rate_fit.y.push_back(evaluate_polynomial(a.fit, t));
+    sigma_fit.x.push_back(t);
+    sigma_fit.y.push_back(evaluate_polynomial(a.sigma_a2_fit, t));
+  }
+  DualAxisPlotOptions o;
+  o.title = title;
+  o.x_label = "prediction step t (actions since the last image)";
+  o.y_label = "grasp rate";
+  o.y2_label = "uncertainty sigma_a^2 (reward^2)";
+  o.x_min = 0.0;
+  o.x_max = t_max;
+  o.y_min = 0.0;
+  o.y_max = 1.05;
+  o.y2_max = sigma_max > 0.0 ? 1.1 * sigma_max : 1.0;
+  char marker[160];
+  std::snprintf(marker, sizeof marker, "t* = %.2f, sigma_image^2 = %.3g", a.t_star, a.sigma_image2);
+  o.vertical_markers.push_back({a.t_star, marker});
+  return dual_axis_plot_svg({rate, rate_fit, sigma, sigma_fit}, o);
+}
+
+}  // namespace pickahead

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <numeric>
 #include <random>
@@ -571,6 +572,55 @@ RewardVarianceMaps reward_variance_shortcut(const ManipulationModelHandle& model
   maps.timing.network_ms = elapsed_ms(network_start);
   maps.timing.total_ms = elapsed_ms(start);
   return maps;
+}
+
+std::vector<float> reward_variance_shortcut_at(const ManipulationModelHandle& model, const OrthographicImage& image,
+                                               const std::vector<float>& variance, const RewardMapConfig& map_config,
+                                               const std::vector<MapIndex>& cells) {
+  ManipulationModel& module = torch_module(model);
+  const RewardMapGeometry g = reward_map_geometry(image, module->config(), map_config);
+  for (const auto& c : cells) check_cell(g, c);
+  std::vector<float> result(cells.size(), 0.0f);
+  const VarianceSampler sampler(image, variance, module->config());
+  SubCanvases sub = sub_canvases(image, g, sampler, module->config(), map_config);
+  if (sub.cells == 0) return result;
+  const int64_t rotations = g.rotations();
+  const int64_t p = sub.size_px;
+  const torch::Tensor variances = torch::from_blob(sub.variances.data(), {rotations, 1, p, p});
+  const torch::Tensor active = active_cells(variances, sub, g);
+  const torch::Tensor in_map = active_cells(torch::ones_like(variances), sub, g);
+  const torch::Tensor box = torch::ones({1, 1, manipulation_receptive_field_px, manipulation_receptive_field_px});
+  const EvalMode eval(module);
+  const torch::AutoGradMode autograd(true);
+  // As reward_variance_shortcut, but only the rotations and primitives the cells ask for: one pass per
+  // rotation, one backward per primitive of it (the shortcut's G of a rotation depends on its canvas only).
+  std::map<int, std::map<int, std::vector<std::size_t>>> asked;  // rotation -> primitive -> cells
+  for (std::size_t i = 0; i < cells.size(); ++i) asked[cells[i].rotation][index_of(cells[i].primitive)].push_back(i);
+  for (const auto& [r, primitives] : asked) {
+    const torch::Tensor x =
+        torch::from_blob(sub.inputs.data() + static_cast<std::size_t>(r) * static_cast<std::size_t>(p * p), {1, 1, p, p})
+            .clone()
+            .requires_grad_(true);
+    const torch::Tensor reward = torch::sigmoid(module->forward(x).reward_logits) * in_map.narrow(0, r, 1);
+    std::size_t left = primitives.size();
+    for (const auto& [primitive, members] : primitives) {
+      const torch::Tensor gradient =
+          torch::autograd::grad({reward.select(1, primitive).sum()}, {x}, {}, /*retain_graph=*/--left > 0)[0];
+      const torch::Tensor sigma2 =
+          (torch::conv2d(gradient.square() * variances.narrow(0, r, 1), box, {},
+                         {manipulation_map_stride_px, manipulation_map_stride_px}) *
+           active.narrow(0, r, 1))
+              .detach()
+              .contiguous();
+      const auto values = sigma2.accessor<float, 4>();
+      for (const std::size_t i : members) {
+        const int bv = cells[i].v - sub.v0[static_cast<std::size_t>(r)];
+        const int bu = cells[i].u - sub.u0[static_cast<std::size_t>(r)];
+        if (bv >= 0 && bu >= 0 && bv < sub.cells && bu < sub.cells) result[i] = values[0][0][bv][bu];
+      }
+    }
+  }
+  return result;
 }
 
 }  // namespace pickahead

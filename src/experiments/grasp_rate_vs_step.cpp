@@ -50,7 +50,7 @@ class StepRecorder final : public LoopObserver {
     const RewardMapGeometry& g = policy_.last_maps().geometry;
     const RewardMapConfig& maps = config_.policy.maps;
     r.sigma2_literal = reward_variance_literal(model_, g, before.image, before.variance_m2, maps, {cell}).front();
-    r.sigma2_shortcut = reward_variance_shortcut(model_, before.image, before.variance_m2, maps).at(cell);
+    r.sigma2_shortcut = reward_variance_shortcut_at(model_, before.image, before.variance_m2, maps, {cell}).front();
     if (particles_.empty()) throw std::logic_error("grasp-rate-vs-step: a predicted state without particles");
     // psi_0 on the state itself, psi_i on particle i, cropped alike (the crop is what M saw for the cell).
     const WindowPose pose = g.window_pose(cell.rotation, cell.v, cell.u);

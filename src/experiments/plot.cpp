@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <sstream>
 
 namespace pickahead {
@@ -28,6 +29,33 @@ double tick_step(double range, int ticks) {
     if (m * power >= raw) return m * power;
   }
   return 10 * power;
+}
+
+// The plot area in the SVG: its corner, size, and the SVG's height.
+struct PlotArea {
+  double left, top, width, height;
+  int svg_height_px;
+};
+
+// Vertical grid lines with their labels every `step` from x_min to x_max, the frame of the plot area,
+// the x axis label below it and the (left) y axis label beside it.
+void x_grid_and_frame(std::ostringstream& svg, const PlotArea& a, double x_min, double x_max, double step,
+                      const std::function<double(double)>& px, const std::string& x_label,
+                      const std::string& y_label) {
+  char buffer[256];
+  for (double x = std::ceil(x_min / step - 1e-9) * step; x <= x_max + 1e-9 * step; x += step) {
+    std::snprintf(buffer, sizeof buffer,
+                  "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ddd\"/><text x=\"%.1f\" y=\"%.1f\" "
+                  "text-anchor=\"middle\">%g</text>\n",
+                  px(x), a.top, px(x), a.top + a.height, px(x), a.top + a.height + 16, x);
+    svg << buffer;
+  }
+  svg << "<rect x=\"" << a.left << "\" y=\"" << a.top << "\" width=\"" << a.width << "\" height=\"" << a.height
+      << "\" fill=\"none\" stroke=\"black\"/>\n";
+  svg << "<text x=\"" << a.left + a.width / 2 << "\" y=\"" << a.svg_height_px - 12 << "\" text-anchor=\"middle\">"
+      << escape(x_label) << "</text>\n";
+  svg << "<text transform=\"translate(18," << a.top + a.height / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
+      << escape(y_label) << "</text>\n";
 }
 
 }  // namespace
@@ -62,20 +90,8 @@ std::string line_plot_svg(const std::vector<PlotSeries>& series, const PlotOptio
                   left, py(y), left + w, py(y), left - 6, py(y) + 4, y);
     svg << buffer;
   }
-  const double xs = tick_step(x_max - x_min, 6);
-  for (double x = std::ceil(x_min / xs) * xs; x <= x_max + 1e-9; x += xs) {
-    std::snprintf(buffer, sizeof buffer,
-                  "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ddd\"/><text x=\"%.1f\" y=\"%.1f\" "
-                  "text-anchor=\"middle\">%g</text>\n",
-                  px(x), top, px(x), top + h, px(x), top + h + 16, x);
-    svg << buffer;
-  }
-  svg << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << w << "\" height=\"" << h
-      << "\" fill=\"none\" stroke=\"black\"/>\n";
-  svg << "<text x=\"" << left + w / 2 << "\" y=\"" << o.height_px - 12 << "\" text-anchor=\"middle\">"
-      << escape(o.x_label) << "</text>\n";
-  svg << "<text transform=\"translate(18," << top + h / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
-      << escape(o.y_label) << "</text>\n";
+  x_grid_and_frame(svg, {left, top, w, h, o.height_px}, x_min, x_max, tick_step(x_max - x_min, 6), px, o.x_label,
+                   o.y_label);
   for (std::size_t k = 0; k < series.size(); ++k) {
     const auto& s = series[k];
     svg << "<polyline fill=\"none\" stroke=\"" << s.color << "\" stroke-width=\"2\" points=\"";
@@ -132,20 +148,8 @@ std::string dual_axis_plot_svg(const std::vector<ErrorBarSeries>& series, const 
       svg << buffer;
     }
   }
-  const double xs = tick_step(x_span, 10);
-  for (double x = std::ceil(o.x_min / xs - 1e-9) * xs; x <= o.x_max + 1e-9 * xs; x += xs) {
-    std::snprintf(buffer, sizeof buffer,
-                  "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ddd\"/><text x=\"%.1f\" "
-                  "y=\"%.1f\" text-anchor=\"middle\">%g</text>\n",
-                  px(x), top, px(x), top + h, px(x), top + h + 16, x);
-    svg << buffer;
-  }
-  svg << "<rect x=\"" << left << "\" y=\"" << top << "\" width=\"" << w << "\" height=\"" << h
-      << "\" fill=\"none\" stroke=\"black\"/>\n";
-  svg << "<text x=\"" << left + w / 2 << "\" y=\"" << o.height_px - 12 << "\" text-anchor=\"middle\">"
-      << escape(o.x_label) << "</text>\n";
-  svg << "<text transform=\"translate(18," << top + h / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
-      << escape(o.y_label) << "</text>\n";
+  x_grid_and_frame(svg, {left, top, w, h, o.height_px}, o.x_min, o.x_max, tick_step(x_span, 10), px, o.x_label,
+                   o.y_label);
   svg << "<text transform=\"translate(" << o.width_px - 14 << "," << top + h / 2
       << ") rotate(90)\" text-anchor=\"middle\">" << escape(o.y2_label) << "</text>\n";
   for (const auto& m : o.vertical_markers) {

@@ -416,11 +416,11 @@ namespace {
 
 // Eq. 8 as written, per cell from scratch: crop, one forward and one backward of the cell's own reward,
 // then (sum |g| Sigma)^2 over the canvas pixels of its window.
-std::vector<double> literal_brute_force(const Scene& scene) {
+std::vector<double> literal_brute_force(const Scene& scene, const std::vector<MapIndex>& cells) {
   ManipulationModel& module = torch_module(scene.model);
   module->eval();
   std::vector<double> result;
-  for (const MapIndex& c : scene.cells) {
+  for (const MapIndex& c : cells) {
     const WindowPose pose = scene.geometry.window_pose(c.rotation, c.v, c.u);
     std::vector<float> depth = crop_window(scene.image, pose, scene.geometry.window_side_m, manipulation_window_px,
                                            static_cast<float>(scene.config.outside_depth_m));
@@ -442,10 +442,16 @@ std::vector<double> literal_brute_force(const Scene& scene) {
 
 TEST(RewardUncertainty, LiteralEquation8EqualsBruteForceAndBoundsEquation6) {
   const Scene scene;
+  // Every fifth cell (the brute force is slow): both with and without variance in their window.
+  std::vector<MapIndex> cells;
+  std::vector<float> exact;
+  for (std::size_t k = 0; k < scene.cells.size(); k += 5) {
+    cells.push_back(scene.cells[k]);
+    exact.push_back(brute_force(scene)[k]);
+  }
   const auto literal =
-      reward_variance_literal(scene.model, scene.geometry, scene.image, scene.variance, scene.config, scene.cells);
-  const auto reference = literal_brute_force(scene);
-  const auto& exact = brute_force(scene);
+      reward_variance_literal(scene.model, scene.geometry, scene.image, scene.variance, scene.config, cells);
+  const auto reference = literal_brute_force(scene, cells);
   ASSERT_EQ(literal.size(), reference.size());
   const double peak = *std::max_element(reference.begin(), reference.end());
   ASSERT_GT(peak, 0.0);
@@ -463,8 +469,31 @@ TEST(RewardUncertainty, LiteralEquation8EqualsBruteForceAndBoundsEquation6) {
     ++seen;
   }
   ASSERT_GT(seen, 0);
+  EXPECT_LT(seen, static_cast<int>(cells.size()));  // cells without variance were tested too
   EXPECT_GT(ratio_sum / seen, 2.0) << "literal eq. 8 should exceed eq. 6 over a window of many uncertain pixels";
   std::printf("[ literal ] mean literal / exact over %d cells: %.1f\n", seen, ratio_sum / seen);
+}
+
+TEST(RewardUncertainty, ShortcutAtCellsEqualsTheShortcutMaps) {
+  const Scene scene;
+  const auto maps = reward_variance_shortcut(scene.model, scene.image, scene.variance, scene.config);
+  // Every cell, and a few in another order with repeats (grouping by rotation and primitive).
+  const auto all = reward_variance_shortcut_at(scene.model, scene.image, scene.variance, scene.config, scene.cells);
+  ASSERT_EQ(all.size(), scene.cells.size());
+  float peak = 0.0f;
+  for (std::size_t i = 0; i < all.size(); ++i) peak = std::max(peak, maps.at(scene.cells[i]));
+  ASSERT_GT(peak, 0.0f);
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    EXPECT_NEAR(all[i], maps.at(scene.cells[i]), 1e-5f * maps.at(scene.cells[i]) + 1e-9f * peak) << "cell " << i;
+  }
+  const std::vector<MapIndex> some = {scene.cells[200], scene.cells[3], scene.cells[200], scene.cells.back()};
+  const auto values = reward_variance_shortcut_at(scene.model, scene.image, scene.variance, scene.config, some);
+  for (std::size_t i = 0; i < some.size(); ++i) {
+    EXPECT_NEAR(values[i], maps.at(some[i]), 1e-5f * maps.at(some[i]) + 1e-9f * peak) << "cell " << i;
+  }
+  EXPECT_THROW(reward_variance_shortcut_at(scene.model, scene.image, scene.variance, scene.config,
+                                           {MapIndex{0, Primitive::grasp_025, scene.geometry.rows, 0}}),
+               std::invalid_argument);
 }
 
 }  // namespace

@@ -31,6 +31,7 @@ TEST(GraspRateVsStep, TinyModelsOnTheScriptedRobot) {
   config.policy.shifts = false;
   config.policy.empty_below_reward = 0.0;  // the untrained M's rewards are arbitrary
   config.policy.maps.rotations = 2;
+  config.policy.maps.region_side_m = 0.06;  // 10 x 10 cells: the lower bound's search over flat rewards stays small
   const auto manipulation = ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 1);
   const auto transition = TransitionModelHandle::create(TransitionModelConfig::tiny(TransitionArchitecture::bicycle), 2);
   int progress_calls = 0;

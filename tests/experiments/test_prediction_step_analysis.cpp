@@ -20,7 +20,8 @@ TEST(PredictionStepAnalysis, PaperCoefficientsGiveTStarOf2Point7ByEquation9AsWri
   // 2 c2 t_G t^3 + (c1 t_G + 3 c2 t_I) t^2 + 2 c1 t_I t + c0 t_I = 0.
   const double c0 = paper_fit[0], c1 = paper_fit[1], c2 = paper_fit[2];
   const double cubic = 2 * c2 * 6.5 * t * t * t + (c1 * 6.5 + 3 * c2 * 2.5) * t * t + 2 * c1 * 2.5 * t + c0 * 2.5;
-  EXPECT_NEAR(cubic, 0.0, 1e-9);
+  // Comparing PPH values at its flat maximum pins t to about sqrt(machine epsilon).
+  EXPECT_NEAR(cubic, 0.0, 1e-5);
   EXPECT_NEAR(t, 2.690, 0.001);  // the paper states 3.2; its own coefficients give 2.69
   for (const double other : {1.0, 2.0, 2.5, 3.0, 3.2, 5.0}) {
     EXPECT_GT(picks_per_hour(paper_fit, t, 6.5, 2.5), picks_per_hour(paper_fit, other, 6.5, 2.5)) << other;

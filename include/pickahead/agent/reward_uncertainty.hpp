@@ -147,5 +147,11 @@ RewardVarianceMaps reward_variance_estimate(const ManipulationModelHandle& model
 // overlapping windows leak into each other's variance (cross terms of the square): not eq. 6.
 RewardVarianceMaps reward_variance_shortcut(const ManipulationModelHandle& model, const OrthographicImage& image,
                                             const std::vector<float>& variance, const RewardMapConfig& map_config);
+// The shortcut's values of `cells` only (one value per cell, in order), from one pass per rotation and
+// one backward per primitive the cells ask for: equal to reward_variance_shortcut(...).at(cell), at a
+// fraction of its cost. Throws std::invalid_argument naming a cell outside the maps.
+std::vector<float> reward_variance_shortcut_at(const ManipulationModelHandle& model, const OrthographicImage& image,
+                                               const std::vector<float>& variance, const RewardMapConfig& map_config,
+                                               const std::vector<MapIndex>& cells);
 
 }  // namespace pickahead

@@ -20,22 +20,11 @@ struct GraspRateVsStepOptions {
   SceneOptions scene;
   std::string manipulation = "models/manipulation.pt", transition = "models/transition-bicycle.pt", out;
   std::string policy_config;
+  std::vector<std::string> records;  // --records: analyse these instead of running
   GraspRateVsStepConfig config;
   bool no_sigma_forms = false;
   bool json = false;
 };
-
-nlohmann::json records_json(const std::vector<StepRecord>& records) {
-  nlohmann::json out = nlohmann::json::array();
-  const auto optional = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
-  for (const StepRecord& r : records) {
-    out.push_back({{"seed", r.episode_seed}, {"step", r.step}, {"estimated_reward", r.estimated_reward},
-                   {"sigma_a", r.sigma_a}, {"success", r.success}, {"objects_left", r.objects_left},
-                   {"sigma2_literal", optional(r.sigma2_literal)}, {"sigma2_shortcut", optional(r.sigma2_shortcut)},
-                   {"sigma2_mc", optional(r.sigma2_mc)}});
-  }
-  return out;
-}
 
 void print_reliability(const char* name, const Reliability& table) {
   std::printf("%s: %d grasps, ECE %.3f\n  %-11s %6s %9s %8s\n", name, table.count, table.expected_calibration_error,
@@ -46,16 +35,7 @@ void print_reliability(const char* name, const Reliability& table) {
   }
 }
 
-void print_result(const GraspRateVsStepResult& result, const GraspRateVsStepOptions& o) {
-  const PredictionStepAnalysis& a = result.analysis;
-  const GraspRateVsStepConfig& c = o.config;
-  std::printf("grasp rate over the prediction step: %s x %d, %d grasps per episode, %d episodes from seed %llu, "
-              "horizon H uniform in %d..%d, alpha %.3g, N = %d, T conditioned on the measured grasp outcome\n",
-              o.scene.objects.c_str(), o.scene.count, c.grasps, result.episodes,
-              static_cast<unsigned long long>(o.scene.seed), c.min_horizon, c.max_horizon, c.policy.lcb_alpha,
-              c.samples);
-  std::printf("%d grasp attempts, %d shifts, %d actions, %d images, grasp rate %.1f %%, %d physics resets\n\n",
-              a.attempts, result.shifts, result.actions, result.images, 100 * a.grasp_rate, result.physics_resets);
+void print_analysis(const PredictionStepAnalysis& a) {
   std::printf("%4s %8s %16s %22s %8s %8s %8s %8s %8s\n", "t", "attempts", "grasp rate", "sigma_a^2", "objects",
               "psi", "lcb", "ECE psi", "ECE lcb");
   for (const StepStatistics& s : a.steps) {
@@ -94,7 +74,51 @@ void print_result(const GraspRateVsStepResult& result, const GraspRateVsStepOpti
   std::printf("scale on eq. 6 sigma_a that meets the MC reference on average: %.3g\n", a.sigma_scale_mc);
 }
 
+void print_result(const GraspRateVsStepResult& result, const GraspRateVsStepOptions& o) {
+  const PredictionStepAnalysis& a = result.analysis;
+  const GraspRateVsStepConfig& c = o.config;
+  std::printf("grasp rate over the prediction step: %s x %d, %d grasps per episode, %d episodes from seed %llu, "
+              "horizon H uniform in %d..%d, alpha %.3g, N = %d, T conditioned on the measured grasp outcome\n",
+              o.scene.objects.c_str(), o.scene.count, c.grasps, result.episodes,
+              static_cast<unsigned long long>(o.scene.seed), c.min_horizon, c.max_horizon, c.policy.lcb_alpha,
+              c.samples);
+  std::printf("%d grasp attempts, %d shifts, %d actions, %d images, grasp rate %.1f %%, %d physics resets\n\n",
+              a.attempts, result.shifts, result.actions, result.images, 100 * a.grasp_rate, result.physics_resets);
+  print_analysis(a);
+}
+
+void write_plot(const PredictionStepAnalysis& analysis, const std::string& folder) {
+  std::filesystem::create_directories(folder);
+  const std::string svg = (std::filesystem::path(folder) / "grasp-rate-vs-step.svg").string();
+  char title[160];
+  std::snprintf(title, sizeof title, "Grasp rate and sigma_a^2 over the prediction step (alpha %g, %d grasp attempts)",
+                analysis.config.alpha, analysis.attempts);
+  std::ofstream(svg) << prediction_step_svg(analysis, title);
+  std::printf("wrote %s\n", svg.c_str());
+}
+
+// --records: the analysis of recorded grasps again (e.g. of several runs, or with other times).
+int reanalyse_records(const GraspRateVsStepOptions& o) {
+  std::vector<StepRecord> records;
+  for (const std::string& file : o.records) {
+    const std::vector<StepRecord> more = step_records_from_json(read_json_file(file));
+    records.insert(records.end(), more.begin(), more.end());
+  }
+  StepAnalysisConfig config = o.config.analysis;
+  config.alpha = o.config.policy.lcb_alpha;
+  GraspRateVsStepResult result;
+  result.analysis = analyse_prediction_steps(records, config);
+  result.records = std::move(records);
+  std::printf("%zu grasps from %zu record files (alpha %.3g for the lower bound's calibration)\n",
+              result.records.size(), o.records.size(), config.alpha);
+  print_analysis(result.analysis);
+  if (!o.out.empty()) write_plot(result.analysis, o.out);
+  if (o.json) std::cout << result.analysis.to_json().dump() << std::endl;
+  return 0;
+}
+
 int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation& invocation) {
+  if (!o.records.empty()) return reanalyse_records(o);
   GraspRateVsStepConfig config = o.config;
   config.seed = o.scene.seed;
   config.object_count = o.scene.count;
@@ -132,14 +156,11 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
   out["condition_on_outcome"] = true;
   out["command"] = invocation.command_line;
   if (!o.out.empty()) {
-    std::filesystem::create_directories(o.out);
-    const std::string svg = (std::filesystem::path(o.out) / "grasp-rate-vs-step.svg").string();
-    std::ofstream(svg) << prediction_step_svg(result.analysis, "Grasp rate and sigma_a^2 over the prediction step (" +
-                                                                   std::to_string(result.analysis.attempts) +
-                                                                   " grasp attempts)");
+    write_plot(result.analysis, o.out);
     std::ofstream((std::filesystem::path(o.out) / "result.json").string()) << out.dump(1) << "\n";
-    std::ofstream((std::filesystem::path(o.out) / "records.json").string()) << records_json(result.records).dump() << "\n";
-    std::printf("wrote %s, result.json and records.json (every grasp) in %s\n", svg.c_str(), o.out.c_str());
+    std::ofstream((std::filesystem::path(o.out) / "records.json").string())
+        << step_records_to_json(result.records).dump() << "\n";
+    std::printf("wrote result.json and records.json (every grasp) in %s\n", o.out.c_str());
   }
   if (o.json) std::cout << out.dump() << std::endl;
   return 0;
@@ -173,6 +194,9 @@ void add_experiment_commands(CLI::App& app, Commands& commands) {
   cmd->add_option("--max-horizon", o->config.max_horizon, "largest H")->check(CLI::Range(0, 1000))->capture_default_str();
   cmd->add_flag("--no-sigma-forms", o->no_sigma_forms,
                 "skip the other sigma_a forms and the Monte-Carlo reference (faster)");
+  cmd->add_option("--records", o->records,
+                  "analyse these records.json files of earlier runs (with --alpha of those runs) instead of running")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "folder for grasp-rate-vs-step.svg, result.json and records.json");
   add_json_flag(*cmd, o->json);
   commands.push_back({cmd, [o](const Invocation& invocation) { return grasp_rate_vs_step_command(*o, invocation); }});

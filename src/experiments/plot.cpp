@@ -47,7 +47,7 @@ void x_grid_and_frame(std::ostringstream& svg, const PlotArea& a, double x_min, 
     std::snprintf(buffer, sizeof buffer,
                   "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#ddd\"/><text x=\"%.1f\" y=\"%.1f\" "
                   "text-anchor=\"middle\">%g</text>\n",
-                  px(x), a.top, px(x), a.top + a.height, px(x), a.top + a.height + 16, x);
+                  px(x), a.top, px(x), a.top + a.height, px(x), a.top + a.height + 16, x + 0.0);  // no "-0"
     svg << buffer;
   }
   svg << "<rect x=\"" << a.left << "\" y=\"" << a.top << "\" width=\"" << a.width << "\" height=\"" << a.height
@@ -144,7 +144,7 @@ std::string dual_axis_plot_svg(const std::vector<ErrorBarSeries>& series, const 
         svg << buffer;
       }
       std::snprintf(buffer, sizeof buffer, "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"%s\">%g</text>\n",
-                    right_axis ? left + w + 6 : left - 6, yy + 4, right_axis ? "start" : "end", y);
+                    right_axis ? left + w + 6 : left - 6, yy + 4, right_axis ? "start" : "end", y + 0.0);  // no "-0"
       svg << buffer;
     }
   }
@@ -184,11 +184,11 @@ std::string dual_axis_plot_svg(const std::vector<ErrorBarSeries>& series, const 
                     s.color.c_str());
       svg << buffer;
     }
-    const double ly = top + 16 + 18 * static_cast<double>(k);
+    const double lx = left + o.legend_x_fraction * w, ly = top + o.legend_y_fraction * h + 16 + 18 * static_cast<double>(k);
     std::snprintf(buffer, sizeof buffer,
                   "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" stroke-width=\"2\"%s/><text "
                   "x=\"%.1f\" y=\"%.1f\">",
-                  left + w - 200, ly, left + w - 176, ly, s.color.c_str(), dash, left + w - 170, ly + 4);
+                  lx, ly, lx + 24, ly, s.color.c_str(), dash, lx + 30, ly + 4);
     svg << buffer << escape(s.label) << "</text>\n";
   }
   svg << "</svg>\n";

@@ -218,6 +218,37 @@ Reliability reliability_table(const std::vector<double>& estimates, const std::v
   return table;
 }
 
+nlohmann::json step_records_to_json(const std::vector<StepRecord>& records) {
+  nlohmann::json out = nlohmann::json::array();
+  const auto optional = [](const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); };
+  for (const StepRecord& r : records) {
+    out.push_back({{"seed", r.episode_seed}, {"step", r.step}, {"estimated_reward", r.estimated_reward},
+                   {"sigma_a", r.sigma_a}, {"success", r.success}, {"objects_left", r.objects_left},
+                   {"sigma2_literal", optional(r.sigma2_literal)}, {"sigma2_shortcut", optional(r.sigma2_shortcut)},
+                   {"sigma2_mc", optional(r.sigma2_mc)}});
+  }
+  return out;
+}
+
+std::vector<StepRecord> step_records_from_json(const nlohmann::json& json) {
+  std::vector<StepRecord> records;
+  const auto optional = [](const nlohmann::json& v) { return v.is_null() ? std::nullopt : std::optional<double>(v.get<double>()); };
+  for (const nlohmann::json& j : json) {
+    StepRecord r;
+    r.episode_seed = j.at("seed").get<std::uint64_t>();
+    r.step = j.at("step").get<int>();
+    r.estimated_reward = j.at("estimated_reward").get<double>();
+    r.sigma_a = j.at("sigma_a").get<double>();
+    r.success = j.at("success").get<bool>();
+    r.objects_left = j.at("objects_left").get<int>();
+    r.sigma2_literal = optional(j.at("sigma2_literal"));
+    r.sigma2_shortcut = optional(j.at("sigma2_shortcut"));
+    r.sigma2_mc = optional(j.at("sigma2_mc"));
+    records.push_back(r);
+  }
+  return records;
+}
+
 PredictionStepAnalysis analyse_prediction_steps(const std::vector<StepRecord>& records, const StepAnalysisConfig& config) {
   if (records.empty()) throw std::invalid_argument("analyse_prediction_steps: no grasps recorded");
   PredictionStepAnalysis out;
@@ -431,6 +462,9 @@ std::string prediction_step_svg(const PredictionStepAnalysis& a, const std::stri
   char marker[160];
   std::snprintf(marker, sizeof marker, "t* = %.2f, sigma_image^2 = %.3g", a.t_star, a.sigma_image2);
   o.vertical_markers.push_back({a.t_star, marker});
+  // Lower left: grasp rates keep to the top, sigma_a^2 rises towards the right.
+  o.legend_x_fraction = 0.03;
+  o.legend_y_fraction = 0.55;
   return dual_axis_plot_svg({rate, rate_fit, sigma, sigma_fit}, o);
 }
 

@@ -191,6 +191,25 @@ TEST(PredictionStepAnalysis, JsonHasTheIssuesFields) {
   EXPECT_THROW(analyse_prediction_steps({}), std::invalid_argument);
 }
 
+TEST(PredictionStepAnalysis, RecordsRoundTripThroughJson) {
+  std::vector<StepRecord> records = synthetic_records();
+  records[5].episode_seed = 1234;
+  const std::vector<StepRecord> back = step_records_from_json(nlohmann::json::parse(step_records_to_json(records).dump()));
+  ASSERT_EQ(back.size(), records.size());
+  for (const std::size_t k : {std::size_t{5}, std::size_t{1000}, std::size_t{5555}}) {
+    EXPECT_EQ(back[k].episode_seed, records[k].episode_seed);
+    EXPECT_EQ(back[k].step, records[k].step);
+    EXPECT_EQ(back[k].success, records[k].success);
+    EXPECT_EQ(back[k].objects_left, records[k].objects_left);
+    EXPECT_DOUBLE_EQ(back[k].sigma_a, records[k].sigma_a);
+    EXPECT_EQ(back[k].sigma2_mc, records[k].sigma2_mc);
+    EXPECT_EQ(back[k].sigma2_literal, records[k].sigma2_literal);
+  }
+  EXPECT_FALSE(back[5].sigma2_mc.has_value());  // step 0: not measured, null in the JSON
+  EXPECT_TRUE(back[1000].sigma2_mc.has_value());
+  EXPECT_THROW(step_records_from_json(nlohmann::json::parse(R"([{"step": 1}])")), nlohmann::json::exception);
+}
+
 TEST(PredictionStepAnalysis, PlotShowsRatesSigmaAndTStar) {
   const PredictionStepAnalysis a = analyse_prediction_steps(synthetic_records());
   const std::string svg = prediction_step_svg(a, "synthetic");

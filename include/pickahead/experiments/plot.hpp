@@ -42,6 +42,7 @@ struct DualAxisPlotOptions {
     std::string label;
   };
   std::vector<Marker> vertical_markers;  // dashed vertical lines, labelled at the top
+  double legend_x_fraction = 0.62, legend_y_fraction = 0.0;  // legend's top-left corner in the plot area
   int width_px = 720, height_px = 420;
 };
 

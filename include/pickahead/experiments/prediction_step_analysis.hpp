@@ -69,6 +69,11 @@ struct StepRecord {
   std::optional<double> sigma2_mc;        // Monte-Carlo reference (grasp_rate_vs_step.hpp)
 };
 
+// Records as a JSON array of objects (the optional forms null when not measured), and back; the
+// reading throws nlohmann::json exceptions naming a missing or mistyped field.
+nlohmann::json step_records_to_json(const std::vector<StepRecord>& records);
+std::vector<StepRecord> step_records_from_json(const nlohmann::json& json);
+
 struct StepAnalysisConfig {
   double alpha = 1.0;  // of the policy's lower bound psi - alpha sigma_a, for its calibration
   double grasp_s = RobotTimeModel{}.grasp_s;  // t_G of eq. 9 (the paper's 6.5 s)

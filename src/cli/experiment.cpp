@@ -47,8 +47,9 @@ void print_analysis(const PredictionStepAnalysis& a) {
   std::printf("eq. 9 with t_G = %.1f s, t_I = %.1f s: t* = %.2f%s (%.0f PPH of the fit)\n", a.config.grasp_s,
               a.config.image_s, a.t_star, a.t_star_at_boundary ? " (at the largest step: eq. 9 still rises)" : "",
               a.pph_at_t_star);
-  std::printf("sigma_a^2 fit (quadratic, weighted by attempts): %.3g %+.3g t %+.3g t^2 -> sigma_image^2 = %.4g\n\n",
-              a.sigma_a2_fit[0], a.sigma_a2_fit[1], a.sigma_a2_fit[2], a.sigma_image2);
+  std::printf("sigma_a^2 fit (a t^b, log-log least squares over t >= 1, weighted by attempts): %.3g t^%.3f -> "
+              "sigma_image^2 = %.4g\n\n",
+              a.sigma_a2_power_a, a.sigma_a2_power_b, a.sigma_image2);
   print_reliability("reliability of psi, all grasps", a.psi_all);
   print_reliability("reliability of psi - alpha sigma_a, all grasps", a.lower_bound_all);
   print_reliability("reliability of psi, predicted states (t >= 1)", a.psi_predicted);

@@ -317,14 +317,24 @@ PredictionStepAnalysis analyse_prediction_steps(const std::vector<StepRecord>& r
   // Quadratic fits need three steps with grasps; with fewer, the degree the steps allow.
   const int degree = std::min(2, static_cast<int>(fit_t.size()) - 1);
   out.fit = fit_polynomial(fit_t, fit_rate, fit_weight, degree);
-  out.sigma_a2_fit = fit_polynomial(fit_t, fit_sigma2, fit_weight, degree);
+  std::vector<double> log_t, log_sigma2, log_weight;
+  for (std::size_t k = 0; k < fit_t.size(); ++k) {
+    if (fit_t[k] < 1.0 || fit_sigma2[k] <= 0.0) continue;
+    log_t.push_back(std::log(fit_t[k]));
+    log_sigma2.push_back(std::log(fit_sigma2[k]));
+    log_weight.push_back(fit_weight[k]);
+  }
   out.fit.resize(3, 0.0);
-  out.sigma_a2_fit.resize(3, 0.0);
   const double t_max = std::max(1.0, static_cast<double>(last_step));
   out.t_star = optimal_prediction_step(out.fit, config.grasp_s, config.image_s, t_max);
   out.t_star_at_boundary = out.t_star >= t_max;
   out.pph_at_t_star = picks_per_hour(out.fit, out.t_star, config.grasp_s, config.image_s);
-  out.sigma_image2 = std::max(0.0, evaluate_polynomial(out.sigma_a2_fit, out.t_star));
+  if (log_t.size() >= 2) {
+    const std::vector<double> line = fit_polynomial(log_t, log_sigma2, log_weight, 1);
+    out.sigma_a2_power_a = std::exp(line[0]);
+    out.sigma_a2_power_b = line[1];
+    out.sigma_image2 = out.sigma_a2_power_a * std::pow(out.t_star, out.sigma_a2_power_b);
+  }
 
   out.psi_all = reliability_of(all, 0.0, config.calibration_bins);
   out.lower_bound_all = reliability_of(all, config.alpha, config.calibration_bins);
@@ -401,7 +411,7 @@ nlohmann::json PredictionStepAnalysis::to_json() const {
           {"t_star_at_boundary", t_star_at_boundary},
           {"pph_at_t_star", pph_at_t_star},
           {"sigma_image2", sigma_image2},
-          {"sigma_a2_fit", sigma_a2_fit},
+          {"sigma_a2_fit", {{"form", "a t^b"}, {"a", sigma_a2_power_a}, {"b", sigma_a2_power_b}}},
           {"attempts", attempts},
           {"grasp_rate", grasp_rate},
           {"grasp_s", config.grasp_s},
@@ -441,13 +451,13 @@ std::string prediction_step_svg(const PredictionStepAnalysis& a, const std::stri
   char label[160];
   std::snprintf(label, sizeof label, "fit %.4f %+.4f t %+.5f t^2", a.fit[0], a.fit[1], a.fit[2]);
   ErrorBarSeries rate_fit{label, {}, {}, {}, "#1f4e9a", false, false, true, true};
-  ErrorBarSeries sigma_fit{"sigma_a^2 fit", {}, {}, {}, "#c0392b", true, false, true, true};
+  ErrorBarSeries sigma_fit{"sigma_a^2 fit a t^b", {}, {}, {}, "#c0392b", true, false, true, true};
   for (int k = 0; k <= fit_curve_points; ++k) {
     const double t = t_max * k / fit_curve_points;
     rate_fit.x.push_back(t);
     rate_fit.y.push_back(evaluate_polynomial(a.fit, t));
     sigma_fit.x.push_back(t);
-    sigma_fit.y.push_back(evaluate_polynomial(a.sigma_a2_fit, t));
+    sigma_fit.y.push_back(a.sigma_a2_power_a * std::pow(t, a.sigma_a2_power_b));
   }
   DualAxisPlotOptions o;
   o.title = title;

@@ -45,7 +45,8 @@ std::filesystem::path temp_dir() {
 
 TEST(Cli, HelpOnEverySubcommand) {
   for (const char* sub : {"", "render ", "run ", "collect ", "train manipulation ", "train transition ", "dataset info ",
-                          "dataset curve ", "dataset export ", "eval grasp-rate ", "eval transition ", "predict "}) {
+                          "dataset curve ", "dataset export ", "eval grasp-rate ", "eval transition ", "predict ",
+                          "experiment grasp-rate-vs-step "}) {
     const Result r = run(std::string(sub) + "--help");
     EXPECT_EQ(r.exit_code, 0) << sub << r.output;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << r.output;
@@ -164,6 +165,37 @@ TEST(Cli, RenderWritesASixteenBitDepthImage) {
   const auto picture = pickahead::read_rgb_png(color.string());
   EXPECT_EQ(picture.width, image.width());
   std::filesystem::remove_all(dir);
+}
+
+// The grasp-rate-over-step analysis again from saved records (no models needed): the JSON and the plot.
+TEST(Cli, GraspRateVsStepAnalysesSavedRecords) {
+  const auto dir = temp_dir() / "fig7";
+  std::filesystem::create_directories(dir);
+  nlohmann::json records = nlohmann::json::array();
+  for (int t = 0; t <= 4; ++t) {
+    for (int k = 0; k < 10; ++k) {
+      const bool predicted = t > 0;
+      records.push_back({{"seed", 1}, {"step", t}, {"estimated_reward", 0.9}, {"sigma_a", 0.01 * t},
+                         {"success", k >= t}, {"objects_left", 20},
+                         {"sigma2_literal", predicted ? nlohmann::json(0.001 * t) : nlohmann::json(nullptr)},
+                         {"sigma2_shortcut", predicted ? nlohmann::json(0.1 * t) : nlohmann::json(nullptr)},
+                         {"sigma2_mc", predicted ? nlohmann::json(0.0005 * t) : nlohmann::json(nullptr)}});
+    }
+  }
+  std::ofstream(dir / "records.json") << records.dump();
+  const Result r = run("experiment grasp-rate-vs-step --records " + (dir / "records.json").string() + " --alpha 1 --json --out " +
+                       dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(last_line(r.output));
+  ASSERT_EQ(j.at("steps").size(), 5u);
+  EXPECT_EQ(j["steps"][2]["attempts"], 10);
+  EXPECT_NEAR(j["steps"][2]["grasp_rate"].get<double>(), 0.8, 1e-12);
+  EXPECT_EQ(j.at("fit").size(), 3u);
+  EXPECT_GT(j.at("t_star").get<double>(), 0.0);
+  EXPECT_GT(j.at("sigma_image2").get<double>(), 0.0);
+  EXPECT_EQ(j.at("sigma_forms").at("exact").at("count"), 40);
+  EXPECT_TRUE(std::filesystem::exists(dir / "grasp-rate-vs-step.svg"));
+  EXPECT_NE(r.output.find("reliability of psi"), std::string::npos) << r.output;
 }
 
 }  // namespace

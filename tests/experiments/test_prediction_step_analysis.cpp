@@ -117,7 +117,9 @@ TEST(PredictionStepAnalysis, FitTStarAndSigmaImageOnSyntheticData) {
   EXPECT_GT(a.t_star, 1.0);
   EXPECT_LT(a.t_star, 10.0);
   EXPECT_FALSE(a.t_star_at_boundary);
-  EXPECT_NEAR(a.sigma_a2_fit[1], 0.01, 1e-9);
+  // sigma_a^2 = 0.01 t exactly: the power law a t^b has a = 0.01, b = 1.
+  EXPECT_NEAR(a.sigma_a2_power_a, 0.01, 1e-9);
+  EXPECT_NEAR(a.sigma_a2_power_b, 1.0, 1e-9);
   EXPECT_NEAR(a.sigma_image2, 0.01 * a.t_star, 1e-9);
   const StepStatistics& s3 = a.steps[3];
   EXPECT_EQ(s3.attempts, 1000);
@@ -140,6 +142,28 @@ TEST(PredictionStepAnalysis, FitTStarAndSigmaImageOnSyntheticData) {
   EXPECT_EQ(a.steps[4].sigma_forms.count, 1000);
   EXPECT_NEAR(a.steps[4].sigma_forms.mc, 9.45 * 0.04, 1e-9);
   EXPECT_EQ(a.steps[0].sigma_forms.count, 0);
+}
+
+TEST(PredictionStepAnalysis, SigmaImageFromAPowerLawOfSigma2) {
+  // sigma_a^2 = 2e-4 t^2.5 (0 at t = 0), unequal attempts per step: a and b come back, sigma_image^2 at t*.
+  std::vector<StepRecord> records;
+  for (int t = 0; t <= 8; ++t) {
+    for (int k = 0; k < 10 + 7 * (t % 3); ++k) {
+      StepRecord r;
+      r.step = t;
+      r.success = k % 4 != 0 || t < 2;
+      r.estimated_reward = 0.9;
+      r.sigma_a = std::sqrt(2e-4 * std::pow(t, 2.5));
+      records.push_back(r);
+    }
+  }
+  const PredictionStepAnalysis a = analyse_prediction_steps(records);
+  EXPECT_NEAR(a.sigma_a2_power_a, 2e-4, 1e-12);
+  EXPECT_NEAR(a.sigma_a2_power_b, 2.5, 1e-9);
+  EXPECT_NEAR(a.sigma_image2, 2e-4 * std::pow(a.t_star, 2.5), 1e-12);
+  // Without uncertainty on any step there is no fit: sigma_image^2 is 0.
+  for (StepRecord& r : records) r.sigma_a = 0.0;
+  EXPECT_EQ(analyse_prediction_steps(records).sigma_image2, 0.0);
 }
 
 TEST(PredictionStepAnalysis, AlphaOfTheBestCalibration) {

@@ -117,11 +117,16 @@ struct SigmaFormCorrelation {
 struct PredictionStepAnalysis {
   std::vector<StepStatistics> steps;  // steps 0 .. the largest with a grasp (steps without one: attempts 0)
   std::vector<double> fit;            // grasp rate c0 + c1 t + c2 t^2, weighted by attempts
-  std::vector<double> sigma_a2_fit;   // mean sigma_a^2 over t, the same kind of fit, for sigma_image^2
+  // Mean sigma_a^2 over t as a power law a t^b, for sigma_image^2: a least-squares line through
+  // (log t, log mean sigma_a^2) of the steps t >= 1 with a positive mean, weighted by attempts.
+  // sigma_a^2 = 0 at t = 0 (eq. 7) and grows faster than t (Sigma^2 adds up, the chosen grasps get
+  // riskier), which a quadratic in t fits badly at small t (it went negative there on real runs).
+  double sigma_a2_power_a = 0.0;
+  double sigma_a2_power_b = 0.0;
   double t_star = 0.0;                // argmax of eq. 9 over (0, largest step]
   bool t_star_at_boundary = false;    // t* is the largest step: eq. 9 still rises there
   double pph_at_t_star = 0.0;         // eq. 9 at t* (picks per hour of the fit)
-  double sigma_image2 = 0.0;          // sigma_a2_fit at t* (0 if negative)
+  double sigma_image2 = 0.0;          // a t*^b (0 without two steps t >= 1 with sigma_a^2 > 0)
   int attempts = 0;
   double grasp_rate = 0.0;
   // Calibration of psi and of the lower bound, over all grasps and over those on predicted states.

@@ -1,6 +1,7 @@
 #include "pickahead/agent/transition_predictor.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "pickahead/models/model_input.hpp"
@@ -11,10 +12,15 @@ namespace {
 constexpr std::size_t window_values = transition_window_px * transition_window_px;
 }  // namespace
 
-TransitionPredictor::TransitionPredictor(TransitionModelHandle model, int samples, std::uint64_t seed)
-    : model_(std::move(model)), samples_(samples), rng_(seed) {
+TransitionPredictor::TransitionPredictor(TransitionModelHandle model, int samples, std::uint64_t seed,
+                                         TransitionPatchConfig patch)
+    : model_(std::move(model)), samples_(samples), patch_(patch), rng_(seed) {
   if (model_.empty()) throw std::invalid_argument("TransitionPredictor: no transition model");
   if (samples_ < 2) throw std::invalid_argument("TransitionPredictor: samples = " + std::to_string(samples) + " < 2");
+  if (!(patch_.change_threshold_m >= 0.0)) {
+    throw std::invalid_argument("TransitionPredictor: change_threshold_m = " + std::to_string(patch_.change_threshold_m) +
+                                " must be >= 0");
+  }
 }
 
 TransitionPrediction TransitionPredictor::predict(const std::vector<float>& window_depths, Primitive primitive,
@@ -67,6 +73,20 @@ TransitionPrediction TransitionPredictor::predict(const std::vector<float>& wind
   to_depths(values, config);
   out.most_probable.assign(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(window_values));
   out.sample_depths = std::move(values);
+
+  // Leave alone what did not change. A predicted "no measurement" is never patched: bilinear patching
+  // would blend it with 0, and the old depth is the better guess.
+  out.changed.assign(window_values, 0);
+  out.patched = window_depths;
+  out.patched_variance_m2 = out.variance_m2;
+  for (std::size_t p = 0; p < window_values; ++p) {
+    const float predicted = out.most_probable[p];
+    const float old = window_depths[p];
+    const bool changed = predicted > 0.0f && (old <= 0.0f || std::abs(predicted - old) > patch_.change_threshold_m);
+    out.changed[p] = changed ? 1 : 0;
+    if (changed) out.patched[p] = predicted;
+    else if (patch_.zero_variance_where_unchanged) out.patched_variance_m2[p] = 0.0f;
+  }
   return out;
 }
 
@@ -81,13 +101,10 @@ TransitionPrediction TransitionPredictor::apply(Observation& state, const Action
   const std::vector<float> window =
       crop_window(state.image, pose, transition_window_side_m, transition_window_px);
   TransitionPrediction prediction = predict(window, action.primitive, reward);
-  // Predicted "no measurement" pixels keep the old depth: bilinear patching would blend them with 0.
-  std::vector<std::uint8_t> measured(window_values);
-  for (std::size_t p = 0; p < window_values; ++p) measured[p] = prediction.most_probable[p] > 0.0f;
   patch_window(state.image, state.image.data(), pose, transition_window_side_m, transition_window_px,
-               prediction.most_probable, PatchMode::replace, &measured);
+               prediction.most_probable, PatchMode::replace, &prediction.changed);
   patch_window(state.image, state.variance_m2, pose, transition_window_side_m, transition_window_px,
-               prediction.variance_m2, PatchMode::add);
+               prediction.patched_variance_m2, PatchMode::add);
   state.source = ImageSource::predicted;
   ++state.steps_since_image;
   return prediction;

@@ -64,7 +64,7 @@ TEST(TransitionPredictor, ApplyPatchesTheWindowAndAddsTheVarianceOverSteps) {
   EXPECT_EQ(state.steps_since_image, 1);
   EXPECT_TRUE(state.is_predicted());
   ASSERT_EQ(state.variance_m2.size(), measured.data().size());
-  // Inside the window the image is the prediction, far outside it is untouched.
+  // Inside the window the image is the patched prediction, far outside it is untouched.
   const std::vector<float> window = crop_window(state.image, action_window_pose(state.image, action.pose),
                                                 transition_window_side_m, transition_window_px);
   // (Compared over the central 16 x 16 px: patching resamples bilinearly and the crop averages areas, so
@@ -76,7 +76,7 @@ TEST(TransitionPredictor, ApplyPatchesTheWindowAndAddsTheVarianceOverSteps) {
     }
     return sum / 256.0;
   };
-  EXPECT_NEAR(centre_mean(window), centre_mean(first.most_probable), 5e-4);
+  EXPECT_NEAR(centre_mean(window), centre_mean(first.patched), 5e-4);
   EXPECT_EQ(state.image.at(2, 2), measured.at(2, 2));
   EXPECT_EQ(state.variance_m2[2], 0.0f);
   const double centre_variance = state.variance_m2[100 * 160 + 80];
@@ -90,6 +90,94 @@ TEST(TransitionPredictor, ApplyPatchesTheWindowAndAddsTheVarianceOverSteps) {
   // A new measurement resets Sigma^2.
   EXPECT_FALSE(Observation::measured(state.image, 0, BinGeometry{}).has_variance());
   (void)second;
+}
+
+// A floor with a 3 cm high box left of the image centre, so that T's output differs from the window
+// more in some places than in others.
+OrthographicImage floor_with_box_image() {
+  OrthographicImage image = floor_image();
+  for (int v = 80; v < 120; ++v) {
+    for (int u = 40; u < 75; ++u) image.at(u, v) = 0.32f;
+  }
+  return image;
+}
+
+// Only the changed window pixels are patched: every image pixel whose nearest window pixel is unchanged
+// keeps its depth bit for bit (the window is axis-aligned here, 2 x 2 image pixels per window pixel).
+TEST(TransitionPredictor, ApplyLeavesWhatDidNotChangeBitIdentical) {
+  const auto model = TransitionModelHandle::create(TransitionModelConfig::tiny(TransitionArchitecture::bicycle), 6);
+  const OrthographicImage measured = floor_with_box_image();
+  Action action;
+  double x = 0.0, y = 0.0;
+  measured.image_to_world({0.0, 0.0}, x, y);
+  action.pose = {x, y, 0.0, 0.0};
+  action.primitive = Primitive::grasp_050;
+  const WindowPose pose = action_window_pose(measured, action.pose);
+  const std::vector<float> window = crop_window(measured, pose, transition_window_side_m, transition_window_px);
+  // The threshold at the median difference: about half the window changes, half does not.
+  const TransitionPrediction probe = TransitionPredictor(model, 3, 1).predict(window, action.primitive, 1.0);
+  std::vector<float> differences;
+  for (std::size_t p = 0; p < window_values; ++p) differences.push_back(std::abs(probe.most_probable[p] - window[p]));
+  std::nth_element(differences.begin(), differences.begin() + window_values / 2, differences.end());
+  TransitionPatchConfig patch;
+  patch.change_threshold_m = differences[window_values / 2];
+
+  TransitionPredictor predictor(model, 3, 1, patch);
+  Observation state = Observation::measured(measured, 0, BinGeometry{});
+  const TransitionPrediction prediction = predictor.apply(state, action, 1.0);
+  const auto changed_count = std::count(prediction.changed.begin(), prediction.changed.end(), 1);
+  ASSERT_GT(changed_count, static_cast<std::ptrdiff_t>(window_values / 4));
+  ASSERT_LT(changed_count, static_cast<std::ptrdiff_t>(3 * window_values / 4));
+  for (std::size_t p = 0; p < window_values; ++p) {
+    EXPECT_EQ(prediction.patched[p], prediction.changed[p] ? prediction.most_probable[p] : window[p]) << p;
+  }
+  double u0 = 0.0, v0 = 0.0;
+  measured.pixel_of_point(pose.center, u0, v0);
+  const double image_px_per_window_px = transition_window_side_m / transition_window_px * measured.pixel_density();
+  int left_alone = 0, patched = 0;
+  for (int v = 0; v < measured.height(); ++v) {
+    for (int u = 0; u < measured.width(); ++u) {
+      // patch_window's inverse map for a = 0: window coordinates with 0 at the footprint's edge.
+      const double i = (u - u0) / image_px_per_window_px + 0.5 * transition_window_px;
+      const double j = (v - v0) / image_px_per_window_px + 0.5 * transition_window_px;
+      const bool inside = i >= 0.0 && i < transition_window_px && j >= 0.0 && j < transition_window_px;
+      const bool changed =
+          inside && prediction.changed[static_cast<std::size_t>(j) * transition_window_px + static_cast<std::size_t>(i)];
+      if (changed) {
+        ++patched;
+        continue;
+      }
+      left_alone += inside ? 1 : 0;
+      ASSERT_EQ(state.image.at(u, v), measured.at(u, v)) << "pixel " << u << ", " << v;
+    }
+  }
+  EXPECT_GT(left_alone, 0);
+  EXPECT_GT(patched, 0);
+  EXPECT_NE(state.image.data(), measured.data());
+}
+
+TEST(TransitionPredictor, NothingAboveTheThresholdPatchesNothing) {
+  const auto model = TransitionModelHandle::create(TransitionModelConfig::tiny(TransitionArchitecture::vae), 2);
+  const OrthographicImage measured = floor_with_box_image();
+  Action action;
+  double x = 0.0, y = 0.0;
+  measured.image_to_world({0.01, -0.005}, x, y);
+  action.pose = {x, y, 0.0, 0.7};
+  for (const bool zero_variance : {false, true}) {
+    TransitionPatchConfig patch;
+    patch.change_threshold_m = 1.0;  // farther than the camera's range: nothing changes
+    patch.zero_variance_where_unchanged = zero_variance;
+    TransitionPredictor predictor(model, 4, 1, patch);
+    Observation state = Observation::measured(measured, 0, BinGeometry{});
+    const TransitionPrediction prediction = predictor.apply(state, action, 0.0);
+    EXPECT_EQ(std::count(prediction.changed.begin(), prediction.changed.end(), 1), 0);
+    EXPECT_EQ(state.image.data(), measured.data());
+    EXPECT_TRUE(state.is_predicted());
+    EXPECT_EQ(state.max_variance_m2() == 0.0, zero_variance) << "zero_variance_where_unchanged " << zero_variance;
+  }
+  TransitionPatchConfig negative;
+  negative.change_threshold_m = -0.001;
+  EXPECT_THROW(TransitionPredictor(model, 4, 1, negative), std::invalid_argument);
 }
 
 // The loop's predictor: T until max_predicted_steps, conditioned on M's estimate or the measured outcome.

@@ -1,8 +1,9 @@
 #pragma once
 // Prediction with uncertainty (paper III-C to III-E, eq. 2, 5, 7): the transition model T predicts the
 // window after an action from N latent samples in one batched pass; the most probable prediction
-// (z = 0) is patched into the image, the pixel variance is added to the cumulative variance Sigma^2,
-// which a new measurement resets to zero. LibTorch-free header.
+// (z = 0) is patched into the image where it differs from the window before by more than the sensor
+// noise ("leave alone what did not change"), the pixel variance is added to the cumulative variance
+// Sigma^2, which a new measurement resets to zero. LibTorch-free header.
 
 #include <cstdint>
 #include <random>
@@ -15,6 +16,23 @@
 
 namespace pickahead {
 
+// Standard deviation of the depth noise of the simulated stereo camera (sim's CameraConfig::depth_noise_m;
+// a test keeps the two equal). The agent does not depend on the simulation, hence the copy.
+inline constexpr double sensor_depth_noise_m = 0.0008;
+
+// Which pixels of T's most probable window are patched into the state (apply) and scored as what the
+// loop sees (eval transition).
+struct TransitionPatchConfig {
+  // A window pixel counts as changed, and is patched, when the most probable prediction differs from the
+  // window before by more than this. T's output is smooth where the measured image is noisy, so at three
+  // noise deviations almost no unchanged pixel is rewritten with T's blur, while a removed or moved
+  // object (centimetres) is. 0 patches every pixel the prediction differs at.
+  double change_threshold_m = 3.0 * sensor_depth_noise_m;
+  // sigma_s^2 of the pixels left alone: false keeps T's variance there (T is not sure they stay as they
+  // are), true sets it to 0 (they are the measured depths).
+  bool zero_variance_where_unchanged = false;
+};
+
 struct TransitionPrediction {
   int samples = 0;                  // N, the most probable prediction included
   std::vector<float> most_probable; // [64 * 64] depth (m, 0 = no measurement): z = 0 (pix2pix: dropout off)
@@ -22,29 +40,40 @@ struct TransitionPrediction {
   // [64 * 64] sigma_s^2 in m^2 (eq. 5): the mean over the N - 1 random samples of (s_i - s')^2, computed
   // on T's values and scaled to meters (a pixel "no measurement" counts as the far end of the range).
   std::vector<float> variance_m2;
+  // [64 * 64] 1 where the most probable prediction is patched (TransitionPatchConfig): it is measured and
+  // the window before is not, or differs from it by more than the threshold.
+  std::vector<std::uint8_t> changed;
+  // [64 * 64] what the state's window becomes: most_probable where changed, the window before elsewhere.
+  std::vector<float> patched;
+  // [64 * 64] the variance added to Sigma^2: variance_m2, or 0 where unchanged (zero_variance_where_unchanged).
+  std::vector<float> patched_variance_m2;
 };
 
 class TransitionPredictor {
  public:
   // `samples` = N (>= 2), the paper's 20 (IV-A); seed of the latent samples.
-  TransitionPredictor(TransitionModelHandle model, int samples = 20, std::uint64_t seed = 0);
+  TransitionPredictor(TransitionModelHandle model, int samples = 20, std::uint64_t seed = 0,
+                      TransitionPatchConfig patch = {});
 
   const TransitionModelHandle& model() const { return model_; }
   int samples() const { return samples_; }
+  const TransitionPatchConfig& patch_config() const { return patch_; }
 
   // window_depths: [64 * 64] depths (m) of the before window (transition_window in depths, i.e. crop_window
   // at action_window_pose over 0.128 m). Throws std::invalid_argument for another size.
   TransitionPrediction predict(const std::vector<float>& window_depths, Primitive primitive, double reward);
 
   // Predicts the window of `action` in state.image with `reward` (measured, or M's estimate) and patches
-  // it in (eq. 2): the most probable window replaces the image where it has a measurement; sigma_s^2 is
-  // added to Sigma^2 (eq. 7; an empty Sigma^2 counts as zero). The state becomes a predicted one, one
-  // step further from its image. Returns the window prediction.
+  // it in (eq. 2): the most probable window replaces the image where it changed (prediction.changed:
+  // every other image pixel keeps its value bit for bit); prediction.patched_variance_m2 is added to
+  // Sigma^2 (eq. 7; an empty Sigma^2 counts as zero). The state becomes a predicted one, one step further
+  // from its image. Returns the window prediction.
   TransitionPrediction apply(Observation& state, const Action& action, double reward);
 
  private:
   TransitionModelHandle model_;
   int samples_;
+  TransitionPatchConfig patch_;
   std::mt19937_64 rng_;
 };
 

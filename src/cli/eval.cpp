@@ -3,16 +3,17 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 
 #include "command.hpp"
 #include "options.hpp"
-#include "pickahead/data/dataset.hpp"
 #include "pickahead/experiments/failure_log.hpp"
 #include "pickahead/experiments/grasp_rate.hpp"
 #include "pickahead/experiments/transition_eval.hpp"
 #include "pickahead/image/png_io.hpp"
+#include "pickahead/learning/transition_pairs.hpp"
 
 namespace pickahead::cli {
 
@@ -53,11 +54,30 @@ int eval_grasp_rate(const GraspRateOptions& o) {
 }
 
 struct TransitionEvalOptions {
-  std::string db, out;
-  std::vector<std::string> models;
+  std::vector<std::string> dbs, models;
+  std::string out;
   TransitionEvalConfig config;
+  double change_threshold_mm = 1000.0 * TransitionPatchConfig{}.change_threshold_m;
+  bool all_pairs = false;
   bool json = false;
 };
+
+// One table row per predictor for a group of pairs.
+void print_transition_table(const char* title, const TransitionEvalResult& result,
+                            const std::function<const TransitionMetrics&(const TransitionMetricsReport&)>& group) {
+  const TransitionMetrics& first = group(result.reports.front());
+  std::printf("\n%s: %lld pairs, %lld valid pixels, %lld changed\n", title, static_cast<long long>(first.pairs),
+              static_cast<long long>(first.pixels), static_cast<long long>(first.changed_pixels));
+  std::printf("%-20s %9s %9s %9s %9s %7s %7s %9s %7s %9s\n", "predictor", "L1 chg", "RMSE chg", "L1 win", "RMSE win",
+              "<=1sig", "<=2sig", "Spearman", "NLL", "ms/pred");
+  for (std::size_t k = 0; k < result.names.size(); ++k) {
+    const TransitionMetrics& m = group(result.reports[k]);
+    const std::string spearman = m.spearman_sigma_error ? std::to_string(*m.spearman_sigma_error).substr(0, 6) : "-";
+    std::printf("%-20s %9.2f %9.2f %9.2f %9.2f %7.3f %7.3f %9s %7.2f %9.2f\n", result.names[k].c_str(), m.l1_mm_changed,
+                m.rmse_mm_changed, m.l1_mm_window, m.rmse_mm_window, m.within_1sigma, m.within_2sigma, spearman.c_str(),
+                m.nll_mm, result.ms_per_prediction[k]);
+  }
+}
 
 int eval_transition(const TransitionEvalOptions& o) {
   std::vector<NamedTransitionModel> models;
@@ -69,23 +89,27 @@ int eval_transition(const TransitionEvalOptions& o) {
     }
     models.push_back({name, model});
   }
-  const Dataset dataset = Dataset::open(o.db, OpenMode::read_only);
-  std::fprintf(stderr, "loading window pairs from %s ...\n", o.db.c_str());
-  const TransitionPairs held_out = held_out_pairs(transition_pairs_from_dataset(dataset, models.front().model.config()), models);
-  std::fprintf(stderr, "%zu held-out pairs (the validation episodes of the training runs); predicting with N = %d ...\n",
-               held_out.size(), o.config.samples);
-  const TransitionEvalResult result = evaluate_transition_models(held_out, models, o.config);
-  std::printf("%zu held-out pairs from %s; errors in mm, calibration of sigma (+1 mm floor), NLL in nats (mm)\n",
-              result.pairs, o.db.c_str());
-  std::printf("%-16s %9s %9s %9s %9s %7s %7s %9s %7s %9s\n", "predictor", "L1 chg", "RMSE chg", "L1 win", "RMSE win",
-              "<=1sig", "<=2sig", "Spearman", "NLL", "ms/pred");
-  for (std::size_t k = 0; k < result.names.size(); ++k) {
-    const TransitionMetrics& m = result.reports[k].all;
-    const std::string spearman = m.spearman_sigma_error ? std::to_string(*m.spearman_sigma_error).substr(0, 6) : "-";
-    std::printf("%-16s %9.2f %9.2f %9.2f %9.2f %7.3f %7.3f %9s %7.2f %9.2f\n", result.names[k].c_str(), m.l1_mm_changed,
-                m.rmse_mm_changed, m.l1_mm_window, m.rmse_mm_window, m.within_1sigma, m.within_2sigma, spearman.c_str(),
-                m.nll_mm, result.ms_per_prediction[k]);
-  }
+  TransitionEvalConfig config = o.config;
+  config.patch.change_threshold_m = o.change_threshold_mm / 1000.0;
+  std::string sources;
+  for (const auto& db : o.dbs) sources += (sources.empty() ? "" : " + ") + db;
+  std::fprintf(stderr, "loading window pairs from %s ...\n", sources.c_str());
+  const TransitionPairs pairs = transition_pairs_from_datasets(o.dbs, models.front().model.config());
+  const TransitionPairs held_out = o.all_pairs ? pairs : held_out_pairs(pairs, models);
+  std::fprintf(stderr, "%zu %s; predicting with N = %d ...\n", held_out.size(),
+               o.all_pairs ? "pairs (all of the databases)" : "held-out pairs (the validation episodes of the training runs)",
+               config.samples);
+  const TransitionEvalResult result = evaluate_transition_models(held_out, models, config);
+  std::printf("%zu %s from %s; errors in mm, calibration of sigma (+1 mm floor), NLL in nats (mm); \"patched\": what the "
+              "loop patches (changed above %.2f mm, sigma^2 %s elsewhere)\n",
+              result.pairs, o.all_pairs ? "pairs (all)" : "held-out pairs", sources.c_str(), o.change_threshold_mm,
+              config.patch.zero_variance_where_unchanged ? "0" : "kept");
+  print_transition_table("all pairs", result, [](const TransitionMetricsReport& r) -> const TransitionMetrics& { return r.all; });
+  print_transition_table("successful grasps", result,
+                         [](const TransitionMetricsReport& r) -> const TransitionMetrics& { return r.successful_grasps; });
+  print_transition_table("failed grasps", result,
+                         [](const TransitionMetricsReport& r) -> const TransitionMetrics& { return r.failed_grasps; });
+  print_transition_table("shifts", result, [](const TransitionMetricsReport& r) -> const TransitionMetrics& { return r.shifts; });
   if (!o.out.empty()) {
     std::filesystem::create_directories(o.out);
     const std::string grid = (std::filesystem::path(o.out) / "transition-grid.png").string();
@@ -96,7 +120,14 @@ int eval_transition(const TransitionEvalOptions& o) {
     std::printf("wrote %s (columns: %s; sigma blue 0 to red %.1f mm) and transition-eval.json\n", grid.c_str(),
                 labels.c_str(), 1000 * result.grid_sigma_max_m);
   }
-  if (o.json) std::cout << result.to_json().dump() << std::endl;
+  if (o.json) {
+    nlohmann::json out = result.to_json();
+    out["all_pairs"] = o.all_pairs;
+    out["databases"] = o.dbs;
+    out["change_threshold_mm"] = o.change_threshold_mm;
+    out["zero_variance_where_unchanged"] = config.patch.zero_variance_where_unchanged;
+    std::cout << out.dump() << std::endl;
+  }
   return 0;
 }
 
@@ -118,7 +149,15 @@ void add_eval_commands(CLI::App& app, Commands& commands) {
 
   auto t = std::make_shared<TransitionEvalOptions>();
   auto* t_cmd = eval->add_subcommand("transition", "transition models vs baselines on held-out pairs");
-  t_cmd->add_option("--db", t->db, "SQLite dataset the models were trained on")->required()->check(CLI::ExistingFile);
+  t_cmd->add_option("--db", t->dbs, "SQLite datasets: the models' training data (their validation episodes), or with --all "
+                                    "databases they never saw")
+      ->required()->check(CLI::ExistingFile);
+  t_cmd->add_flag("--all", t->all_pairs, "evaluate every pair of the databases, not only the training runs' validation episodes");
+  t_cmd->add_option("--change-threshold-mm", t->change_threshold_mm,
+                    "the patched rows: a pixel changed where the prediction differs from before by more than this")
+      ->check(CLI::Range(0.0, 1000.0))->capture_default_str();
+  t_cmd->add_flag("--zero-unchanged-variance", t->config.patch.zero_variance_where_unchanged,
+                  "the patched rows: sigma^2 = 0 where the prediction is not patched (default: T's sigma^2 is kept)");
   t_cmd->add_option("--models", t->models, "transition model files")->required()->check(CLI::ExistingFile);
   t_cmd->add_option("--out", t->out, "folder for the picture grid and the metrics JSON");
   t_cmd->add_option("--pairs", t->config.max_pairs, "at most this many held-out pairs (0: all)")

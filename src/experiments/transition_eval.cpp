@@ -42,16 +42,20 @@ TransitionEvalResult evaluate_transition_models(const TransitionPairs& held_out,
 
   TransitionEvalResult result;
   result.pairs = n;
-  for (const auto& m : models) result.names.push_back(m.name);
+  for (const auto& m : models) {
+    result.names.push_back(m.name);
+    result.names.push_back(m.name + " patched");
+  }
   result.names.push_back("nothing changes");
   result.names.push_back("object removed");
   std::vector<TransitionMetricsAccumulator> accumulators(result.names.size(), TransitionMetricsAccumulator(config.metrics));
   std::vector<double> seconds(result.names.size(), 0.0);
   std::vector<TransitionPredictor> predictors;
-  for (const auto& m : models) predictors.emplace_back(m.model, config.samples, config.seed);
+  for (const auto& m : models) predictors.emplace_back(m.model, config.samples, config.seed, config.patch);
 
   const std::vector<std::size_t> rows = representative_pairs(held_out, config.grid_examples);
   std::vector<TransitionGridExample> examples;
+  // Wall time per predictor; a model's two rows share one prediction.
   const auto timed = [&](std::size_t k, auto&& predict) {
     const auto start = std::chrono::steady_clock::now();
     auto out = predict();
@@ -65,11 +69,12 @@ TransitionEvalResult evaluate_transition_models(const TransitionPairs& held_out,
     const double reward = held_out.reward[i];
     std::vector<PredictorOutput> outputs;
     for (std::size_t k = 0; k < predictors.size(); ++k) {
-      const TransitionPrediction p = timed(k, [&] { return predictors[k].predict(before, primitive, reward); });
+      const TransitionPrediction p = timed(2 * k, [&] { return predictors[k].predict(before, primitive, reward); });
       outputs.push_back({p.most_probable, p.variance_m2});
+      outputs.push_back({p.patched, p.patched_variance_m2});
     }
     outputs.push_back({before, {}});
-    outputs.push_back({timed(predictors.size() + 1, [&] {
+    outputs.push_back({timed(2 * predictors.size() + 1, [&] {
                          return object_removed_prediction(before, transition_window_px, transition_window_side_m,
                                                           primitive, reward);
                        }),
@@ -88,6 +93,7 @@ TransitionEvalResult evaluate_transition_models(const TransitionPairs& held_out,
     evaluate(i, &example);
     examples.push_back(std::move(example));
   }
+  for (std::size_t k = 0; k < predictors.size(); ++k) seconds[2 * k + 1] = seconds[2 * k];
   for (std::size_t k = 0; k < result.names.size(); ++k) {
     result.reports.push_back(accumulators[k].result());
     result.ms_per_prediction.push_back(1000.0 * seconds[k] / static_cast<double>(n + rows.size()));

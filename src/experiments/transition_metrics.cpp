@@ -126,6 +126,7 @@ void TransitionMetricsAccumulator::add(const std::vector<float>& before, const s
   }
 
   const bool success = reward >= success_reward_threshold;
+  const Kind kind = is_shift(primitive) ? Kind::shift : success ? Kind::successful_grasp : Kind::failed_grasp;
   Sums pair;
   pair.pairs = 1;
   for (std::size_t k = 0; k < before.size(); ++k) {
@@ -151,10 +152,11 @@ void TransitionMetricsAccumulator::add(const std::vector<float>& before, const s
     // that is wrong is infinitely unlikely, which is why the floor exists.
     pair.nll_mm += 0.5 * std::log(2.0 * std::numbers::pi * variance_mm2) + 0.5 * error_mm * error_mm / variance_mm2;
     records_.push_back({static_cast<float>(sigma_m), static_cast<float>(abs_error_m),
-                        static_cast<std::uint8_t>(primitive_index), success});
+                        static_cast<std::uint8_t>(primitive_index), success, kind});
   }
 
-  for (Sums* sums : {&all_, &by_primitive_[static_cast<std::size_t>(primitive_index)], success ? &success_ : &failure_}) {
+  for (Sums* sums : {&all_, &by_primitive_[static_cast<std::size_t>(primitive_index)], success ? &success_ : &failure_,
+                     &by_kind_[static_cast<std::size_t>(kind)]}) {
     sums->pairs += pair.pairs;
     sums->pixels += pair.pixels;
     sums->changed_pixels += pair.changed_pixels;
@@ -169,7 +171,7 @@ void TransitionMetricsAccumulator::add(const std::vector<float>& before, const s
 }
 
 TransitionMetrics TransitionMetricsAccumulator::metrics_of(const Sums& sums, Group group, int primitive_index,
-                                                           bool success) const {
+                                                           bool success, Kind kind) const {
   TransitionMetrics metrics;
   metrics.pairs = sums.pairs;
   metrics.pixels = sums.pixels;
@@ -187,6 +189,7 @@ TransitionMetrics TransitionMetricsAccumulator::metrics_of(const Sums& sums, Gro
       case Group::all: return true;
       case Group::primitive: return record.primitive == primitive_index;
       case Group::reward: return record.success == success;
+      case Group::kind: return record.kind == kind;
     }
     return false;
   };
@@ -210,13 +213,20 @@ TransitionMetrics TransitionMetricsAccumulator::metrics_of(const Sums& sums, Gro
 
 TransitionMetricsReport TransitionMetricsAccumulator::result() const {
   TransitionMetricsReport report;
-  report.all = metrics_of(all_, Group::all, 0, false);
+  constexpr Kind any = Kind::shift;  // ignored outside Group::kind
+  report.all = metrics_of(all_, Group::all, 0, false, any);
   for (int p = 0; p < primitive_count; ++p) {
     report.by_primitive[static_cast<std::size_t>(p)] = metrics_of(by_primitive_[static_cast<std::size_t>(p)],
-                                                                  Group::primitive, p, false);
+                                                                  Group::primitive, p, false, any);
   }
-  report.success = metrics_of(success_, Group::reward, 0, true);
-  report.failure = metrics_of(failure_, Group::reward, 0, false);
+  report.success = metrics_of(success_, Group::reward, 0, true, any);
+  report.failure = metrics_of(failure_, Group::reward, 0, false, any);
+  const auto of_kind = [&](Kind kind) {
+    return metrics_of(by_kind_[static_cast<std::size_t>(kind)], Group::kind, 0, false, kind);
+  };
+  report.successful_grasps = of_kind(Kind::successful_grasp);
+  report.failed_grasps = of_kind(Kind::failed_grasp);
+  report.shifts = of_kind(Kind::shift);
   return report;
 }
 
@@ -246,6 +256,9 @@ nlohmann::json to_json(const TransitionMetricsReport& report) {
   }
   json["by_primitive"] = std::move(by_primitive);
   json["by_reward"] = {{"success", to_json(report.success)}, {"failure", to_json(report.failure)}};
+  json["by_kind"] = {{"successful_grasps", to_json(report.successful_grasps)},
+                     {"failed_grasps", to_json(report.failed_grasps)},
+                     {"shifts", to_json(report.shifts)}};
   return json;
 }
 

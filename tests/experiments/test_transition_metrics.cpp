@@ -260,7 +260,7 @@ TEST(TransitionMetrics, SplitsByPrimitiveAndReward) {
   const std::set<std::string> expected = {"l1_mm_changed", "l1_mm_window",  "rmse_mm_changed", "rmse_mm_window",
                                           "within_1sigma", "within_2sigma", "spearman_sigma_error", "nll",
                                           "pairs",         "pixels",        "changed_pixels", "by_primitive",
-                                          "by_reward"};
+                                          "by_reward",     "by_kind"};
   EXPECT_EQ(keys, expected);
   EXPECT_EQ(json["by_primitive"].size(), 6u);
   EXPECT_TRUE(json["by_primitive"]["grasp_025"]["l1_mm_window"].is_null());
@@ -268,6 +268,28 @@ TEST(TransitionMetrics, SplitsByPrimitiveAndReward) {
   EXPECT_NEAR(json["by_reward"]["failure"]["l1_mm_window"].get<double>(), 3.0, 1e-3);
   EXPECT_TRUE(json["spearman_sigma_error"].is_null());  // no variance given: sigma is constant
   EXPECT_EQ(json["pairs"].get<int>(), 2);
+}
+
+// Grasps by outcome and shifts whatever their reward: the groups of the targets.
+TEST(TransitionMetrics, SplitsByKindOfTransition) {
+  TransitionMetricsAccumulator metrics;
+  const std::vector<float> truth = flat();
+  metrics.add(truth, truth, plus(truth, 0.001f), {}, Primitive::grasp_070, 1.0);  // successful grasp, 1 mm
+  metrics.add(truth, truth, plus(truth, 0.002f), {}, Primitive::grasp_025, 0.0);  // failed grasp, 2 mm
+  metrics.add(truth, truth, plus(truth, 0.004f), {}, Primitive::shift_y, 0.8);    // shift, 4 mm
+  metrics.add(truth, truth, plus(truth, 0.006f), {}, Primitive::shift_x, 0.0);    // shift, 6 mm
+  const TransitionMetricsReport report = metrics.result();
+  EXPECT_EQ(report.successful_grasps.pairs, 1);
+  EXPECT_NEAR(report.successful_grasps.l1_mm_window, 1.0, 1e-3);
+  EXPECT_EQ(report.failed_grasps.pairs, 1);
+  EXPECT_NEAR(report.failed_grasps.l1_mm_window, 2.0, 1e-3);
+  EXPECT_EQ(report.shifts.pairs, 2);
+  EXPECT_NEAR(report.shifts.l1_mm_window, 5.0, 1e-3);
+  EXPECT_EQ(report.success.pairs, 2) << "by reward, the successful shift counts as a success";
+  const nlohmann::json json = to_json(report);
+  EXPECT_NEAR(json["by_kind"]["shifts"]["l1_mm_window"].get<double>(), 5.0, 1e-3);
+  EXPECT_EQ(json["by_kind"]["failed_grasps"]["pairs"].get<int>(), 1);
+  EXPECT_EQ(json["by_kind"]["successful_grasps"]["pixels"].get<int>(), static_cast<int>(truth.size()));
 }
 
 // A floor with a 3 cm cube (top 3 cm above it) at the centre and a 2 cm cube outside the jaws at

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pickahead/agent/transition_predictor.hpp"
 #include "pickahead/experiments/transition_metrics.hpp"
 #include "pickahead/image/transition_grid.hpp"
 #include "pickahead/learning/transition_pairs.hpp"
@@ -24,6 +25,9 @@ struct TransitionEvalConfig {
   int grid_examples = 8;     // rows of the picture grid (successful grasps first, then failures and shifts)
   std::uint64_t seed = 0;    // of the latent samples
   TransitionMetricsConfig metrics;
+  // Each model is scored twice: its raw most probable window and variance, and what the acting loop
+  // patches into the state (TransitionPrediction::patched, patched_variance_m2) under this rule.
+  TransitionPatchConfig patch;
 };
 
 struct NamedTransitionModel {
@@ -33,7 +37,8 @@ struct NamedTransitionModel {
 
 struct TransitionEvalResult {
   std::size_t pairs = 0;
-  std::vector<std::string> names;               // the models, then "nothing changes", "object removed"
+  // per model "NAME" (raw) and "NAME patched" (what the loop patches), then "nothing changes", "object removed"
+  std::vector<std::string> names;
   std::vector<TransitionMetricsReport> reports; // per name
   std::vector<double> ms_per_prediction;        // per name: wall time of one window prediction (N samples)
   TransitionGrid grid;

@@ -66,6 +66,10 @@ struct TransitionMetricsReport {
   std::array<TransitionMetrics, primitive_count> by_primitive;  // indexed by index_of(Primitive)
   TransitionMetrics success;  // reward >= success_reward_threshold (a grasp that held its object)
   TransitionMetrics failure;  // reward below it
+  // By kind of transition (the targets are per kind): grasps by their outcome, and all shifts.
+  TransitionMetrics successful_grasps;  // grasps with reward >= success_reward_threshold
+  TransitionMetrics failed_grasps;      // grasps below it
+  TransitionMetrics shifts;
 };
 
 inline constexpr double success_reward_threshold = 0.5;
@@ -98,20 +102,24 @@ class TransitionMetricsAccumulator {
     double nll_mm = 0.0;
   };
   // What the Spearman correlation of a group needs, kept per valid pixel; groups filter by the tags.
+  enum class Kind : std::uint8_t { successful_grasp, failed_grasp, shift };
   struct PixelRecord {
     float sigma_m;
     float abs_error_m;
     std::uint8_t primitive;
     bool success;
+    Kind kind;
   };
-  enum class Group { all, primitive, reward };
+  enum class Group { all, primitive, reward, kind };
 
-  TransitionMetrics metrics_of(const Sums& sums, Group group, int primitive_index, bool success) const;
+  // The group's pixels are those of `group` with the given primitive, success or kind.
+  TransitionMetrics metrics_of(const Sums& sums, Group group, int primitive_index, bool success, Kind kind) const;
 
   TransitionMetricsConfig config_;
   Sums all_;
   std::array<Sums, primitive_count> by_primitive_;
   Sums success_, failure_;
+  std::array<Sums, 3> by_kind_;  // indexed by Kind
   std::vector<PixelRecord> records_;
 };
 
@@ -119,8 +127,9 @@ class TransitionMetricsAccumulator {
 // within_2sigma, spearman_sigma_error, nll (= nll_mm: nats, error and sigma in mm), pairs, pixels,
 // changed_pixels; undefined values (empty groups, constant sigma) are null.
 nlohmann::json to_json(const TransitionMetrics& metrics);
-// The overall keys above, plus "by_primitive" (one object per primitive name, e.g. "grasp_050") and
-// "by_reward" ({"success": ..., "failure": ...}).
+// The overall keys above, plus "by_primitive" (one object per primitive name, e.g. "grasp_050"),
+// "by_reward" ({"success": ..., "failure": ...}) and "by_kind" ({"successful_grasps": ...,
+// "failed_grasps": ..., "shifts": ...}).
 nlohmann::json to_json(const TransitionMetricsReport& report);
 
 // Baseline "object removed" (a depth heuristic, not a model): what a successful grasp should leave.

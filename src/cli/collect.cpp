@@ -71,6 +71,8 @@ void add_collect_command(CLI::App& app, Commands& commands) {
       ->check(CLI::Range(0, 10000000))->capture_default_str();
   cmd->add_option("--epsilon-zero-at", c.epsilon_zero_at, "epsilon reaches 0 here (at 30000 actions; scaled)")
       ->check(CLI::Range(0, 10000000))->capture_default_str();
+  cmd->add_option("--random-shift-probability", c.random_shift_probability, "share of shifts among the random actions")
+      ->check(CLI::Range(0.0, 1.0))->capture_default_str();
   cmd->add_option("--episode-actions", c.episode_actions, "actions per scene")
       ->check(CLI::Range(1, 10000000))->capture_default_str();
   const auto& training = ManipulationTrainingConfig::schema();

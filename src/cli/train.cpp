@@ -65,7 +65,8 @@ int train_manipulation_command(const TrainManipulationOptions& o, const Invocati
 }
 
 struct TrainTransitionOptions {
-  std::string db, architecture = "bicycle", model_config, training_config;
+  std::vector<std::string> dbs;
+  std::string architecture = "bicycle", model_config, training_config;
   TransitionTrainingOutput output;
   TransitionTrainingConfig training;
   bool json = false;
@@ -74,8 +75,20 @@ struct TrainTransitionOptions {
 
 // The model and training settings: defaults, then the files, then the command line's options.
 void resolve(const TrainTransitionOptions& o, TransitionModelConfig& model, TransitionTrainingConfig& training) {
-  const auto architecture = transition_architecture_from_string(o.architecture);
-  model = TransitionModelConfig::defaults(architecture);
+  const std::string& init = o.output.init_model_path;
+  if (!init.empty() && !o.model_config.empty()) {
+    throw ConfigError("train transition: --init " + init + " and --model-config " + o.model_config +
+                      " both set the architecture; give one");
+  }
+  if (!init.empty()) {
+    model = read_transition_metadata(init).config;
+    if (o.app->count("--model") && to_string(model.architecture) != o.architecture) {
+      throw ConfigError("train transition: --init " + init + " is a " + to_string(model.architecture) + " model but --model " +
+                        o.architecture);
+    }
+  }
+  const auto architecture = init.empty() ? transition_architecture_from_string(o.architecture) : model.architecture;
+  if (init.empty()) model = TransitionModelConfig::defaults(architecture);
   if (!o.model_config.empty()) {
     nlohmann::json json = read_json_file(o.model_config);
     if (json.is_object() && !json.contains("architecture")) json["architecture"] = o.architecture;
@@ -96,6 +109,8 @@ void resolve(const TrainTransitionOptions& o, TransitionModelConfig& model, Tran
   if (o.app->count("--steps-per-epoch")) from_file.max_steps_per_epoch = o.training.max_steps_per_epoch;
   if (o.app->count("--batch")) from_file.batch_size = o.training.batch_size;
   if (o.app->count("--seed")) from_file.seed = o.training.seed;
+  if (o.app->count("--successful-grasp-repeats")) from_file.successful_grasp_repeats = o.training.successful_grasp_repeats;
+  if (o.app->count("--shift-repeats")) from_file.shift_repeats = o.training.shift_repeats;
   training = from_file;
 }
 
@@ -105,18 +120,19 @@ int train_transition_command(const TrainTransitionOptions& o, const Invocation& 
   resolve(o, model, training);
   TransitionTrainingOutput output = o.output;
   if (output.grid_directory.empty()) output.grid_directory = output.model_path + "-grids";
-  output.provenance.dataset_id = o.db;
+  std::string sources;
+  for (const auto& db : o.dbs) sources += (sources.empty() ? "" : " + ") + db;
+  output.provenance.dataset_id = sources;
   output.provenance.training_command = invocation.command_line;
 
-  const Dataset dataset = Dataset::open(o.db, OpenMode::read_only);
   const bool tty = stderr_is_terminal();
-  std::fprintf(stderr, "loading window pairs from %s ...\n", o.db.c_str());
-  const TransitionPairs pairs = transition_pairs_from_dataset(dataset, model, [&](std::size_t done, std::size_t total) {
+  std::fprintf(stderr, "loading window pairs from %s ...\n", sources.c_str());
+  const TransitionPairs pairs = transition_pairs_from_datasets(o.dbs, model, [&](std::size_t done, std::size_t total) {
     if (tty) std::fprintf(stderr, "\r\033[K%s %zu/%zu actions", progress_bar(static_cast<long long>(done), static_cast<long long>(total)).c_str(), done, total);
   });
-  std::fprintf(stderr, "%s%zu pairs; training %s (batch %d, %d epochs), checkpoint %s.checkpoint\n", tty ? "\n" : "",
+  std::fprintf(stderr, "%s%zu pairs; training %s (batch %d, %d epochs%s%s), checkpoint %s.checkpoint\n", tty ? "\n" : "",
                pairs.size(), to_string(model.architecture).c_str(), training.batch_size, training.epochs,
-               output.model_path.c_str());
+               output.init_model_path.empty() ? "" : ", from ", output.init_model_path.c_str(), output.model_path.c_str());
   TransitionTrainingReport report;
   train_transition(
       pairs, model, training, output, &report,
@@ -167,8 +183,12 @@ void add_train_transition(CLI::App& train, Commands& commands) {
   o->app = cmd;
   cmd->add_option("--model", o->architecture, "architecture")
       ->check(CLI::IsMember({"bicycle", "pix2pix", "vae"}))->capture_default_str();
-  cmd->add_option("--db", o->db, "SQLite dataset")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--db", o->dbs, "SQLite datasets (several: their pairs together, episodes kept apart)")
+      ->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", o->output.model_path, "model file to write (resumes OUT.checkpoint if present)")->required();
+  cmd->add_option("--init", o->output.init_model_path,
+                  "fine-tune: start from this model's networks (discriminators and encoder included); its config is used")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--grids", o->output.grid_directory, "folder for a picture grid per epoch (default: OUT-grids)");
   cmd->add_option("--model-config", o->model_config, "JSON file with the network's widths (see docs/config.md)")
       ->check(CLI::ExistingFile);
@@ -178,6 +198,11 @@ void add_train_transition(CLI::App& train, Commands& commands) {
   cmd->add_option("--steps-per-epoch", o->training.max_steps_per_epoch, "cap per epoch (0: full pass)")
       ->check(field_range(t, "max_steps_per_epoch"))->capture_default_str();
   cmd->add_option("--batch", o->training.batch_size, "batch size")->check(field_range(t, "batch_size"))->capture_default_str();
+  cmd->add_option("--successful-grasp-repeats", o->training.successful_grasp_repeats,
+                  "each successful grasp this many times per epoch")
+      ->check(field_range(t, "successful_grasp_repeats"))->capture_default_str();
+  cmd->add_option("--shift-repeats", o->training.shift_repeats, "each shift this many times per epoch")
+      ->check(field_range(t, "shift_repeats"))->capture_default_str();
   cmd->add_option("--seed", o->training.seed, "seed")->capture_default_str();
   add_json_flag(*cmd, o->json);
   commands.push_back({cmd, [o](const Invocation& i) { return train_transition_command(*o, i); }});

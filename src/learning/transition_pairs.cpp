@@ -1,6 +1,7 @@
 #include "pickahead/learning/transition_pairs.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "pickahead/models/model_input.hpp"
 
@@ -88,6 +89,30 @@ TransitionPairs transition_pairs_from_dataset(const Dataset& dataset, const Tran
     pairs.append(before, after, record.action.primitive, record.outcome.reward, record.episode_id, record.id);
   }
   if (on_progress) on_progress(records.size(), records.size());
+  return pairs;
+}
+
+void append_pairs(TransitionPairs& pairs, const TransitionPairs& more) {
+  std::int64_t offset = 0;
+  if (!pairs.episode.empty() && !more.episode.empty()) {
+    offset = *std::max_element(pairs.episode.begin(), pairs.episode.end()) + 1 -
+             *std::min_element(more.episode.begin(), more.episode.end());
+  }
+  pairs.before.insert(pairs.before.end(), more.before.begin(), more.before.end());
+  pairs.after.insert(pairs.after.end(), more.after.begin(), more.after.end());
+  pairs.primitive.insert(pairs.primitive.end(), more.primitive.begin(), more.primitive.end());
+  pairs.reward.insert(pairs.reward.end(), more.reward.begin(), more.reward.end());
+  for (const std::int64_t e : more.episode) pairs.episode.push_back(e + offset);
+  pairs.action_id.insert(pairs.action_id.end(), more.action_id.begin(), more.action_id.end());
+}
+
+TransitionPairs transition_pairs_from_datasets(const std::vector<std::string>& paths, const TransitionModelConfig& config,
+                                               const std::function<void(std::size_t, std::size_t)>& on_progress) {
+  if (paths.empty()) throw std::invalid_argument("transition_pairs_from_datasets: no datasets");
+  TransitionPairs pairs;
+  for (const std::string& path : paths) {
+    append_pairs(pairs, transition_pairs_from_dataset(Dataset::open(path, OpenMode::read_only), config, on_progress));
+  }
   return pairs;
 }
 

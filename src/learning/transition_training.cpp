@@ -22,6 +22,7 @@ namespace {
 
 constexpr std::size_t window_values = transition_window_px * transition_window_px;
 constexpr const char* checkpoint_format = "pickahead.transition_checkpoint v1";
+constexpr float success_reward = 0.5f;  // a grasp at or above this reward held its object
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -199,12 +200,28 @@ struct Position {
 };
 
 nlohmann::json checkpoint_identity(const TransitionModelConfig& model, const TransitionTrainingConfig& training,
-                                   std::size_t pairs) {
+                                   std::size_t pairs, const std::string& init_model_path) {
   nlohmann::json training_json = training.to_json();
   // These may change between a run and its resumption without changing the result's meaning.
   training_json.erase("checkpoint_every_steps");
   training_json.erase("epochs");
-  return {{"model", model.to_json()}, {"training", training_json}, {"pairs", pairs}};
+  nlohmann::json identity{{"model", model.to_json()}, {"training", training_json}, {"pairs", pairs}};
+  if (!init_model_path.empty()) identity["init"] = init_model_path;
+  return identity;
+}
+
+// The training pairs of one epoch before shuffling: each once, successful grasps and shifts repeated.
+std::vector<std::int64_t> epoch_pairs(const TransitionPairs& pairs, const std::vector<std::int64_t>& train,
+                                      const TransitionTrainingConfig& config) {
+  std::vector<std::int64_t> order;
+  for (const std::int64_t i : train) {
+    const auto k = static_cast<std::size_t>(i);
+    const bool shift = is_shift(static_cast<Primitive>(pairs.primitive[k]));
+    const bool success = !shift && pairs.reward[k] >= success_reward;
+    const int repeats = shift ? config.shift_repeats : success ? config.successful_grasp_repeats : 1;
+    for (int r = 0; r < repeats; ++r) order.push_back(i);
+  }
+  return order;
 }
 
 void save_checkpoint(Trainer& trainer, const Position& position, const nlohmann::json& identity, const std::string& path) {
@@ -361,6 +378,9 @@ const ConfigSchema<TransitionTrainingConfig>& TransitionTrainingConfig::schema()
           .field("grid_examples", &C::grid_examples, 0, 64, "validation pairs in the per-epoch picture grid")
           .field("grid_samples", &C::grid_samples, 2, 256, "latent samples for the grid's uncertainty")
           .field("changed_threshold_m", &C::changed_threshold_m, 0.0, 1.0, "'changed' pixels of the metric")
+          .field("successful_grasp_repeats", &C::successful_grasp_repeats, 1, 1000,
+                 "times each successful grasp is listed per epoch")
+          .field("shift_repeats", &C::shift_repeats, 1, 1000, "times each shift is listed per epoch")
           .field("seed", &C::seed, 0, std::numeric_limits<std::uint64_t>::max(), "split, order and every step");
   return schema;
 }
@@ -417,16 +437,18 @@ TransitionModelHandle train_transition(const TransitionPairs& pairs, const Trans
   torch::manual_seed(config.seed);
   Trainer trainer(model_config, config);
   Position position;
-  const nlohmann::json identity = checkpoint_identity(model_config, config, pairs.size());
+  const nlohmann::json identity = checkpoint_identity(model_config, config, pairs.size(), output.init_model_path);
   const std::string checkpoint_path = output.model_path + ".checkpoint";
   TransitionTrainingReport report;
   report.resumed = load_checkpoint(trainer, position, identity, checkpoint_path);
+  if (!report.resumed && !output.init_model_path.empty()) load_transition_model_into(trainer.model, output.init_model_path);
+  const std::vector<std::int64_t> train_order = epoch_pairs(pairs, split.train, config);
   report.train_pairs = split.train.size();
   report.validation_pairs = split.validation.size();
   if (!output.grid_directory.empty()) std::filesystem::create_directories(output.grid_directory);
 
   const auto b = static_cast<std::size_t>(config.batch_size);
-  int steps_per_epoch = static_cast<int>((split.train.size() + b - 1) / b);
+  int steps_per_epoch = static_cast<int>((train_order.size() + b - 1) / b);
   if (config.max_steps_per_epoch > 0) steps_per_epoch = std::min(steps_per_epoch, config.max_steps_per_epoch);
   const long long total_steps = static_cast<long long>(steps_per_epoch) * config.epochs;
   const TransitionModelHandle handle = make_handle(trainer.model, TransitionMetadata{});
@@ -437,7 +459,7 @@ TransitionModelHandle train_transition(const TransitionPairs& pairs, const Trans
   while (position.epoch <= config.epochs) {
     // The epoch's order and every step's randomness derive from the seed, so a resumed run continues
     // exactly where the killed one was.
-    std::vector<std::int64_t> order = split.train;
+    std::vector<std::int64_t> order = train_order;
     std::mt19937_64 shuffle_rng(config.seed * 7919 + static_cast<std::uint64_t>(position.epoch));
     std::shuffle(order.begin(), order.end(), shuffle_rng);
     while (position.step_in_epoch < steps_per_epoch) {

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 #include <thread>
 
 #include <nlohmann/json.hpp>
@@ -17,6 +18,7 @@
 #include "learning_test_util.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/experiments/prediction_sequence.hpp"
+#include "pickahead/sim/sim_config.hpp"
 #include "pickahead/sim/sim_robot.hpp"
 #include "pickahead/learning/transition_pairs.hpp"
 #include "pickahead/learning/transition_training.hpp"
@@ -135,7 +137,7 @@ TEST(TrainTransition, TinyBicycleLearnsToRemoveGraspedObjects) {
   training.grid_examples = 0;
   const double before_training = changed_l1_mm(TransitionModelHandle::create(model, 0), pairs);
   TransitionTrainingReport report;
-  const auto trained = train_transition(pairs, model, training, {(dir / "t.pt").string(), "", {}}, &report);
+  const auto trained = train_transition(pairs, model, training, {(dir / "t.pt").string(), "", {}, ""}, &report);
   ASSERT_EQ(report.epochs.size(), 30u);
   const double after_training = changed_l1_mm(trained, pairs);
   // The object is 25 mm high: predicting no change costs 25 mm on the changed pixels.
@@ -157,7 +159,7 @@ TEST(TrainTransition, EveryArchitectureTrainsAndPredicts) {
     const std::string out = (dir / (to_string(architecture) + ".pt")).string();
     TransitionTrainingReport report;
     const auto trained = train_transition(transition_pairs_from_dataset(dataset, model), model, training,
-                                          {out, out + "-grids", {}}, &report);
+                                          {out, out + "-grids", {}, ""}, &report);
     EXPECT_EQ(report.epochs.size(), 2u);
     EXPECT_GT(report.validation_pairs, 0u);
     EXPECT_TRUE(std::filesystem::exists(out + "-grids/epoch-002.png")) << to_string(architecture);
@@ -181,6 +183,124 @@ TEST(TrainTransition, EveryArchitectureTrainsAndPredicts) {
   // A baseline without a variance has a constant sigma (the floor): no rank correlation.
   EXPECT_TRUE(result.at("models").at("nothing changes").at("spearman_sigma_error").is_null());
   EXPECT_TRUE(std::filesystem::exists(dir / "eval" / "transition-grid.png"));
+}
+
+// Two datasets together: every pair of both, in order, and their episodes never share an id.
+TEST(TransitionPairs, SeveralDatasetsKeepTheirEpisodesApart) {
+  const auto dir = fresh_dir("several");
+  write_dataset((dir / "a.db").string(), 5, 7);
+  write_dataset((dir / "b.db").string(), 3, 8);
+  const TransitionModelConfig config = TransitionModelConfig::tiny(TransitionArchitecture::bicycle);
+  const TransitionPairs a = transition_pairs_from_dataset(Dataset::open((dir / "a.db").string(), OpenMode::read_only), config);
+  const TransitionPairs b = transition_pairs_from_dataset(Dataset::open((dir / "b.db").string(), OpenMode::read_only), config);
+  ASSERT_EQ(a.episode.front(), b.episode.front()) << "both databases number their episodes alike";
+  const TransitionPairs both =
+      transition_pairs_from_datasets({(dir / "a.db").string(), (dir / "b.db").string()}, config);
+  ASSERT_EQ(both.size(), 8u);
+  EXPECT_EQ(both.after_window(6), b.after_window(1));
+  EXPECT_EQ(both.reward[5], b.reward[0]);
+  std::set<std::int64_t> episodes(both.episode.begin(), both.episode.end());
+  EXPECT_EQ(episodes.size(), 8u);
+  const TransitionPairs alone = transition_pairs_from_datasets({(dir / "a.db").string()}, config);
+  EXPECT_EQ(alone.episode, a.episode);
+  EXPECT_EQ(alone.before, a.before);
+  EXPECT_THROW(transition_pairs_from_datasets({}, config), std::invalid_argument);
+}
+
+// Fine-tuning starts from the given model's networks; repeated kinds lengthen the epoch.
+TEST(TrainTransition, InitStartsFromTheGivenModelAndRepeatsLengthenTheEpoch) {
+  const auto dir = fresh_dir("init");
+  write_dataset((dir / "d.db").string(), 12, 5);
+  const TransitionModelConfig model = TransitionModelConfig::tiny(TransitionArchitecture::bicycle);
+  const TransitionPairs pairs = transition_pairs_from_dataset(Dataset::open((dir / "d.db").string(), OpenMode::read_only), model);
+  const std::string start = (dir / "start.pt").string();
+  TransitionMetadata start_metadata;
+  start_metadata.config = model;
+  TransitionModelHandle::create(model, 11).save(start, start_metadata);
+  TransitionTrainingConfig training;
+  training.batch_size = 2;
+  training.epochs = 1;
+  training.validation_fraction = 0.0;
+  training.grid_examples = 0;
+  training.generator_learning_rate = 1e-8;  // one epoch barely moves the weights
+  training.discriminator_learning_rate = 1e-8;
+  training.seed = 4;
+  TransitionTrainingOutput output{(dir / "tuned.pt").string(), "", {}, start};
+  TransitionTrainingReport report;
+  const TransitionModelHandle tuned = train_transition(pairs, model, training, output, &report);
+  EXPECT_EQ(report.epochs.front().steps, 6);  // 12 pairs, batch 2
+  const TransitionModelHandle fresh = train_transition(pairs, model, training, {(dir / "fresh.pt").string(), "", {}, ""});
+  const std::vector<float> window(transition_window_px * transition_window_px, static_cast<float>(floor_depth_m));
+  const auto predicted = [&](const TransitionModelHandle& m) {
+    return TransitionPredictor(m, 2, 0).predict(window, Primitive::grasp_050, 1.0).most_probable;
+  };
+  const std::vector<float> from_start = predicted(TransitionModelHandle::load(start));
+  double tuned_difference = 0.0, fresh_difference = 0.0;
+  const std::vector<float> a = predicted(tuned), b = predicted(fresh);
+  for (std::size_t p = 0; p < window.size(); ++p) {
+    tuned_difference = std::max(tuned_difference, static_cast<double>(std::abs(a[p] - from_start[p])));
+    fresh_difference = std::max(fresh_difference, static_cast<double>(std::abs(b[p] - from_start[p])));
+  }
+  EXPECT_LT(tuned_difference, 1e-4) << "the fine-tuned model is not the one it started from";
+  EXPECT_GT(fresh_difference, 1e-3);
+
+  // Half the pairs are successful grasps: listed three times each, 6 + 18 = 24 pairs per epoch.
+  training.successful_grasp_repeats = 3;
+  TransitionTrainingReport repeated;
+  train_transition(pairs, model, training, {(dir / "repeated.pt").string(), "", {}, ""}, &repeated);
+  EXPECT_EQ(repeated.epochs.front().steps, 12);
+  // Another init is another run: its checkpoint is not resumed by a run without it.
+  TransitionTrainingOutput other_init = output;
+  other_init.init_model_path = (dir / "fresh.pt").string();
+  training.successful_grasp_repeats = 1;
+  training.epochs = 2;
+  std::filesystem::copy_file(output.model_path + ".checkpoint", (dir / "other.pt.checkpoint"),
+                             std::filesystem::copy_options::overwrite_existing);
+  other_init.model_path = (dir / "other.pt").string();
+  EXPECT_THROW(train_transition(pairs, model, training, other_init), std::runtime_error);
+}
+
+// The evaluation of every pair of databases the models never saw, with the rows the loop patches.
+TEST(EvalTransition, AllPairsOfSeveralDatabases) {
+  const auto dir = fresh_dir("eval_all");
+  write_dataset((dir / "a.db").string(), 6, 9);
+  write_dataset((dir / "b.db").string(), 4, 10);
+  std::ofstream(dir / "tiny.json") << TransitionModelConfig::tiny(TransitionArchitecture::bicycle).to_json().dump();
+  const std::string model = (dir / "t.pt").string();
+  ASSERT_EQ(std::system(("PICKAHEAD_TORCH_THREADS=1 " + std::string(PICKAHEAD_EXECUTABLE) +
+                         " train transition --model bicycle --db " + (dir / "a.db").string() +
+                         " --epochs 1 --batch 4 --model-config " + (dir / "tiny.json").string() + " --out " + model +
+                         " > /dev/null 2>&1")
+                            .c_str()),
+            0);
+  const std::string json_path = (dir / "eval.json").string();
+  const std::string command = std::string(PICKAHEAD_EXECUTABLE) + " eval transition --all --db " +
+                              (dir / "a.db").string() + " " + (dir / "b.db").string() + " --models " + model +
+                              " --samples 3 --grid-rows 2 --change-threshold-mm 2 --zero-unchanged-variance --json "
+                              "2>/dev/null | tail -n 1 > " + json_path;
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  std::ifstream in(json_path);
+  const nlohmann::json result = nlohmann::json::parse(in);
+  EXPECT_EQ(result.at("pairs").get<int>(), 10) << "every pair of both databases";
+  EXPECT_TRUE(result.at("all_pairs").get<bool>());
+  EXPECT_DOUBLE_EQ(result.at("change_threshold_mm").get<double>(), 2.0);
+  for (const char* name : {"bicycle", "bicycle patched", "nothing changes", "object removed"}) {
+    const auto& m = result.at("models").at(name);
+    EXPECT_EQ(m.at("pairs").get<int>(), 10) << name;
+    EXPECT_EQ(m.at("by_kind").at("successful_grasps").at("pairs").get<int>(), 5) << name;
+  }
+  // Without --all, the validation episodes of the model's training run on a.db: fewer pairs.
+  const std::string held_out = std::string(PICKAHEAD_EXECUTABLE) + " eval transition --db " + (dir / "a.db").string() +
+                               " --models " + model + " --samples 3 --grid-rows 0 --json 2>/dev/null | tail -n 1 > " +
+                               json_path;
+  ASSERT_EQ(std::system(held_out.c_str()), 0);
+  std::ifstream in2(json_path);
+  EXPECT_LT(nlohmann::json::parse(in2).at("pairs").get<int>(), 6);
+}
+
+// The agent's copy of the camera noise is the simulation's.
+TEST(TransitionPredictor, SensorNoiseIsTheSimulatedCamerasOne) {
+  EXPECT_EQ(sensor_depth_noise_m, sim::CameraConfig{}.depth_noise_m);
 }
 
 TEST(TrainTransition, ResumesAfterSigkillOfTheCommandAndEndsAsAnUninterruptedRun) {

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <functional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "pickahead/data/dataset.hpp"
@@ -47,6 +48,16 @@ std::vector<float> transition_window(const OrthographicImage& image, const Pose&
 // images takes most of the time: ~2 ms per image).
 TransitionPairs transition_pairs_from_dataset(const Dataset& dataset, const TransitionModelConfig& config,
                                               const std::function<void(std::size_t, std::size_t)>& on_progress = {});
+
+// Appends `more` to `pairs`. Episode ids of `more` are shifted past the largest of `pairs`, so that
+// episodes of different datasets never share an id (the split by episode keeps them apart); appending
+// to an empty set keeps the ids, so one dataset alone gives the same pairs and split as before.
+void append_pairs(TransitionPairs& pairs, const TransitionPairs& more);
+
+// The pairs of several datasets, in order, joined with append_pairs. Throws std::invalid_argument for
+// no paths; opening a path that is not a dataset throws as Dataset::open.
+TransitionPairs transition_pairs_from_datasets(const std::vector<std::string>& paths, const TransitionModelConfig& config,
+                                               const std::function<void(std::size_t, std::size_t)>& on_progress = {});
 
 // The augmentations the geometry allows, as mirror images of both windows of a pair. A parallel-jaw
 // gripper is symmetric about both of its axes, so a grasp may be mirrored along x (columns), y (rows) or

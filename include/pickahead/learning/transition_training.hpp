@@ -49,6 +49,10 @@ struct TransitionTrainingConfig {
   int grid_examples = 6;                      // validation pairs in the per-epoch picture grid
   int grid_samples = 8;                       // N for the grid's uncertainty column
   double changed_threshold_m = 0.004;         // "changed" pixels of the validation metric
+  // Each epoch lists every training pair of these kinds this many times: greedy collections are mostly
+  // grasps that succeed, random ones mostly grasps that fail and change nothing; shifts are rare in both.
+  int successful_grasp_repeats = 1;           // grasps with reward >= 0.5
+  int shift_repeats = 1;
   std::uint64_t seed = 0;
 
   // Every field with its JSON name and range (the CLI's options check the same ranges).
@@ -95,12 +99,15 @@ struct TransitionTrainingOutput {
   std::string model_path;     // the trained model; its checkpoint is model_path + ".checkpoint"
   std::string grid_directory; // epoch-NNN.png per epoch (created); empty = no grids
   ModelProvenance provenance; // stored in the model's metadata (the report is added to extra)
+  // Fine-tuning: a new run (no checkpoint yet) starts from all networks of this model file (G, E and the
+  // discriminators) instead of a fresh initialisation, with fresh optimizers. Its config must be the run's.
+  std::string init_model_path;
 };
 
-// Trains a model of `model_config` (seeded from config.seed), or resumes the checkpoint of
-// output.model_path if there is one (whose configs must match, else std::runtime_error naming the
+// Trains a model of `model_config` (seeded from config.seed, or from output.init_model_path), or resumes
+// the checkpoint of output.model_path if there is one (whose configs must match, else std::runtime_error naming the
 // differences). Writes the model at the end (eval mode) and returns it. Throws std::invalid_argument
-// when there are no training pairs.
+// when there are no training pairs, std::runtime_error when the init model's config differs.
 TransitionModelHandle train_transition(const TransitionPairs& pairs, const TransitionModelConfig& model_config,
                                        const TransitionTrainingConfig& config, const TransitionTrainingOutput& output,
                                        TransitionTrainingReport* report = nullptr,

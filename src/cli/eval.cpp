@@ -59,6 +59,7 @@ struct TransitionEvalOptions {
   TransitionEvalConfig config;
   double change_threshold_mm = 1000.0 * TransitionPatchConfig{}.change_threshold_m;
   bool all_pairs = false;
+  bool keep_unchanged_variance = false;
   bool json = false;
 };
 
@@ -91,6 +92,7 @@ int eval_transition(const TransitionEvalOptions& o) {
   }
   TransitionEvalConfig config = o.config;
   config.patch.change_threshold_m = o.change_threshold_mm / 1000.0;
+  if (o.keep_unchanged_variance) config.patch.zero_variance_where_unchanged = false;
   std::string sources;
   for (const auto& db : o.dbs) sources += (sources.empty() ? "" : " + ") + db;
   std::fprintf(stderr, "loading window pairs from %s ...\n", sources.c_str());
@@ -156,8 +158,8 @@ void add_eval_commands(CLI::App& app, Commands& commands) {
   t_cmd->add_option("--change-threshold-mm", t->change_threshold_mm,
                     "the patched rows: a pixel changed where the prediction differs from before by more than this")
       ->check(CLI::Range(0.0, 1000.0))->capture_default_str();
-  t_cmd->add_flag("--zero-unchanged-variance", t->config.patch.zero_variance_where_unchanged,
-                  "the patched rows: sigma^2 = 0 where the prediction is not patched (default: T's sigma^2 is kept)");
+  t_cmd->add_flag("--keep-unchanged-variance", t->keep_unchanged_variance,
+                  "the patched rows: keep T's sigma^2 where the prediction is not patched (default: 0 there)");
   t_cmd->add_option("--models", t->models, "transition model files")->required()->check(CLI::ExistingFile);
   t_cmd->add_option("--out", t->out, "folder for the picture grid and the metrics JSON");
   t_cmd->add_option("--pairs", t->config.max_pairs, "at most this many held-out pairs (0: all)")

@@ -51,7 +51,10 @@ TEST(TransitionPredictor, SamplesVarianceAndTheMostProbablePrediction) {
 
 TEST(TransitionPredictor, ApplyPatchesTheWindowAndAddsTheVarianceOverSteps) {
   const auto model = TransitionModelHandle::create(TransitionModelConfig::tiny(TransitionArchitecture::bicycle), 6);
-  TransitionPredictor predictor(model, 5, 3);
+  TransitionPatchConfig everything;  // eq. 2 and 7 as written: the whole window and its variance
+  everything.change_threshold_m = 0.0;
+  everything.zero_variance_where_unchanged = false;
+  TransitionPredictor predictor(model, 5, 3, everything);
   const OrthographicImage measured = floor_image();
   Observation state = Observation::measured(measured, 0, BinGeometry{});
   EXPECT_EQ(state.max_variance_m2(), 0.0);
@@ -162,7 +165,7 @@ TEST(TransitionPredictor, NothingAboveTheThresholdPatchesNothing) {
   Action action;
   double x = 0.0, y = 0.0;
   measured.image_to_world({0.01, -0.005}, x, y);
-  action.pose = {x, y, 0.0, 0.7};
+  action.pose = {x, y, 0.0, 0.0};  // the window inside the image: a pixel measured only after counts as changed
   for (const bool zero_variance : {false, true}) {
     TransitionPatchConfig patch;
     patch.change_threshold_m = 1.0;  // farther than the camera's range: nothing changes

@@ -18,7 +18,6 @@
 #include "learning_test_util.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/experiments/prediction_sequence.hpp"
-#include "pickahead/sim/sim_config.hpp"
 #include "pickahead/sim/sim_robot.hpp"
 #include "pickahead/learning/transition_pairs.hpp"
 #include "pickahead/learning/transition_training.hpp"
@@ -276,7 +275,7 @@ TEST(EvalTransition, AllPairsOfSeveralDatabases) {
   const std::string json_path = (dir / "eval.json").string();
   const std::string command = std::string(PICKAHEAD_EXECUTABLE) + " eval transition --all --db " +
                               (dir / "a.db").string() + " " + (dir / "b.db").string() + " --models " + model +
-                              " --samples 3 --grid-rows 2 --change-threshold-mm 2 --zero-unchanged-variance --json "
+                              " --samples 3 --grid-rows 2 --change-threshold-mm 2 --keep-unchanged-variance --json "
                               "2>/dev/null | tail -n 1 > " + json_path;
   ASSERT_EQ(std::system(command.c_str()), 0);
   std::ifstream in(json_path);
@@ -284,6 +283,7 @@ TEST(EvalTransition, AllPairsOfSeveralDatabases) {
   EXPECT_EQ(result.at("pairs").get<int>(), 10) << "every pair of both databases";
   EXPECT_TRUE(result.at("all_pairs").get<bool>());
   EXPECT_DOUBLE_EQ(result.at("change_threshold_mm").get<double>(), 2.0);
+  EXPECT_FALSE(result.at("zero_variance_where_unchanged").get<bool>());
   for (const char* name : {"bicycle", "bicycle patched", "nothing changes", "object removed"}) {
     const auto& m = result.at("models").at(name);
     EXPECT_EQ(m.at("pairs").get<int>(), 10) << name;
@@ -296,11 +296,6 @@ TEST(EvalTransition, AllPairsOfSeveralDatabases) {
   ASSERT_EQ(std::system(held_out.c_str()), 0);
   std::ifstream in2(json_path);
   EXPECT_LT(nlohmann::json::parse(in2).at("pairs").get<int>(), 6);
-}
-
-// The agent's copy of the camera noise is the simulation's.
-TEST(TransitionPredictor, SensorNoiseIsTheSimulatedCamerasOne) {
-  EXPECT_EQ(sensor_depth_noise_m, sim::CameraConfig{}.depth_noise_m);
 }
 
 TEST(TrainTransition, ResumesAfterSigkillOfTheCommandAndEndsAsAnUninterruptedRun) {

@@ -122,7 +122,7 @@ class TransitionUpdates : public ::testing::Test {
   // The networks after one training step with `config`.
   NetworkParameters after_one_step(const TransitionTrainingConfig& config) {
     const std::string path = (dir_ / ("run-" + std::to_string(runs_++) + ".pt")).string();
-    return parameters_of(train_transition(pairs_, model_config_, config, {path, "", {}}));
+    return parameters_of(train_transition(pairs_, model_config_, config, {path, "", {}, ""}));
   }
   NetworkParameters initial(const TransitionTrainingConfig& config) const {
     return parameters_of(TransitionModelHandle::create(model_config_, config.seed));

@@ -16,21 +16,20 @@
 
 namespace pickahead {
 
-// Standard deviation of the depth noise of the simulated stereo camera (sim's CameraConfig::depth_noise_m;
-// a test keeps the two equal). The agent does not depend on the simulation, hence the copy.
-inline constexpr double sensor_depth_noise_m = 0.0008;
-
 // Which pixels of T's most probable window are patched into the state (apply) and scored as what the
-// loop sees (eval transition).
+// loop sees (eval transition). Defaults measured on 500 held-out pairs (models/transition.md): the
+// camera's noise (0.8 mm) is not what limits the threshold, T's own error on unchanged pixels is.
 struct TransitionPatchConfig {
   // A window pixel counts as changed, and is patched, when the most probable prediction differs from the
-  // window before by more than this. T's output is smooth where the measured image is noisy, so at three
-  // noise deviations almost no unchanged pixel is rewritten with T's blur, while a removed or moved
-  // object (centimetres) is. 0 patches every pixel the prediction differs at.
-  double change_threshold_m = 3.0 * sensor_depth_noise_m;
-  // sigma_s^2 of the pixels left alone: false keeps T's variance there (T is not sure they stay as they
-  // are), true sets it to 0 (they are the measured depths).
-  bool zero_variance_where_unchanged = false;
+  // window before by more than this. At 2.4 mm (3 noise deviations) and 6 mm T still rewrote enough
+  // unchanged pixels with its blur to be worse over the window than "nothing changes"; at 10 mm it is
+  // better, while a removed or moved object (centimetres) is still patched. 0 patches every pixel the
+  // prediction differs at.
+  double change_threshold_m = 0.010;
+  // sigma_s^2 of the pixels left alone: true sets it to 0 (they are the measured depths), false keeps
+  // T's variance there. Zero puts sigma on what changes (Spearman of sigma with |error| 0.42 instead of
+  // 0.16, within 1 sigma 0.74 instead of 0.83), at the price of a worse likelihood where T misses a change.
+  bool zero_variance_where_unchanged = true;
 };
 
 struct TransitionPrediction {

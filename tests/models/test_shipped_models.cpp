@@ -66,18 +66,20 @@ TEST(ShippedModels, ManipulationModelLoadsWithItsMetadataAndOutputs) {
 struct ShippedTransition {
   TransitionArchitecture architecture;
   const char* created_at;
+  const char* dataset_id;
   std::vector<float> outputs;  // every 613th value of the two generated windows
 };
 
 TEST(ShippedModels, TransitionModelsLoadWithTheirMetadataAndOutputs) {
   const std::vector<ShippedTransition> shipped = {
-      {TransitionArchitecture::bicycle, "2026-12-14T22:11:09Z",
-       {-0.89224869f, -0.693465829f, -0.841658354f, -0.571291149f, -0.688445151f, -0.503662944f, -0.545454264f,
-        -0.998965681f, -0.672545195f, -0.79089123f, -0.586724162f, -0.678419948f, -0.480461657f, -0.55434972f}},
-      {TransitionArchitecture::pix2pix, "2026-12-14T21:39:05Z",
+      // Fine-tuned on the greedy collections (models/transition.md).
+      {TransitionArchitecture::bicycle, "2026-12-16T20:08:33Z", "/work/data/t-mixed.db + /work/data/t-blocks.db",
+       {-0.928875089f, -0.731052399f, -0.914078593f, -0.621201277f, -0.707355142f, -0.508891582f, -0.532364428f,
+        -0.999084651f, -0.717302799f, -0.865986466f, -0.610501051f, -0.750366628f, -0.489934087f, -0.515797794f}},
+      {TransitionArchitecture::pix2pix, "2026-12-14T21:39:05Z", "data/mixed-1.db",
        {-0.990173399f, -0.999613523f, -0.99989295f, -0.996766925f, -0.888746619f, -0.632946253f, -0.782741785f, -1.0f,
         -0.975571752f, -0.996843815f, -0.758972228f, -0.199854955f, -0.608766615f, -0.757096887f}},
-      {TransitionArchitecture::vae, "2026-12-14T21:35:23Z",
+      {TransitionArchitecture::vae, "2026-12-14T21:35:23Z", "data/mixed-1.db",
        {-0.898943424f, -0.694450617f, -0.848772705f, -0.607723355f, -0.768309593f, -0.503462076f, -0.559354126f,
         -0.997560561f, -0.674825549f, -0.83248657f, -0.608983457f, -0.389096916f, -0.486590236f, -0.537211597f}},
   };
@@ -88,7 +90,7 @@ TEST(ShippedModels, TransitionModelsLoadWithTheirMetadataAndOutputs) {
     TransitionModelConfig expected = TransitionModelConfig::defaults(s.architecture);
     EXPECT_EQ(model.config(), expected) << name;
     EXPECT_EQ(model.metadata().config, expected) << name;
-    EXPECT_EQ(model.metadata().dataset_id, "data/mixed-1.db") << name;
+    EXPECT_EQ(model.metadata().dataset_id, s.dataset_id) << name;
     EXPECT_EQ(model.metadata().created_at, s.created_at) << name;
     EXPECT_TRUE(model.metadata().extra.contains("training")) << name;
     EXPECT_EQ(read_transition_metadata(path).created_at, s.created_at) << name;

@@ -7,24 +7,13 @@
 #include "pickahead/agent/reward_maps.hpp"
 #include "pickahead/image/colormap.hpp"
 
+#include "depth_difference.hpp"
+
 namespace pickahead {
 
 namespace {
 
-constexpr double difference_picture_max_m = 0.02;  // |predicted - true| of 20 mm and more is red
 const std::array<std::uint8_t, 3> mark_colour = {255, 255, 255};
-
-double mean_abs_difference_mm(const OrthographicImage& a, const OrthographicImage& b) {
-  double sum = 0.0;
-  std::size_t n = 0;
-  for (std::size_t p = 0; p < a.data().size(); ++p) {
-    if (a.data()[p] > 0.0f && b.data()[p] > 0.0f) {
-      sum += std::abs(a.data()[p] - b.data()[p]);
-      ++n;
-    }
-  }
-  return n ? 1000.0 * sum / static_cast<double>(n) : 0.0;
-}
 
 // psi of the best grasp primitive per cell at one rotation, drawn at the cells' image positions.
 RgbImage psi_picture(const RewardMaps& maps, const OrthographicImage& image, int rotation) {
@@ -106,15 +95,10 @@ void BlindGraspDiagnosis::on_step(const Step& step) {
     grasps_.push_back(grasp);
     if (!grasp.success && static_cast<int>(rows_.size()) < max_pictures_) {
       const OrthographicImage& predicted = step.before->image;
-      std::vector<float> difference(predicted.data().size(), 0.0f);
-      for (std::size_t p = 0; p < difference.size(); ++p) {
-        if (predicted.data()[p] > 0.0f && truth_->data()[p] > 0.0f) {
-          difference[p] = std::abs(predicted.data()[p] - truth_->data()[p]);
-        }
-      }
       std::vector<RgbImage> columns = {
           depth_to_grey(predicted), depth_to_grey(*truth_),
-          colorize(difference, predicted.width(), predicted.height(), 0.0, difference_picture_max_m),
+          colorize(abs_depth_difference_m(predicted, *truth_), predicted.width(), predicted.height(), 0.0,
+                   difference_picture_max_m),
           psi_picture(policy_.last_maps(), predicted, decision->index.rotation),
           psi_picture(truth_maps, *truth_, decision->index.rotation)};
       for (RgbImage& column : columns) mark(column, predicted, grasp.action);

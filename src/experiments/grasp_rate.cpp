@@ -57,13 +57,18 @@ class GraspReporter final : public LoopObserver {
 
 }  // namespace
 
+LoopSettings grasp_rate_loop_settings(int grasps, int max_actions) {
+  LoopSettings settings;
+  settings.bins = {0};
+  settings.max_actions = max_actions;
+  settings.stop_after_grasp_successes = grasps;
+  return settings;
+}
+
 GraspRateResult run_grasp_rate(const RobotFactory& robots, Policy& policy, const GraspRateConfig& config) {
   GraspRateResult result;
   result.policy = policy.name();
-  LoopSettings settings;
-  settings.bins = {0};  // without replacement: the grasped objects stay in the other bin
-  settings.max_actions = config.max_actions;
-  settings.stop_after_grasp_successes = config.grasps;
+  const LoopSettings settings = grasp_rate_loop_settings(config.grasps, config.max_actions);
   for (int e = 0; e < config.episodes; ++e) {
     const std::uint64_t seed = config.seed + static_cast<std::uint64_t>(e);
     const std::unique_ptr<Robot> robot = robots.make(seed);

@@ -6,6 +6,7 @@
 
 #include "pickahead/agent/reward_uncertainty.hpp"
 #include "pickahead/agent/transition_predictor.hpp"
+#include "pickahead/experiments/grasp_rate.hpp"
 #include "pickahead/models/model_input.hpp"
 
 namespace pickahead {
@@ -133,10 +134,7 @@ GraspRateVsStepResult run_grasp_rate_vs_step(const RobotFactory& robots, const M
   const auto start = std::chrono::steady_clock::now();
   GraspRateVsStepResult result;
   LearnedPolicy policy(manipulation, config.policy);
-  LoopSettings settings;
-  settings.bins = {0};  // without replacement: the grasped objects stay in the other bin
-  settings.max_actions = config.max_actions;
-  settings.stop_after_grasp_successes = config.grasps;
+  const LoopSettings settings = grasp_rate_loop_settings(config.grasps, config.max_actions);
   for (int e = 0; e < config.episodes; ++e) {
     const std::uint64_t seed = config.seed + static_cast<std::uint64_t>(e);
     const std::unique_ptr<Robot> robot = robots.make(seed);

@@ -9,25 +9,9 @@
 #include "pickahead/agent/acting_loop.hpp"
 #include "pickahead/image/colormap.hpp"
 
+#include "depth_difference.hpp"
+
 namespace pickahead {
-
-namespace {
-
-constexpr double error_picture_max_m = 0.02;  // |error| shown red from 20 mm on
-
-double mean_abs_difference_mm(const OrthographicImage& a, const OrthographicImage& b) {
-  double sum = 0.0;
-  long long n = 0;
-  for (std::size_t p = 0; p < a.data().size(); ++p) {
-    if (a.data()[p] > 0.0f && b.data()[p] > 0.0f) {
-      sum += std::abs(a.data()[p] - b.data()[p]);
-      ++n;
-    }
-  }
-  return n ? 1000.0 * sum / static_cast<double>(n) : 0.0;
-}
-
-}  // namespace
 
 nlohmann::json PredictionSequence::to_json() const {
   nlohmann::json out = nlohmann::json::array();
@@ -55,12 +39,10 @@ RgbImage PredictionSequence::picture() const {
   std::vector<RgbImage> rows;
   for (const auto& s : steps) {
     const int w = s.truth.width(), h = s.truth.height();
-    std::vector<float> error(s.truth.data().size(), 0.0f), sigma(s.variance_m2.size());
-    for (std::size_t p = 0; p < error.size(); ++p) {
-      if (s.truth.data()[p] > 0.0f && s.predicted.data()[p] > 0.0f) error[p] = std::abs(s.truth.data()[p] - s.predicted.data()[p]);
-    }
+    const std::vector<float> error = abs_depth_difference_m(s.truth, s.predicted);
+    std::vector<float> sigma(s.variance_m2.size());
     std::transform(s.variance_m2.begin(), s.variance_m2.end(), sigma.begin(), [](float v) { return std::sqrt(v); });
-    rows.push_back(hconcat({depth_to_grey(s.truth), depth_to_grey(s.predicted), colorize(error, w, h, 0.0, error_picture_max_m),
+    rows.push_back(hconcat({depth_to_grey(s.truth), depth_to_grey(s.predicted), colorize(error, w, h, 0.0, difference_picture_max_m),
                             colorize(sigma, w, h, 0.0, max_sigma)}));
   }
   return rows.empty() ? RgbImage{} : vconcat(rows);

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pickahead/agent/acting_loop.hpp"
 #include "pickahead/agent/policy.hpp"
 #include "pickahead/image/png_io.hpp"
 #include "pickahead/robot/robot.hpp"
@@ -54,6 +55,10 @@ struct GraspRateResult {
   double grasp_rate() const;  // pooled over all attempts
   nlohmann::json to_json() const;  // includes the per-episode mean and standard error
 };
+
+// The paper's grasp-rate setting in the acting loop: bin 0 only (without replacement: the grasped
+// objects stay in the other bin), stop after `grasps` successes or `max_actions` executed actions.
+LoopSettings grasp_rate_loop_settings(int grasps, int max_actions);
 
 // The object set, count and camera come with the robots.
 GraspRateResult run_grasp_rate(const RobotFactory& robots, Policy& policy, const GraspRateConfig& config);

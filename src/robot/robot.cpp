@@ -1,6 +1,7 @@
 #include "pickahead/robot/robot.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace pickahead {
 
@@ -21,5 +22,13 @@ const ConfigSchema<RobotTimeModel>& RobotTimeModel::schema() {
 void RobotTimeModel::read(ConfigReader& reader) { schema().read(reader, *this); }
 
 nlohmann::json RobotTimeModel::to_json() const { return schema().to_json(*this); }
+
+}  // namespace pickahead
+
+namespace pickahead {
+
+void Robot::restore_state(const RobotState& /*state*/) {
+  throw std::logic_error("Robot::restore_state: this robot has no saved states (only a simulation has)");
+}
 
 }  // namespace pickahead

@@ -41,6 +41,12 @@ struct RobotTimeModel {
   nlohmann::json to_json() const;
 };
 
+// An opaque saved state of a simulated robot and its world (Robot::save_state).
+class RobotState {
+ public:
+  virtual ~RobotState() = default;
+};
+
 class Robot {
  public:
   virtual ~Robot() = default;
@@ -56,6 +62,13 @@ class Robot {
   // The bin as it is now, free of robot time and sensor noise and without disturbing the run: for judging
   // predictions against the truth in simulation. A real robot has none.
   virtual std::optional<OrthographicImage> ground_truth_image(int /*bin*/) { return std::nullopt; }
+  // Simulation only: the whole state (world, robot time, random generator, counters), to try actions and
+  // come back to it exactly, e.g. to plan with the simulator as the transition model. A real robot has
+  // none: nullptr.
+  virtual std::shared_ptr<const RobotState> save_state() const { return nullptr; }
+  // Back to a state that save_state() of this robot returned. Throws std::invalid_argument for a state
+  // of another robot or scene, std::logic_error on a robot without states.
+  virtual void restore_state(const RobotState& state);
 };
 
 // Makes the robot of one scene: for the simulation a fresh scene per seed (sim::sim_robot_factory); a

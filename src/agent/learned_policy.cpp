@@ -442,6 +442,55 @@ std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const Ort
   return decision;
 }
 
+std::vector<RankedAction> ranked_actions(const RewardMaps& maps, const OrthographicImage& image, const BinGeometry& bin,
+                                         int bin_index, const LearnedPolicyConfig& config, int count,
+                                         const CandidateSpread& spread, const std::vector<Action>& failed_grasps,
+                                         const ActionUncertainty* uncertainty) {
+  const auto& g = maps.geometry;
+  if (count <= 0 || g.rotations() == 0 || g.rows == 0 || g.cols == 0) return {};
+  Validator validator(maps, image, bin, bin_index, config, failed_grasps);
+  const int k = config.grasp_neighbourhood_cells;
+  const bool minimum = config.grasp_neighbourhood_statistic == NeighbourhoodStatistic::min;
+  std::vector<Candidate> candidates = collect(maps, validator, 0, config.shifts ? primitive_count : grasp_primitive_count,
+                                              [&](int r, int p, int v, int u, float reward, Candidate& c) {
+                                                c.score = p < grasp_primitive_count && k > 0
+                                                              ? neighbourhood_reward(maps, r, p, v, u, k, minimum)
+                                                              : reward;
+                                                c.tie = reward;
+                                                return c.score >= config.empty_below_reward;
+                                              });
+  const auto near = [&](const Found& a, const Action& b) {
+    if (is_grasp(a.action.primitive) != is_grasp(b.primitive)) return false;
+    if (std::hypot(a.action.pose.x - b.pose.x, a.action.pose.y - b.pose.y) > spread.min_distance_m) return false;
+    return std::abs(std::remainder(a.action.pose.a - b.pose.a, std::numbers::pi)) <= spread.min_angle_rad;
+  };
+  const std::size_t pool = static_cast<std::size_t>(count) * static_cast<std::size_t>(std::max(1, spread.pool_factor));
+  std::vector<Found> found;
+  std::make_heap(candidates.begin(), candidates.end(), heap_less);
+  for (auto end = candidates.end(); end != candidates.begin() && found.size() < pool;) {
+    std::pop_heap(candidates.begin(), end, heap_less);
+    --end;
+    const Candidate& c = *end;
+    const MapIndex index = index_of_offset(g, c.flat);
+    const auto action = validator.valid_action(index);
+    if (!action) continue;
+    if (std::any_of(found.begin(), found.end(), [&](const Found& f) { return near(f, *action); })) continue;
+    const double reward = maps.reward(index);
+    found.push_back({index, *action, c, std::nullopt, c.score, reward});
+  }
+  if (uncertainty != nullptr) {
+    settle(found, 0, maps, *uncertainty);
+    std::stable_sort(found.begin(), found.end(),
+                     [](const Found& a, const Found& b) { return a.reward_lower_bound > b.reward_lower_bound; });
+  }
+  if (found.size() > static_cast<std::size_t>(count)) found.resize(static_cast<std::size_t>(count));
+  std::vector<RankedAction> ranked;
+  for (const Found& f : found) {
+    ranked.push_back({f.index, f.action, maps.reward(f.index), f.sigma.value_or(0.0f), f.reward_lower_bound});
+  }
+  return ranked;
+}
+
 LearnedPolicy::LearnedPolicy(ManipulationModelHandle model, LearnedPolicyConfig config)
     : model_(std::move(model)), config_(std::move(config)) {
   if (model_.empty()) throw std::invalid_argument("LearnedPolicy: empty model handle");

@@ -28,6 +28,9 @@ void add_train_commands(CLI::App& app, Commands& commands);      // train manipu
 void add_dataset_commands(CLI::App& app, Commands& commands);    // dataset info | curve | export
 void add_eval_commands(CLI::App& app, Commands& commands);       // eval grasp-rate | transition
 void add_predict_command(CLI::App& app, Commands& commands);
-void add_experiment_commands(CLI::App& app, Commands& commands);  // experiment grasp-rate-vs-step
+void add_experiment_commands(CLI::App& app, Commands& commands);  // experiment grasp-rate-vs-step | planning
+void add_plan_command(CLI::App& app, Commands& commands);
+// experiment planning, added by add_experiment_commands to its `experiment` command.
+void add_planning_experiment(CLI::App& experiment, Commands& commands);
 
 }  // namespace pickahead::cli

@@ -201,6 +201,7 @@ void add_experiment_commands(CLI::App& app, Commands& commands) {
   cmd->add_option("--out", o->out, "folder for grasp-rate-vs-step.svg, result.json and records.json");
   add_json_flag(*cmd, o->json);
   commands.push_back({cmd, [o](const Invocation& invocation) { return grasp_rate_vs_step_command(*o, invocation); }});
+  add_planning_experiment(*experiment, commands);
 }
 
 }  // namespace pickahead::cli

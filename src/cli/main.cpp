@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   add_dataset_commands(app, commands);
   add_eval_commands(app, commands);
   add_predict_command(app, commands);
+  add_plan_command(app, commands);
   add_experiment_commands(app, commands);
 
   try {

@@ -13,7 +13,10 @@
 
 #include "command.hpp"
 #include "options.hpp"
+#include "planning_options.hpp"
 #include "pickahead/agent/learned_policy.hpp"
+#include "pickahead/agent/baseline_predictors.hpp"
+#include "pickahead/agent/planning_models.hpp"
 #include "pickahead/agent/prediction_config.hpp"
 #include "pickahead/experiments/blind_grasp_diagnosis.hpp"
 #include "pickahead/image/png_io.hpp"
@@ -51,6 +54,7 @@ struct RunOptions {
   SceneOptions scene;
   PolicyOptions policy;
   PredictionOptions prediction;
+  PlannerOptions planner;
   double duration_s = 120.0;
   int repeat = 1;
   bool paired = false;  // each seed without and with prediction, and the paired gain
@@ -76,6 +80,23 @@ int run(const RunOptions& o) {
     }
     std::filesystem::create_directories(o.diagnose_dir);
   }
+  std::optional<PlannerConfig> planner_config;
+  std::string planner_transition;  // T's file for the planner
+  if (o.planner.enabled()) {
+    if (!learned) throw CLI::ValidationError("--planner", "plans with M's candidates: needs a learned policy");
+    planner_config = o.planner.planner_config();
+    // The path's images as the loop takes them: by the prediction's threshold and horizon, or after every action.
+    planner_config->image_above_sigma2 = prediction ? prediction->sigma_image2 : std::numeric_limits<double>::infinity();
+    planner_config->max_predicted_steps = !prediction ? 0 : prediction->horizon > 0 ? prediction->horizon : 1000000;
+    if (o.planner.model == "transition") {
+      planner_transition = prediction ? prediction->transition : o.prediction.config().transition;
+      if (is_baseline_prediction_name(planner_transition)) {
+        throw CLI::ValidationError("--plan-with", "plans with a transition model file, not the baseline " + planner_transition);
+      }
+    }
+  }
+  double plan_time_s = 0.0;
+  int plans = 0;
   nlohmann::json diagnoses = nlohmann::json::array();
   const int total = o.repeat * (o.paired ? 2 : 1);
   int done = 0;
@@ -96,7 +117,31 @@ int run(const RunOptions& o) {
       }
       std::optional<BlindGraspDiagnosis> diagnosis;
       if (predict && !o.diagnose_dir.empty()) diagnosis.emplace(*robot, *learned);
-      EpisodeResult result = run_episode(*robot, *policy, limits, rng, predictor.get(), diagnosis ? &*diagnosis : nullptr);
+      // With --planner the loop acts on the plans of M's candidates with T (or the simulator).
+      Policy* acting = policy.get();
+      std::unique_ptr<LearnedProposer> proposer;
+      std::unique_ptr<TransitionPredictor> plan_predictor;
+      std::unique_ptr<PlanningModel> plan_model;
+      std::unique_ptr<Planner> planner;
+      std::unique_ptr<PlanningPolicy> planning;
+      if (planner_config) {
+        proposer = std::make_unique<LearnedProposer>(learned->model(), learned->config());
+        if (o.planner.model == "simulator") {
+          plan_model = std::make_unique<SimulatorPlanningModel>(*robot);
+        } else {
+          plan_predictor = std::make_unique<TransitionPredictor>(TransitionModelHandle::load(planner_transition),
+                                                                 prediction ? prediction->samples : 20, seed);
+          plan_model = std::make_unique<TransitionPlanningModel>(*plan_predictor);
+        }
+        planner = std::make_unique<Planner>(*proposer, *plan_model, *planner_config, robot->time_model());
+        planning = std::make_unique<PlanningPolicy>(policy->name() + "_planned", *planner);
+        acting = planning.get();
+      }
+      EpisodeResult result = run_episode(*robot, *acting, limits, rng, predictor.get(), diagnosis ? &*diagnosis : nullptr);
+      if (planning) {
+        plan_time_s += planning->plan_time_s();
+        plans += planning->plans();
+      }
       if (diagnosis) {
         nlohmann::json d = diagnosis->to_json();
         d["seed"] = seed;
@@ -135,6 +180,15 @@ int run(const RunOptions& o) {
     std::printf("wrote %s and blind-failures-SEED.png (rows: failed blind grasps; columns: predicted | true | "
                 "|difference| 0-20 mm | psi predicted | psi true)\n", path.string().c_str());
   };
+  const auto planner_json = [&] {
+    if (!planner_config) return nlohmann::json();
+    nlohmann::json j = planner_config->to_json();
+    j["plan_with"] = o.planner.model;
+    j["plans"] = plans;
+    j["plan_time_per_decision_s"] = plans ? plan_time_s / plans : 0.0;
+    std::printf("planner: %d plans, %.2f s per decision\n", plans, plans ? plan_time_s / plans : 0.0);
+    return j;
+  };
   if (o.paired) {
     const std::vector<EpisodeResult> without = episodes_of(false);
     const std::vector<EpisodeResult> with = episodes_of(true);
@@ -143,6 +197,7 @@ int run(const RunOptions& o) {
     if (o.json) {
       nlohmann::json summary = prediction_gain_json(without, with);
       summary["prediction"] = prediction->to_json();
+      summary["planner"] = planner_json();
       std::cout << summary.dump() << std::endl;
     }
     return 0;
@@ -153,6 +208,7 @@ int run(const RunOptions& o) {
   if (o.json) {
     nlohmann::json summary = summary_json(episodes);
     summary["prediction"] = prediction ? prediction->to_json() : nlohmann::json();
+    summary["planner"] = planner_json();
     std::cout << summary.dump() << std::endl;
   }
   return 0;
@@ -189,6 +245,7 @@ void add_run_command(CLI::App& app, Commands& commands) {
                   "state (simulation only)");
   cmd->add_flag("--paired", options->paired,
                 "run every seed without and with prediction and print the paired PPH gain (needs --transition)");
+  options->planner.add_to(*cmd, true);
   add_json_flag(*cmd, options->json);
   commands.push_back({cmd, [options](const Invocation&) { return run(*options); }});
 }

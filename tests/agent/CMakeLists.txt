@@ -1,4 +1,4 @@
-pickahead_test(test_agent test_baseline_policies.cpp test_acting_loop.cpp)
+pickahead_test(test_agent test_baseline_policies.cpp test_acting_loop.cpp test_planner.cpp)
 target_link_libraries(test_agent PRIVATE pickahead_test_common pickahead::agent)
 
 # LibTorch tests of the reward maps, their uncertainty and the learned policies: one binary, one process

@@ -218,3 +218,53 @@ TEST(LearnedPolicies, TopNAndEpsilonGreedy) {
 
 }  // namespace
 }  // namespace pickahead
+
+namespace pickahead {
+namespace {
+
+// The planner's candidates: best first, near-duplicates of the same kind suppressed (a neighbouring cell,
+// another opening at the same place), another kind at the same place kept, nothing below the empty
+// threshold.
+TEST(RankedActions, DistinctBestFirstAndNothingBelowTheEmptyThreshold) {
+  test::HandMade h;
+  const MapIndex best = h.central(5, Primitive::grasp_050, 3, -2);
+  h.reward(best) = 0.9f;
+  h.reward(h.central(5, Primitive::grasp_050, 3, -1)) = 0.89f;  // the next cell: 6 mm away
+  h.reward(h.central(5, Primitive::grasp_086, 3, -2)) = 0.88f;  // a wider grasp at the same place
+  const MapIndex far = h.central(5, Primitive::grasp_025, -8, 4);
+  h.reward(far) = 0.8f;
+  const MapIndex shift = h.central(5, Primitive::shift_x, 3, -2);
+  h.reward(shift) = 0.7f;
+  LearnedPolicyConfig config;
+  const std::vector<RankedAction> ranked = ranked_actions(h.maps, h.image, h.bin, 0, config, 5);
+  ASSERT_EQ(ranked.size(), 3u);
+  EXPECT_TRUE(test::same_index(ranked[0].index, best));
+  EXPECT_TRUE(test::same_index(ranked[1].index, far));
+  EXPECT_TRUE(test::same_index(ranked[2].index, shift));
+  for (const RankedAction& r : ranked) {
+    EXPECT_DOUBLE_EQ(r.lower_bound, r.reward);  // no uncertainty on a measured image
+    EXPECT_EQ(r.sigma, 0.0);
+    EXPECT_FALSE(fingers_hit_wall(r.action, h.bin));
+  }
+  // count bounds the result; without shifts only grasps.
+  EXPECT_EQ(ranked_actions(h.maps, h.image, h.bin, 0, config, 1).size(), 1u);
+  config.shifts = false;
+  const std::vector<RankedAction> grasps = ranked_actions(h.maps, h.image, h.bin, 0, config, 5);
+  ASSERT_EQ(grasps.size(), 2u);
+  EXPECT_TRUE(is_grasp(grasps[1].action.primitive));
+  // With an uncertainty the order is by lower bound: a large sigma_a sends the best reward last.
+  config.shifts = true;
+  ActionUncertainty uncertainty{1.0, 16, [&](const std::vector<MapIndex>& cells) {
+                                  std::vector<float> v;
+                                  for (const MapIndex& c : cells) v.push_back(test::same_index(c, best) ? 0.36f : 0.0f);
+                                  return v;
+                                }};
+  const std::vector<RankedAction> bounded = ranked_actions(h.maps, h.image, h.bin, 0, config, 5, {}, {}, &uncertainty);
+  ASSERT_EQ(bounded.size(), 3u);
+  EXPECT_TRUE(test::same_index(bounded[2].index, best));
+  EXPECT_NEAR(bounded[2].sigma, 0.6, 1e-6);
+  EXPECT_NEAR(bounded[2].lower_bound, 0.3, 1e-6);
+}
+
+}  // namespace
+}  // namespace pickahead

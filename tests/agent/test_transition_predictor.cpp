@@ -224,3 +224,41 @@ TEST(TransitionStatePredictor, PredictsUpToItsLimitWithTheChosenCondition) {
 
 }  // namespace
 }  // namespace pickahead
+
+namespace pickahead {
+namespace {
+
+// The planner's batched pass: every request's most probable prediction (z = 0, no dropout) equals the
+// one predict() makes alone, and a batch of one draws the same samples as predict().
+TEST(TransitionPredictor, BatchedPredictionsEqualSingleOnes) {
+  for (const auto architecture : {TransitionArchitecture::bicycle, TransitionArchitecture::pix2pix}) {
+    const auto model = TransitionModelHandle::create(TransitionModelConfig::tiny(architecture), 5);
+    std::vector<std::vector<float>> windows(3, std::vector<float>(window_values, 0.35f));
+    for (std::size_t p = 20 * 64; p < 40 * 64; ++p) windows[1][p] = 0.32f;
+    for (std::size_t p = 0; p < 10 * 64; ++p) windows[2][p] = 0.30f;
+    const Primitive primitives[] = {Primitive::grasp_025, Primitive::shift_x, Primitive::grasp_086};
+    const double rewards[] = {1.0, 0.4, 0.0};
+    TransitionPredictor batched(model, 4, 9);
+    std::vector<TransitionPredictor::WindowRequest> requests;
+    for (std::size_t k = 0; k < 3; ++k) requests.push_back({&windows[k], primitives[k], rewards[k]});
+    const std::vector<TransitionPrediction> all = batched.predict_batch(requests);
+    ASSERT_EQ(all.size(), 3u);
+    for (std::size_t k = 0; k < 3; ++k) {
+      TransitionPredictor single(model, 4, 9);
+      const TransitionPrediction one = single.predict(windows[k], primitives[k], rewards[k]);
+      ASSERT_EQ(all[k].most_probable.size(), one.most_probable.size());
+      for (std::size_t p = 0; p < window_values; ++p) {
+        ASSERT_NEAR(all[k].most_probable[p], one.most_probable[p], 1e-5) << to_string(architecture) << " request " << k;
+      }
+      EXPECT_EQ(all[k].changed, one.changed);
+    }
+    if (architecture == TransitionArchitecture::bicycle) {
+      TransitionPredictor a(model, 4, 9), b(model, 4, 9);
+      EXPECT_EQ(a.predict_batch({requests[1]}).front().sample_depths,
+                b.predict(windows[1], primitives[1], rewards[1]).sample_depths);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace pickahead

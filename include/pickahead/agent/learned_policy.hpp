@@ -126,6 +126,30 @@ std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const Ort
                                                const std::vector<Action>& failed_grasps = {},
                                                const ActionUncertainty* uncertainty = nullptr);
 
+// Distinct good actions of the maps for the planner (planner.hpp): grasps and shifts together (grasps
+// only without shifts), best first by reward (the grasp score of the config), near-duplicates suppressed
+// (an action of the same kind, grasp or shift, within min_distance_m and min_angle_rad modulo a half
+// turn of a better one is skipped; a wider or narrower grasp at the same place counts as the same), until
+// pool_factor x count are found or the rewards fall below the config's empty_below_reward; then, with an
+// uncertainty, sigma_a of those and the order by lower bound. At most `count` are returned.
+struct CandidateSpread {
+  double min_distance_m = 0.012;  // about half a 2.5 cm cube: another object, or another side of one
+  double min_angle_rad = 0.35;
+  int pool_factor = 3;            // candidates found by reward per one returned by lower bound
+};
+struct RankedAction {
+  MapIndex index;
+  Action action;
+  double reward = 0.0;       // psi
+  double sigma = 0.0;        // sigma_a (0 without an uncertainty)
+  double lower_bound = 0.0;  // psi - alpha sigma_a
+};
+std::vector<RankedAction> ranked_actions(const RewardMaps& maps, const OrthographicImage& image, const BinGeometry& bin,
+                                         int bin_index, const LearnedPolicyConfig& config, int count,
+                                         const CandidateSpread& spread = {},
+                                         const std::vector<Action>& failed_grasps = {},
+                                         const ActionUncertainty* uncertainty = nullptr);
+
 // True when `action` repeats one of `failed_grasps` in the sense of step 4 (same bin and primitive, near
 // in position and yaw modulo a half turn).
 bool repeats_failed_grasp(const Action& action, const std::vector<Action>& failed_grasps,
@@ -141,6 +165,8 @@ class LearnedPolicy final : public Policy {
   // Remembers failed grasps (forgotten at a successful grasp or a shift in the same bin).
   void observe(const Action& action, const Outcome& outcome) override;
   void reset() override { failed_grasps_.clear(); }
+  // The grasps not to repeat (step 4), of every bin, most recent last.
+  const std::vector<Action>& failed_grasps() const { return failed_grasps_; }
 
   const ManipulationModelHandle& model() const { return model_; }
   const LearnedPolicyConfig& config() const { return config_; }

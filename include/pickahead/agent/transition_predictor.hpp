@@ -62,6 +62,14 @@ class TransitionPredictor {
   // window_depths: [64 * 64] depths (m) of the before window (transition_window in depths, i.e. crop_window
   // at action_window_pose over 0.128 m). Throws std::invalid_argument for another size.
   TransitionPrediction predict(const std::vector<float>& window_depths, Primitive primitive, double reward);
+  // Several windows in one batched pass of T (the planner's levels); the same as predict() on each, up to
+  // the latent samples drawn.
+  struct WindowRequest {
+    const std::vector<float>* window_depths = nullptr;
+    Primitive primitive = Primitive::grasp_025;
+    double reward = 0.0;
+  };
+  std::vector<TransitionPrediction> predict_batch(const std::vector<WindowRequest>& requests);
 
   // Predicts the window of `action` in state.image with `reward` (measured, or M's estimate) and patches
   // it in (eq. 2): the most probable window replaces the image where it changed (prediction.changed:
@@ -69,6 +77,13 @@ class TransitionPredictor {
   // Sigma^2 (eq. 7; an empty Sigma^2 counts as zero). The state becomes a predicted one, one step further
   // from its image. Returns the window prediction.
   TransitionPrediction apply(Observation& state, const Action& action, double reward);
+  // apply() on several states in one batched pass of T.
+  struct StateRequest {
+    Observation* state = nullptr;
+    Action action;
+    double reward = 0.0;
+  };
+  std::vector<TransitionPrediction> apply_batch(const std::vector<StateRequest>& requests);
 
  private:
   TransitionModelHandle model_;

@@ -1,0 +1,68 @@
+#pragma once
+// What the planner (planner.hpp) plans with: M's candidates (LearnedProposer), T's predictions
+// (TransitionPlanningModel) or the simulator itself (SimulatorPlanningModel, the perfect transition model,
+// as an upper bound). LibTorch-free header.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "pickahead/agent/learned_policy.hpp"
+#include "pickahead/agent/planner.hpp"
+#include "pickahead/agent/transition_predictor.hpp"
+#include "pickahead/robot/robot.hpp"
+
+namespace pickahead {
+
+// M's distinct best actions by lower bound (ranked_actions) on each state. A state predicted from a
+// parent reuses the parent's reward maps where the image did not change (RewardMapCache), so a child
+// costs the cells its patch touches. Grasps that failed on the real bin are not proposed again (as the
+// learned policy).
+class LearnedProposer final : public ActionProposer {
+ public:
+  LearnedProposer(ManipulationModelHandle model, LearnedPolicyConfig config, CandidateSpread spread = {});
+  std::vector<Proposal> propose(const std::vector<Request>& requests, int count) override;
+  void observe(const Action& action, const Outcome& outcome) override;
+  void reset() override { policy_.reset(); }
+  const LearnedPolicyConfig& config() const { return policy_.config(); }
+
+ private:
+  LearnedPolicy policy_;  // holds the model and config, and remembers the failed grasps (observe)
+  CandidateSpread spread_;
+};
+
+// T: each child is the parent's state with T's most probable window patched in and its variance added to
+// Sigma^2 (TransitionPredictor::apply), all children of a level in one batched pass.
+class TransitionPlanningModel final : public PlanningModel {
+ public:
+  explicit TransitionPlanningModel(TransitionPredictor& predictor) : predictor_(predictor) {}
+  std::string name() const override { return "transition"; }
+  bool simulates_outcomes() const override { return false; }
+  std::vector<Result> expand(const std::vector<Request>& requests) override;
+
+ private:
+  TransitionPredictor& predictor_;
+};
+
+// The simulator as the transition model: each child is simulated from its parent's saved world state and
+// seen by the noise-free camera (a measured state, no Sigma^2); the plan ends with the robot back in the
+// state it was in (Robot::save_state / restore_state). Throws std::invalid_argument for a robot without
+// saved states (a real robot).
+class SimulatorPlanningModel final : public PlanningModel {
+ public:
+  explicit SimulatorPlanningModel(Robot& robot);
+  std::string name() const override { return "simulator"; }
+  bool simulates_outcomes() const override { return true; }
+  std::shared_ptr<const RobotState> root_world() override;
+  std::vector<Result> expand(const std::vector<Request>& requests) override;
+  void finish() override;
+  long long simulated_actions() const { return simulated_actions_; }
+
+ private:
+  Robot& robot_;
+  std::shared_ptr<const RobotState> root_;
+  long long simulated_actions_ = 0;
+};
+
+}  // namespace pickahead

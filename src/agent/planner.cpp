@@ -1,0 +1,392 @@
+#include "pickahead/agent/planner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace pickahead {
+
+namespace {
+
+constexpr int max_depth = 64;
+constexpr int max_branching = 1000;
+constexpr int max_node_budget = 10000000;
+
+// One child to create: which node and action it comes from, and the outcome it assumes.
+struct PendingChild {
+  int parent = 0;
+  int edge = 0;
+  double weight = 1.0;
+  std::optional<bool> success;  // assumed (branched) grasp outcome; nothing: expected reward or simulated
+  double reward_condition = 0.0;
+};
+
+}  // namespace
+
+std::string to_string(PlanObjective objective) {
+  switch (objective) {
+    case PlanObjective::fewest_actions:
+      return "fewest_actions";
+    case PlanObjective::pph:
+      return "pph";
+    case PlanObjective::most_objects:
+    default:
+      return "most_objects";
+  }
+}
+
+std::string to_string(OutcomeBranching branching) {
+  return branching == OutcomeBranching::expected_reward ? "expected_reward" : "success_and_failure";
+}
+
+PlanObjective plan_objective_from_string(const std::string& name) {
+  if (name == "fewest_actions" || name == "fewest-actions") return PlanObjective::fewest_actions;
+  if (name == "pph") return PlanObjective::pph;
+  if (name == "most_objects" || name == "most-objects") return PlanObjective::most_objects;
+  throw std::invalid_argument("unknown planning objective \"" + name + "\" (expected fewest-actions, pph or most-objects)");
+}
+
+OutcomeBranching outcome_branching_from_string(const std::string& name) {
+  if (name == "expected_reward" || name == "expected-reward" || name == "psi") return OutcomeBranching::expected_reward;
+  if (name == "success_and_failure" || name == "success-and-failure" || name == "branch") {
+    return OutcomeBranching::success_and_failure;
+  }
+  throw std::invalid_argument("unknown outcome branching \"" + name +
+                              "\" (expected expected-reward (psi) or success-and-failure (branch))");
+}
+
+void PlannerConfig::read(ConfigReader& reader) {
+  reader.read("depth", depth, 1, max_depth);
+  reader.read("branching", branching, 1, max_branching);
+  reader.read("candidates", candidates, 1, max_branching);
+  reader.read("node_budget", node_budget, 1, max_node_budget);
+  std::string objective_name = to_string(objective), outcomes_name = to_string(outcomes);
+  reader.read("objective", objective_name);
+  reader.read("outcomes", outcomes_name);
+  try {
+    objective = plan_objective_from_string(objective_name);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(reader.field_path("objective") + ": " + e.what());
+  }
+  try {
+    outcomes = outcome_branching_from_string(outcomes_name);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(reader.field_path("outcomes") + ": " + e.what());
+  }
+  reader.read("empty_below_lower_bound", empty_below_lower_bound, -1.0, 1.0);
+  reader.read("image_above_sigma2", image_above_sigma2, 0.0, std::numeric_limits<double>::infinity());
+  reader.read("max_predicted_steps", max_predicted_steps, 0, 1000000);
+  reader.read("min_success_probability", min_success_probability, 1e-6, 1.0);
+  if (candidates < branching) {
+    throw ConfigError(reader.field_path("candidates") + ": " + std::to_string(candidates) +
+                      " is fewer than branching = " + std::to_string(branching));
+  }
+}
+
+nlohmann::json PlannerConfig::to_json() const {
+  nlohmann::json j = {{"depth", depth},
+                      {"branching", branching},
+                      {"candidates", candidates},
+                      {"node_budget", node_budget},
+                      {"objective", to_string(objective)},
+                      {"outcomes", to_string(outcomes)},
+                      {"empty_below_lower_bound", empty_below_lower_bound},
+                      {"max_predicted_steps", max_predicted_steps},
+                      {"min_success_probability", min_success_probability}};
+  if (std::isfinite(image_above_sigma2)) j["image_above_sigma2"] = image_above_sigma2;
+  return j;
+}
+
+const PlanCandidate* Plan::first_candidate() const {
+  if (nodes.empty() || nodes.front().best_action < 0) return nullptr;
+  return &nodes.front().actions_tried[static_cast<std::size_t>(nodes.front().best_action)].candidate;
+}
+
+std::optional<Choice> Plan::first_choice() const {
+  const PlanCandidate* first = first_candidate();
+  if (first == nullptr) return std::nullopt;
+  return first->choice;
+}
+
+nlohmann::json Plan::to_json() const {
+  nlohmann::json path = nlohmann::json::array();
+  for (std::size_t k = 1; k < best_path.size(); ++k) {
+    const PlanNode& node = nodes[static_cast<std::size_t>(best_path[k])];
+    const PlanNode& parent = nodes[static_cast<std::size_t>(node.parent)];
+    const PlanNode::Edge& edge = parent.actions_tried[static_cast<std::size_t>(node.parent_action)];
+    const Action& a = edge.candidate.choice.action;
+    nlohmann::json step = {{"primitive", to_string(a.primitive)},
+                           {"x_m", a.pose.x},
+                           {"y_m", a.pose.y},
+                           {"z_m", a.pose.z},
+                           {"yaw_rad", a.pose.a},
+                           {"rank", edge.rank},
+                           {"psi", edge.candidate.choice.estimated_reward.value_or(0.0)},
+                           {"sigma_a", edge.candidate.choice.estimated_sigma.value_or(0.0)},
+                           {"lower_bound", edge.candidate.lower_bound},
+                           {"action_value", edge.value},
+                           {"outcome_weight", node.weight},
+                           {"expected_picks", node.expected_picks},
+                           {"images", node.images},
+                           {"empty", node.empty}};
+    if (node.success) step["success"] = *node.success;
+    path.push_back(step);
+  }
+  int leaves = 0;
+  for (const PlanNode& n : nodes) leaves += n.actions_tried.empty() ? 1 : 0;
+  return {{"value", value},
+          {"nodes", nodes.size()},
+          {"leaves", leaves},
+          {"levels", levels},
+          {"budget_exhausted", budget_exhausted},
+          {"plan_time_s", plan_time_s},
+          {"best_path", path}};
+}
+
+Planner::Planner(ActionProposer& proposer, PlanningModel& model, PlannerConfig config, RobotTimeModel time)
+    : proposer_(proposer), model_(model), config_(config), time_(time) {
+  if (config_.depth < 1 || config_.branching < 1 || config_.candidates < config_.branching || config_.node_budget < 1) {
+    throw std::invalid_argument("Planner: depth " + std::to_string(config_.depth) + ", branching " +
+                                std::to_string(config_.branching) + ", candidates " + std::to_string(config_.candidates) +
+                                ", node budget " + std::to_string(config_.node_budget) +
+                                ": depth, branching and budget must be >= 1 and candidates >= branching");
+  }
+}
+
+Plan Planner::plan(const Observation& root, std::mt19937_64& rng) {
+  const auto start = std::chrono::steady_clock::now();
+  const bool simulated = model_.simulates_outcomes();
+  const bool branched = !simulated && config_.outcomes == OutcomeBranching::success_and_failure;
+  const auto budget = static_cast<std::size_t>(config_.node_budget);
+  Plan plan;
+  PlanNode root_node;
+  root_node.state = root;
+  root_node.world = model_.root_world();
+  root_node.steps_since_image = root.steps_since_image;
+  plan.nodes.push_back(std::move(root_node));
+
+  std::vector<int> frontier{0};
+  for (int level = 0; level < config_.depth && !frontier.empty(); ++level) {
+    // The policy's candidates on every state of the level.
+    std::vector<ActionProposer::Request> proposal_requests;
+    for (const int n : frontier) {
+      const PlanNode& node = plan.nodes[static_cast<std::size_t>(n)];
+      const ProposalMemo* parent_memo =
+          node.parent >= 0 ? plan.nodes[static_cast<std::size_t>(node.parent)].memo.get() : nullptr;
+      proposal_requests.push_back({&node.state, parent_memo});
+    }
+    std::vector<ActionProposer::Proposal> proposals = proposer_.propose(proposal_requests, config_.candidates);
+    if (proposals.size() != frontier.size()) {
+      throw std::logic_error("ActionProposer returned " + std::to_string(proposals.size()) + " proposals for " +
+                             std::to_string(frontier.size()) + " states");
+    }
+    // The parents' memos are no longer needed once their children have proposed.
+    for (const int n : frontier) {
+      const int parent = plan.nodes[static_cast<std::size_t>(n)].parent;
+      if (parent >= 0) plan.nodes[static_cast<std::size_t>(parent)].memo.reset();
+    }
+
+    // Actions per node: the best, and the others drawn without replacement; children within the budget.
+    std::vector<PendingChild> pending;
+    for (std::size_t f = 0; f < frontier.size(); ++f) {
+      PlanNode& node = plan.nodes[static_cast<std::size_t>(frontier[f])];
+      node.memo = std::move(proposals[f].memo);
+      std::vector<PlanCandidate>& candidates = proposals[f].candidates;
+      std::erase_if(candidates, [&](const PlanCandidate& c) { return c.lower_bound < config_.empty_below_lower_bound; });
+      if (candidates.empty()) {
+        node.empty = true;
+        continue;
+      }
+      node.expanded = true;
+      std::vector<int> ranks{0};
+      if (candidates.size() > 1 && config_.branching > 1) {
+        std::vector<int> others;
+        for (int r = 1; r < static_cast<int>(candidates.size()); ++r) others.push_back(r);
+        std::sample(others.begin(), others.end(), std::back_inserter(ranks),
+                    static_cast<std::size_t>(config_.branching - 1), rng);
+      }
+      for (const int rank : ranks) {
+        const PlanCandidate& c = candidates[static_cast<std::size_t>(rank)];
+        const bool grasp = is_grasp(c.choice.action.primitive);
+        const double psi = c.choice.estimated_reward.value_or(c.lower_bound);
+        std::vector<PendingChild> outcomes;
+        const int edge = static_cast<int>(node.actions_tried.size());
+        if (branched && grasp) {
+          const double p = std::clamp(c.lower_bound, 0.0, 1.0);
+          if (p > 0.0) outcomes.push_back({frontier[f], edge, p, true, 1.0});
+          if (p < 1.0) outcomes.push_back({frontier[f], edge, 1.0 - p, false, 0.0});
+        } else {
+          outcomes.push_back({frontier[f], edge, 1.0, std::nullopt, psi});
+        }
+        if (plan.nodes.size() + pending.size() + outcomes.size() > budget) {
+          plan.budget_exhausted = true;
+          break;
+        }
+        node.actions_tried.push_back({c, rank, {}, -std::numeric_limits<double>::infinity()});
+        pending.insert(pending.end(), outcomes.begin(), outcomes.end());
+      }
+      if (node.actions_tried.empty()) node.expanded = false;
+      if (plan.budget_exhausted) break;
+    }
+    if (pending.empty()) break;
+    ++plan.levels;
+
+    // The model on every child of the level.
+    std::vector<PlanningModel::Request> model_requests;
+    for (const PendingChild& p : pending) {
+      const PlanNode& parent = plan.nodes[static_cast<std::size_t>(p.parent)];
+      const PlanNode::Edge& edge = parent.actions_tried[static_cast<std::size_t>(p.edge)];
+      model_requests.push_back({&parent.state, parent.world.get(), edge.candidate.choice, p.reward_condition});
+    }
+    std::vector<PlanningModel::Result> results = model_.expand(model_requests);
+    if (results.size() != pending.size()) {
+      throw std::logic_error("PlanningModel returned " + std::to_string(results.size()) + " states for " +
+                             std::to_string(pending.size()) + " requests");
+    }
+
+    std::vector<int> next;
+    for (std::size_t k = 0; k < pending.size(); ++k) {
+      if (results[k].refused) continue;
+      const PendingChild& p = pending[k];
+      // `parent` is used only before the push_back below (which may move the nodes).
+      const PlanNode& parent = plan.nodes[static_cast<std::size_t>(p.parent)];
+      const PlanCandidate& candidate = parent.actions_tried[static_cast<std::size_t>(p.edge)].candidate;
+      const bool grasp = is_grasp(candidate.choice.action.primitive);
+      const double sigma = candidate.choice.estimated_sigma.value_or(0.0);
+      const double p_success = std::clamp(candidate.lower_bound, 0.0, 1.0);
+
+      PlanNode child;
+      child.parent = p.parent;
+      child.parent_action = p.edge;
+      child.depth = parent.depth + 1;
+      child.weight = p.weight;
+      child.images = parent.images;
+      child.image_sigma2_level = parent.image_sigma2_level;
+      child.robot_time_s = parent.robot_time_s;
+      int steps = parent.steps_since_image;
+      // The loop would look before an action too uncertain to take on a predicted state.
+      if (steps > 0 && sigma * sigma > config_.image_above_sigma2 * (child.image_sigma2_level + 1.0)) {
+        ++child.images;
+        child.image_sigma2_level += 1.0;
+        child.robot_time_s += time_.image_s;
+        steps = 0;
+      }
+      child.robot_time_s += time_.cost_of(candidate.choice.action.primitive);
+      child.actions = parent.actions + 1;
+      child.expected_picks = parent.expected_picks;
+      child.retry_actions = parent.retry_actions;
+      if (simulated) {
+        const bool success = grasp && results[k].reward.value_or(0.0) > 0.5;
+        if (grasp) child.success = success;
+        child.expected_picks += success ? 1.0 : 0.0;
+        child.retry_actions += 1.0;
+      } else if (p.success) {
+        child.success = p.success;
+        child.expected_picks += *p.success ? 1.0 : 0.0;
+        child.retry_actions += 1.0;
+      } else {
+        child.expected_picks += grasp ? p_success : 0.0;
+        child.retry_actions += grasp ? 1.0 / std::max(p_success, config_.min_success_probability) : 1.0;
+      }
+      // After the action: the loop looks K actions after its image.
+      child.steps_since_image = steps + 1;
+      if (child.steps_since_image > config_.max_predicted_steps) {
+        ++child.images;
+        child.robot_time_s += time_.image_s;
+        child.steps_since_image = 0;
+      }
+      child.state = std::move(results[k].state);
+      child.world = std::move(results[k].world);
+      const int index = static_cast<int>(plan.nodes.size());
+      plan.nodes[static_cast<std::size_t>(p.parent)].actions_tried[static_cast<std::size_t>(p.edge)].outcomes.push_back(index);
+      plan.nodes.push_back(std::move(child));  // `parent` and `candidate` are invalid from here
+      next.push_back(index);
+    }
+    frontier = std::move(next);
+    if (plan.budget_exhausted) break;
+  }
+  for (PlanNode& node : plan.nodes) node.memo.reset();
+
+  // Leaves: predicted empty by the proposer, or (unexpanded) when the heightmap shows nothing.
+  double best_picks = 0.0;
+  for (PlanNode& node : plan.nodes) {
+    std::erase_if(node.actions_tried, [](const PlanNode::Edge& e) { return e.outcomes.empty(); });
+    if (node.actions_tried.empty()) {
+      if (!node.empty && !node.expanded) node.empty = proposer_.looks_empty(node.state);
+      best_picks = std::max(best_picks, node.expected_picks);
+    }
+  }
+  // Values, children before parents (children always come later in `nodes`).
+  for (auto n = plan.nodes.size(); n-- > 0;) {
+    PlanNode& node = plan.nodes[n];
+    if (node.actions_tried.empty()) {
+      switch (config_.objective) {
+        case PlanObjective::fewest_actions: {
+          const double actions = (simulated || branched) ? node.actions : node.retry_actions;
+          node.value = node.empty ? -actions : -(actions + 1.0 + std::max(0.0, best_picks - node.expected_picks));
+          break;
+        }
+        case PlanObjective::pph:
+          node.value = 3600.0 * node.expected_picks / (time_.image_s + node.robot_time_s);
+          break;
+        case PlanObjective::most_objects:
+        default:
+          node.value = node.expected_picks;
+      }
+      continue;
+    }
+    node.best_action = -1;
+    for (std::size_t e = 0; e < node.actions_tried.size(); ++e) {
+      PlanNode::Edge& edge = node.actions_tried[e];
+      double weighted = 0.0, weights = 0.0;
+      for (const int c : edge.outcomes) {
+        weighted += plan.nodes[static_cast<std::size_t>(c)].weight * plan.nodes[static_cast<std::size_t>(c)].value;
+        weights += plan.nodes[static_cast<std::size_t>(c)].weight;
+      }
+      edge.value = weights > 0.0 ? weighted / weights : -std::numeric_limits<double>::infinity();
+      // Strictly better only: ties keep the higher-ranked action (edges are in rank order).
+      if (node.best_action < 0 || edge.value > node.actions_tried[static_cast<std::size_t>(node.best_action)].value) {
+        node.best_action = static_cast<int>(e);
+      }
+    }
+    node.value = node.actions_tried[static_cast<std::size_t>(node.best_action)].value;
+  }
+  plan.value = plan.nodes.front().value;
+  // The best path: best actions, most probable outcomes (ties: the first, a success).
+  for (int n = 0;;) {
+    plan.best_path.push_back(n);
+    const PlanNode& node = plan.nodes[static_cast<std::size_t>(n)];
+    if (node.best_action < 0) break;
+    const PlanNode::Edge& edge = node.actions_tried[static_cast<std::size_t>(node.best_action)];
+    int most_probable = edge.outcomes.front();
+    for (const int c : edge.outcomes) {
+      if (plan.nodes[static_cast<std::size_t>(c)].weight > plan.nodes[static_cast<std::size_t>(most_probable)].weight) {
+        most_probable = c;
+      }
+    }
+    n = most_probable;
+  }
+  model_.finish();
+  plan.plan_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return plan;
+}
+
+std::optional<Choice> PlanningPolicy::decide(const Observation& observation, std::mt19937_64& rng) {
+  last_plan_ = planner_.plan(observation, rng);
+  ++plans_;
+  plan_time_s_ += last_plan_->plan_time_s;
+  return last_plan_->first_choice();
+}
+
+void PlanningPolicy::observe(const Action& action, const Outcome& outcome) { planner_.proposer().observe(action, outcome); }
+
+void PlanningPolicy::reset() {
+  planner_.proposer().reset();
+  last_plan_.reset();
+  plans_ = 0;
+  plan_time_s_ = 0.0;
+}
+
+}  // namespace pickahead

@@ -1,0 +1,67 @@
+// The learned side of planning: M's candidates and T's predictions (planning_models.hpp).
+#include "pickahead/agent/planning_models.hpp"
+
+#include <stdexcept>
+
+#include "pickahead/agent/reward_maps.hpp"
+#include "pickahead/agent/reward_uncertainty.hpp"
+
+namespace pickahead {
+
+namespace {
+
+// The reward maps of a state, kept for its children.
+struct MapsMemo final : ProposalMemo {
+  RewardMapCache cache;
+};
+
+}  // namespace
+
+LearnedProposer::LearnedProposer(ManipulationModelHandle model, LearnedPolicyConfig config, CandidateSpread spread)
+    : policy_(std::move(model), std::move(config)), spread_(spread) {}
+
+void LearnedProposer::observe(const Action& action, const Outcome& outcome) { policy_.observe(action, outcome); }
+
+std::vector<ActionProposer::Proposal> LearnedProposer::propose(const std::vector<Request>& requests, int count) {
+  const ManipulationModelHandle& model = policy_.model();
+  const LearnedPolicyConfig& config = policy_.config();
+  std::vector<Proposal> proposals;
+  for (const Request& request : requests) {
+    const Observation& state = *request.state;
+    auto memo = std::make_shared<MapsMemo>();
+    // A child starts from its parent's maps: only the cells that see its patch are computed again.
+    if (const auto* parent = dynamic_cast<const MapsMemo*>(request.parent)) memo->cache = parent->cache;
+    const RewardMapGeometry geometry = reward_map_geometry(state.image, model.config(), config.maps);
+    const CellBlocks region = cells_in_bin(geometry, state.image, state.bin_geometry, config.grasp_neighbourhood_cells);
+    const RewardMaps& maps = memo->cache.compute(model, state.image, config.maps, region);
+    std::optional<ActionUncertainty> uncertainty;
+    if (state.has_variance()) {
+      uncertainty = ActionUncertainty{config.lcb_alpha, config.lcb_initial_candidates,
+                                      [&](const std::vector<MapIndex>& cells) {
+                                        return reward_variance_exact(model, maps.geometry, state.image,
+                                                                     state.variance_m2, config.maps, cells);
+                                      }};
+    }
+    Proposal proposal;
+    for (const RankedAction& r : ranked_actions(maps, state.image, state.bin_geometry, state.bin, config, count, spread_,
+                                                policy_.failed_grasps(), uncertainty ? &*uncertainty : nullptr)) {
+      proposal.candidates.push_back({Choice{r.action, r.reward, r.sigma}, r.lower_bound});
+    }
+    proposal.memo = std::move(memo);
+    proposals.push_back(std::move(proposal));
+  }
+  return proposals;
+}
+
+std::vector<PlanningModel::Result> TransitionPlanningModel::expand(const std::vector<Request>& requests) {
+  std::vector<Result> results(requests.size());
+  std::vector<TransitionPredictor::StateRequest> batch;
+  for (std::size_t k = 0; k < requests.size(); ++k) {
+    results[k].state = *requests[k].state;
+    batch.push_back({&results[k].state, requests[k].choice.action, requests[k].reward});
+  }
+  predictor_.apply_batch(batch);
+  return results;
+}
+
+}  // namespace pickahead

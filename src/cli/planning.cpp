@@ -1,0 +1,264 @@
+// Planning ahead (paper III-E, IV-D): `pickahead plan` (one plan from a rendered scene, as pictures),
+// `pickahead experiment planning` (greedy vs planning with T vs planning with the simulator) and the
+// planner options `run --planner` shares.
+
+#include "planning_options.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "command.hpp"
+#include "options.hpp"
+#include "pickahead/agent/planning_models.hpp"
+#include "pickahead/agent/prediction_config.hpp"
+#include "pickahead/core/config.hpp"
+#include "pickahead/experiments/planning.hpp"
+#include "pickahead/image/png_io.hpp"
+
+namespace pickahead::cli {
+
+void PlannerOptions::add_to(CLI::App& app, bool with_objective_flag) {
+  if (with_objective_flag) {
+    app.add_option("--planner", objective, "plan ahead for this criterion: fewest-actions | pph | most-objects")
+        ->check(CLI::IsMember({"fewest-actions", "pph", "most-objects"}));
+  }
+  app.add_option("--depth", config.depth, "planning depth D (actions ahead)")->check(CLI::Range(1, 64))->capture_default_str();
+  app.add_option("--branching", config.branching, "actions tried per state")->check(CLI::Range(1, 1000))->capture_default_str();
+  app.add_option("--candidates", config.candidates, "the actions are drawn from this many best by lower bound")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  app.add_option("--node-budget", config.node_budget, "nodes per plan at most")->check(CLI::Range(1, 10000000))->capture_default_str();
+  app.add_option("--outcomes", outcomes, "T's condition in the tree: psi (M's estimate) | branch (success and failure)")
+      ->check(CLI::IsMember({"psi", "branch"}))
+      ->capture_default_str();
+  app.add_option("--plan-with", model, "what predicts the children: transition (T) | simulator (the perfect model)")
+      ->check(CLI::IsMember({"transition", "simulator"}))
+      ->capture_default_str();
+}
+
+PlannerConfig PlannerOptions::planner_config() const {
+  PlannerConfig c = config;
+  if (!objective.empty()) c.objective = plan_objective_from_string(objective);
+  c.outcomes = outcome_branching_from_string(outcomes);
+  if (c.candidates < c.branching) {
+    throw CLI::ValidationError("--candidates", std::to_string(c.candidates) + " is fewer than --branching " +
+                                                   std::to_string(c.branching));
+  }
+  return c;
+}
+
+namespace {
+
+// What `plan` and `experiment planning` share: M, T, their settings.
+struct ModelOptions {
+  std::string manipulation = "models/manipulation.pt";
+  std::string prediction_config = "models/prediction.json";
+  std::string transition;     // empty: the prediction config's
+  std::string policy_config;  // LearnedPolicyConfig JSON
+
+  void add_to(CLI::App& app) {
+    app.add_option("--model", manipulation, "manipulation model M")->check(CLI::ExistingFile)->capture_default_str();
+    app.add_option("--transition", transition, "transition model T (default: the prediction config's)")
+        ->check(CLI::ExistingFile);
+    app.add_option("--prediction-config", prediction_config, "prediction settings: T, samples, alpha (docs/config.md)")
+        ->capture_default_str();
+    app.add_option("--policy-config", policy_config, "JSON file with learned-policy settings (docs/config.md)")
+        ->check(CLI::ExistingFile);
+  }
+  PredictionConfig prediction() const {
+    PredictionConfig p = std::filesystem::exists(prediction_config) ? read_prediction_config(prediction_config) : PredictionConfig{};
+    if (!transition.empty()) p.transition = transition;
+    return p;
+  }
+  LearnedPolicyConfig policy(const PredictionConfig& prediction) const {
+    LearnedPolicyConfig c;
+    if (!policy_config.empty()) c = read_config<LearnedPolicyConfig>(read_json_file(policy_config), policy_config);
+    c.lcb_alpha = prediction.lcb_alpha;
+    return c;
+  }
+};
+
+struct PlanOptions {
+  SceneOptions scene;
+  ModelOptions models;
+  PlannerOptions planner;
+  std::string out = "plan";
+  bool json = false;
+};
+
+int plan_command(const PlanOptions& o, const Invocation& invocation) {
+  const RobotFactory robots = o.scene.robot_factory();
+  const std::unique_ptr<Robot> robot = robots.make(o.scene.seed);
+  const PredictionConfig prediction = o.models.prediction();
+  const ManipulationModelHandle manipulation = ManipulationModelHandle::load(o.models.manipulation);
+  LearnedProposer proposer(manipulation, o.models.policy(prediction));
+  std::unique_ptr<TransitionPredictor> predictor;
+  std::unique_ptr<PlanningModel> model;
+  if (o.planner.model == "simulator") {
+    model = std::make_unique<SimulatorPlanningModel>(*robot);
+  } else {
+    predictor = std::make_unique<TransitionPredictor>(TransitionModelHandle::load(prediction.transition), prediction.samples,
+                                                      prediction.seed ^ o.scene.seed);
+    model = std::make_unique<TransitionPlanningModel>(*predictor);
+  }
+  PlannerConfig config = o.planner.planner_config();
+  if (o.planner.objective.empty()) config.objective = PlanObjective::fewest_actions;
+  Planner planner(proposer, *model, config, robot->time_model());
+  std::mt19937_64 rng(o.scene.seed ^ 0x5bd1e995ULL);
+  const PlanSequence sequence = plan_and_compare(*robot, planner, 0, rng);
+  const Plan& plan = sequence.plan;
+
+  std::printf("plan from one image of %s x %d (seed %llu) with %s: %zu nodes, %d levels, %.2f s, value %.3f (%s)%s\n",
+              o.scene.objects.c_str(), o.scene.count, static_cast<unsigned long long>(o.scene.seed), model->name().c_str(),
+              plan.nodes.size(), plan.levels, plan.plan_time_s, plan.value, to_string(config.objective).c_str(),
+              plan.budget_exhausted ? " (node budget reached)" : "");
+  std::printf("%4s %-10s %8s %8s %8s %8s %8s %7s %6s %10s\n", "step", "action", "x mm", "y mm", "yaw deg", "psi",
+              "sigma_a", "lcb", "true", "L1 mm");
+  const nlohmann::json j = sequence.to_json();
+  for (std::size_t k = 0; k < j["best_path"].size(); ++k) {
+    const auto& s = j["best_path"][k];
+    const double l1 = k + 1 < j["l1_mm_predicted_vs_true"].size() ? j["l1_mm_predicted_vs_true"][k + 1].get<double>() : 0.0;
+    std::printf("%4zu %-10s %8.1f %8.1f %8.1f %8.3f %8.3f %7.3f %6.0f %10.2f%s\n", k + 1,
+                s["primitive"].get<std::string>().c_str(), 1000 * s["x_m"].get<double>(), 1000 * s["y_m"].get<double>(),
+                s["yaw_rad"].get<double>() * 180 / 3.14159265358979, s["psi"].get<double>(), s["sigma_a"].get<double>(),
+                s["lower_bound"].get<double>(), k < sequence.true_rewards.size() ? sequence.true_rewards[k] : 0.0, l1,
+                s["empty"].get<bool>() ? "  (predicted empty)" : "");
+  }
+  std::filesystem::create_directories(o.out);
+  const std::string png = (std::filesystem::path(o.out) / "plan.png").string();
+  write_rgb_png(png, sequence.picture());
+  nlohmann::json out = j;
+  out["config"] = config.to_json();
+  out["model"] = model->name();
+  out["objects"] = o.scene.objects;
+  out["seed"] = o.scene.seed;
+  out["command"] = invocation.command_line;
+  std::ofstream((std::filesystem::path(o.out) / "plan.json").string()) << out.dump(1) << "\n";
+  std::printf("wrote %s (columns: the best path's states; rows: predicted with the action, true, |error| 0-20 mm, "
+              "sigma) and plan.json\n", png.c_str());
+  if (o.json) std::cout << out.dump() << std::endl;
+  return 0;
+}
+
+struct PlanningExperimentOptions {
+  SceneOptions scene;
+  ModelOptions models;
+  PlannerOptions planner;
+  PlanningExperimentConfig config;
+  int episodes = 30;
+  std::optional<int> episodes_simulator;
+  int simulator_depth = 4, simulator_branching = 3;
+  std::string out;
+  bool json = false;
+};
+
+int planning_experiment_command(const PlanningExperimentOptions& o, const Invocation& invocation) {
+  PlanningExperimentConfig config = o.config;
+  config.seed = o.scene.seed;
+  config.prediction = o.models.prediction();
+  config.policy = o.models.policy(config.prediction);
+  config.planner = o.planner.planner_config();
+  if (o.planner.objective.empty()) config.planner.objective = PlanObjective::fewest_actions;
+  config.simulator_planner = config.planner;
+  config.simulator_planner.depth = o.simulator_depth;
+  config.simulator_planner.branching = o.simulator_branching;
+  config.simulator_planner.candidates = std::max(config.simulator_planner.candidates, o.simulator_branching);
+  config.episodes_greedy = o.episodes;
+  config.episodes_transition = o.episodes;
+  config.episodes_simulator = o.episodes_simulator.value_or(std::max(1, o.episodes / 3));
+  const ManipulationModelHandle manipulation = ManipulationModelHandle::load(o.models.manipulation);
+  const RobotFactory robots = o.scene.robot_factory();
+  const bool tty = stderr_is_terminal();
+  const auto start = std::chrono::steady_clock::now();
+  const int total = config.episodes_greedy + config.episodes_transition + config.episodes_simulator;
+  int done = 0;
+  const auto progress = [&](PlanningVariant variant, int episode, int episodes, const PlanningEpisode& e) {
+    ++done;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::fprintf(stderr, "%s%s %d/%d episodes, ETA %s: %s %d/%d seed %llu: %d actions%s (%s), %.1f s per decision%s",
+                 tty ? "\r\033[K" : "", progress_bar(done, total).c_str(), done, total,
+                 format_duration(elapsed / done * (total - done)).c_str(), to_string(variant).c_str(), episode, episodes,
+                 static_cast<unsigned long long>(e.seed), e.actions, e.emptied ? "" : " (not emptied)",
+                 nlohmann::json(e.sequence).dump().c_str(), e.decisions ? e.plan_time_s / e.decisions : 0.0,
+                 tty && done < total ? "" : "\n");
+  };
+  const PlanningExperimentResult result = run_planning_experiment(robots, manipulation, config, progress);
+  std::printf("planning on %s, seeds %llu.., at most %d actions; planner %s\n%s", o.scene.objects.c_str(),
+              static_cast<unsigned long long>(config.seed), config.max_actions, config.planner.to_json().dump().c_str(),
+              result.table().c_str());
+  nlohmann::json out = result.to_json();
+  out["objects"] = o.scene.objects;
+  out["seed"] = config.seed;
+  out["max_actions"] = config.max_actions;
+  out["planner"] = config.planner.to_json();
+  out["simulator_planner"] = config.simulator_planner.to_json();
+  out["prediction"] = config.prediction.to_json();
+  out["predict_between_images"] = config.predict_between_images;
+  out["command"] = invocation.command_line;
+  if (!o.out.empty()) {
+    std::filesystem::create_directories(o.out);
+    std::ofstream((std::filesystem::path(o.out) / "result.json").string()) << out.dump(1) << "\n";
+    // The picture: one plan with T on the first seed, predicted against true images.
+    const std::unique_ptr<Robot> robot = robots.make(config.seed);
+    LearnedProposer proposer(manipulation, config.policy, config.spread);
+    TransitionPredictor predictor(TransitionModelHandle::load(config.prediction.transition), config.prediction.samples,
+                                  config.prediction.seed ^ config.seed);
+    TransitionPlanningModel model(predictor);
+    Planner planner(proposer, model, config.planner, robot->time_model());
+    std::mt19937_64 rng(config.seed ^ 0x5bd1e995ULL);
+    const PlanSequence sequence = plan_and_compare(*robot, planner, 0, rng);
+    const std::string png = (std::filesystem::path(o.out) / "plan.png").string();
+    write_rgb_png(png, sequence.picture());
+    std::ofstream((std::filesystem::path(o.out) / "plan.json").string()) << sequence.to_json().dump(1) << "\n";
+    std::printf("wrote result.json, plan.png and plan.json in %s\n", o.out.c_str());
+  }
+  if (o.json) std::cout << out.dump() << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+void add_plan_command(CLI::App& app, Commands& commands) {
+  auto o = std::make_shared<PlanOptions>();
+  auto* cmd = app.add_subcommand("plan", "plan ahead once from an image of a scene; the best path as pictures");
+  o->scene.add_to(*cmd, "row3", 3);
+  o->models.add_to(*cmd);
+  o->planner.add_to(*cmd, true);
+  cmd->add_option("--out", o->out, "folder for plan.png and plan.json")->capture_default_str();
+  add_json_flag(*cmd, o->json);
+  commands.push_back({cmd, [o](const Invocation& invocation) { return plan_command(*o, invocation); }});
+}
+
+void add_planning_experiment(CLI::App& experiment, Commands& commands) {
+  auto o = std::make_shared<PlanningExperimentOptions>();
+  auto* cmd = experiment.add_subcommand(
+      "planning", "empty a bin in the fewest actions: greedy vs planning with T vs with the simulator (IV-D)");
+  o->scene.add_to(*cmd, "row3", 3);
+  cmd->add_option("--scene", o->scene.objects, "the scene (alias of --objects)");
+  o->models.add_to(*cmd);
+  o->planner.add_to(*cmd, true);
+  cmd->add_option("--episodes", o->episodes, "episodes of greedy and of planning with T (seeds seed, seed+1, ...)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  cmd->add_option("--episodes-simulator", o->episodes_simulator, "episodes of planning with the simulator (default episodes / 3)")
+      ->check(CLI::Range(0, 100000));
+  cmd->add_option("--simulator-depth", o->simulator_depth, "depth of the simulator's plans")->check(CLI::Range(1, 64))->capture_default_str();
+  cmd->add_option("--simulator-branching", o->simulator_branching, "branching of the simulator's plans")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  cmd->add_option("--max-actions", o->config.max_actions, "an episode fails when the bin is not empty after this many")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  cmd->add_flag("--predict-between-images", o->config.predict_between_images,
+                "predict the state after each action (picking without looking) instead of an image after every one");
+  cmd->add_option("--out", o->out, "folder for result.json and a picture of one plan");
+  add_json_flag(*cmd, o->json);
+  commands.push_back({cmd, [o](const Invocation& invocation) { return planning_experiment_command(*o, invocation); }});
+}
+
+}  // namespace pickahead::cli

@@ -1,0 +1,25 @@
+#pragma once
+// The planner's options, shared by `plan`, `experiment planning` and `run --planner`.
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+#include "pickahead/agent/planner.hpp"
+
+namespace pickahead::cli {
+
+struct PlannerOptions {
+  std::string objective;           // --planner; empty: no planning (run) or fewest-actions (plan, experiment)
+  std::string outcomes = "psi";    // --outcomes
+  std::string model = "transition";  // --plan-with
+  PlannerConfig config;            // --depth, --branching, --candidates, --node-budget
+
+  // with_objective_flag: --planner too.
+  void add_to(CLI::App& app, bool with_objective_flag);
+  bool enabled() const { return !objective.empty(); }
+  // The options as a config; throws CLI::ValidationError for candidates < branching.
+  PlannerConfig planner_config() const;
+};
+
+}  // namespace pickahead::cli

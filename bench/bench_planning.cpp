@@ -30,7 +30,7 @@ void BM_Plan(benchmark::State& state) {
   const std::string shipped = PICKAHEAD_MODELS_DIR "/transition-bicycle.pt";
   const TransitionModelHandle transition = std::filesystem::exists(shipped) ? TransitionModelHandle::load(shipped)
                                                                             : TransitionModelHandle::create(TransitionModelConfig{}, 1);
-  TransitionPredictor predictor(transition, 20, 1);
+  TransitionPredictor predictor(transition, 20, 1, planning_patch_config());
   LearnedProposer proposer(manipulation, LearnedPolicyConfig{});
   TransitionPlanningModel model(predictor);
   PlannerConfig config;
@@ -41,14 +41,18 @@ void BM_Plan(benchmark::State& state) {
   Planner planner(proposer, model, config);
   const Observation root = Observation::measured(scene.image, 0, scene.bin);
   std::mt19937_64 rng(1);
-  double nodes = 0.0, inner = 0.0;
+  double nodes = 0.0, inner = 0.0, propose_s = 0.0, expand_s = 0.0;
   for (auto _ : state) {
     const Plan plan = planner.plan(root, rng);
     nodes += static_cast<double>(plan.nodes.size());
+    propose_s += plan.propose_time_s;
+    expand_s += plan.expand_time_s;
     for (const PlanNode& n : plan.nodes) inner += n.expanded ? 1.0 : 0.0;
   }
   state.counters["nodes"] = benchmark::Counter(nodes, benchmark::Counter::kAvgIterations);
   state.counters["inner_nodes"] = benchmark::Counter(inner, benchmark::Counter::kAvgIterations);
+  state.counters["propose_s"] = benchmark::Counter(propose_s, benchmark::Counter::kAvgIterations);
+  state.counters["expand_s"] = benchmark::Counter(expand_s, benchmark::Counter::kAvgIterations);
   state.counters["nodes_per_s"] = benchmark::Counter(nodes, benchmark::Counter::kIsRate);
   state.SetLabel(state.range(2) == 0 ? "blocks 40" : "mixed 25");
 }

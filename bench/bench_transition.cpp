@@ -82,7 +82,7 @@ void BM_TransitionGenerator(benchmark::State& state) {
   if (config.uses_latent()) batch.z.assign(n * static_cast<std::size_t>(config.latent_size), 0.5f);
   for (auto _ : state) benchmark::DoNotOptimize(scene.transition.generate(batch));
 }
-BENCHMARK(BM_TransitionGenerator)->Arg(20)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TransitionGenerator)->Arg(20)->Arg(80)->Arg(320)->Unit(benchmark::kMillisecond);
 
 // Mode 2 of BM_PredictionStep: the radius of the changed region around the action (a 2.5 cm cube's
 // half diagonal is 18 mm).

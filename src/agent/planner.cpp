@@ -14,6 +14,10 @@ constexpr int max_depth = 64;
 constexpr int max_branching = 1000;
 constexpr int max_node_budget = 10000000;
 
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 // One child to create: which node and action it comes from, and the outcome it assumes.
 struct PendingChild {
   int parent = 0;
@@ -142,6 +146,8 @@ nlohmann::json Plan::to_json() const {
           {"levels", levels},
           {"budget_exhausted", budget_exhausted},
           {"plan_time_s", plan_time_s},
+          {"propose_time_s", propose_time_s},
+          {"expand_time_s", expand_time_s},
           {"best_path", path}};
 }
 
@@ -177,7 +183,9 @@ Plan Planner::plan(const Observation& root, std::mt19937_64& rng) {
           node.parent >= 0 ? plan.nodes[static_cast<std::size_t>(node.parent)].memo.get() : nullptr;
       proposal_requests.push_back({&node.state, parent_memo});
     }
+    const auto propose_start = std::chrono::steady_clock::now();
     std::vector<ActionProposer::Proposal> proposals = proposer_.propose(proposal_requests, config_.candidates);
+    plan.propose_time_s += seconds_since(propose_start);
     if (proposals.size() != frontier.size()) {
       throw std::logic_error("ActionProposer returned " + std::to_string(proposals.size()) + " proposals for " +
                              std::to_string(frontier.size()) + " states");
@@ -238,9 +246,12 @@ Plan Planner::plan(const Observation& root, std::mt19937_64& rng) {
     for (const PendingChild& p : pending) {
       const PlanNode& parent = plan.nodes[static_cast<std::size_t>(p.parent)];
       const PlanNode::Edge& edge = parent.actions_tried[static_cast<std::size_t>(p.edge)];
-      model_requests.push_back({&parent.state, parent.world.get(), edge.candidate.choice, p.reward_condition});
+      model_requests.push_back({&parent.state, parent.world.get(), edge.candidate.choice, p.reward_condition,
+                                level + 1 < config_.depth});
     }
+    const auto expand_start = std::chrono::steady_clock::now();
     std::vector<PlanningModel::Result> results = model_.expand(model_requests);
+    plan.expand_time_s += seconds_since(expand_start);
     if (results.size() != pending.size()) {
       throw std::logic_error("PlanningModel returned " + std::to_string(results.size()) + " states for " +
                              std::to_string(pending.size()) + " requests");
@@ -369,7 +380,7 @@ Plan Planner::plan(const Observation& root, std::mt19937_64& rng) {
     n = most_probable;
   }
   model_.finish();
-  plan.plan_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  plan.plan_time_s = seconds_since(start);
   return plan;
 }
 

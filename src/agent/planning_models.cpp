@@ -10,12 +10,20 @@ namespace pickahead {
 
 namespace {
 
+constexpr int fewest_samples = 2;  // TransitionPredictor's minimum: the most probable window and one sample
+
 // The reward maps of a state, kept for its children.
 struct MapsMemo final : ProposalMemo {
   RewardMapCache cache;
 };
 
 }  // namespace
+
+TransitionPatchConfig planning_patch_config() {
+  TransitionPatchConfig patch;
+  patch.min_change_width_px = 3;
+  return patch;
+}
 
 LearnedProposer::LearnedProposer(ManipulationModelHandle model, LearnedPolicyConfig config, CandidateSpread spread)
     : policy_(std::move(model), std::move(config)), spread_(spread) {}
@@ -55,12 +63,13 @@ std::vector<ActionProposer::Proposal> LearnedProposer::propose(const std::vector
 
 std::vector<PlanningModel::Result> TransitionPlanningModel::expand(const std::vector<Request>& requests) {
   std::vector<Result> results(requests.size());
-  std::vector<TransitionPredictor::StateRequest> batch;
+  std::vector<TransitionPredictor::StateRequest> inner, leaves;
   for (std::size_t k = 0; k < requests.size(); ++k) {
     results[k].state = *requests[k].state;
-    batch.push_back({&results[k].state, requests[k].choice.action, requests[k].reward});
+    (requests[k].planned_on ? inner : leaves).push_back({&results[k].state, requests[k].choice.action, requests[k].reward});
   }
-  predictor_.apply_batch(batch);
+  if (!inner.empty()) predictor_.apply_batch(inner);
+  if (!leaves.empty()) predictor_.apply_batch(leaves, fewest_samples);
   return results;
 }
 

@@ -9,8 +9,71 @@
 namespace pickahead {
 
 namespace {
+
 constexpr std::size_t window_values = transition_window_px * transition_window_px;
+// Windows per generator call: a plan level's thousands of windows in one call ran 3x slower per window
+// than in calls of this size (the activations no longer fit the caches).
+constexpr int max_windows_per_call = 160;
+
+// model.generate(batch), max_windows_per_call windows at a time.
+std::vector<float> generate_in_chunks(const TransitionModelHandle& model, const TransitionBatch& batch) {
+  if (batch.count() <= max_windows_per_call) return model.generate(batch);
+  const std::size_t latent = batch.z.empty() ? 0 : batch.z.size() / static_cast<std::size_t>(batch.count());
+  std::vector<float> values;
+  values.reserve(batch.before.size());
+  for (int first = 0; first < batch.count(); first += max_windows_per_call) {
+    const auto begin = static_cast<std::size_t>(first);
+    const auto end = static_cast<std::size_t>(std::min(batch.count(), first + max_windows_per_call));
+    TransitionBatch chunk;
+    chunk.keep_dropout = batch.keep_dropout;
+    const auto slice = [&](const auto& all, std::size_t per_window) {
+      return std::vector(all.begin() + static_cast<std::ptrdiff_t>(begin * per_window),
+                         all.begin() + static_cast<std::ptrdiff_t>(end * per_window));
+    };
+    chunk.before = slice(batch.before, window_values);
+    chunk.primitive = slice(batch.primitive, 1);
+    chunk.reward = slice(batch.reward, 1);
+    if (latent > 0) chunk.z = slice(batch.z, latent);
+    const std::vector<float> out = model.generate(chunk);
+    values.insert(values.end(), out.begin(), out.end());
+  }
+  return values;
+}
+
 }  // namespace
+
+std::vector<std::uint8_t> opened_window_mask(const std::vector<std::uint8_t>& mask, int width) {
+  if (mask.size() != window_values) {
+    throw std::invalid_argument("opened_window_mask: mask has " + std::to_string(mask.size()) + " values, expected 64 x 64");
+  }
+  if (width <= 1) return mask;
+  const int n = transition_window_px, lo = -(width - 1) / 2, hi = width / 2;
+  const auto at = [&](const std::vector<std::uint8_t>& m, int u, int v) {
+    return u >= 0 && v >= 0 && u < n && v < n && m[static_cast<std::size_t>(v * n + u)] != 0;
+  };
+  std::vector<std::uint8_t> eroded(mask.size(), 0), opened(mask.size(), 0);
+  for (int v = 0; v < n; ++v) {
+    for (int u = 0; u < n; ++u) {
+      bool all = true;
+      for (int dv = lo; dv <= hi && all; ++dv) {
+        for (int du = lo; du <= hi && all; ++du) all = at(mask, u + du, v + dv);
+      }
+      eroded[static_cast<std::size_t>(v * n + u)] = all ? 1 : 0;
+    }
+  }
+  // Dilation with the reflected square: every pixel of a square that fit inside the mask.
+  for (int v = 0; v < n; ++v) {
+    for (int u = 0; u < n; ++u) {
+      if (!eroded[static_cast<std::size_t>(v * n + u)]) continue;
+      for (int dv = lo; dv <= hi; ++dv) {
+        for (int du = lo; du <= hi; ++du) {
+          if (u + du >= 0 && v + dv >= 0 && u + du < n && v + dv < n) opened[static_cast<std::size_t>((v + dv) * n + u + du)] = 1;
+        }
+      }
+    }
+  }
+  return opened;
+}
 
 TransitionPredictor::TransitionPredictor(TransitionModelHandle model, int samples, std::uint64_t seed,
                                          TransitionPatchConfig patch)
@@ -28,7 +91,12 @@ TransitionPrediction TransitionPredictor::predict(const std::vector<float>& wind
   return std::move(predict_batch({{&window_depths, primitive, reward}}).front());
 }
 
-std::vector<TransitionPrediction> TransitionPredictor::predict_batch(const std::vector<WindowRequest>& requests) {
+std::vector<TransitionPrediction> TransitionPredictor::predict_batch(const std::vector<WindowRequest>& requests,
+                                                                   int samples) {
+  if (samples == 0) samples = samples_;
+  if (samples < 2) {
+    throw std::invalid_argument("TransitionPredictor::predict_batch: samples = " + std::to_string(samples) + " < 2");
+  }
   for (const WindowRequest& r : requests) {
     if (r.window_depths == nullptr || r.window_depths->size() != window_values) {
       throw std::invalid_argument("TransitionPredictor::predict: window has " +
@@ -38,7 +106,7 @@ std::vector<TransitionPrediction> TransitionPredictor::predict_batch(const std::
   }
   if (requests.empty()) return {};
   const TransitionModelConfig& config = model_.config();
-  const auto n = static_cast<std::size_t>(samples_);
+  const auto n = static_cast<std::size_t>(samples);
   std::vector<std::vector<float>> before;
   for (const WindowRequest& r : requests) {
     before.push_back(*r.window_depths);
@@ -70,13 +138,13 @@ std::vector<TransitionPrediction> TransitionPredictor::predict_batch(const std::
         for (std::size_t j = 0; j < latent; ++j) batch.z[(k * n + i) * latent + j] = normal(rng_);
       }
     }
-    values = model_.generate(batch);
+    values = generate_in_chunks(model_, batch);
   } else {
     // Pix2Pix: the most probable predictions without dropout, N - 1 samples each with dropout.
-    const std::vector<float> modes = model_.generate(batch_of(1));
+    const std::vector<float> modes = generate_in_chunks(model_, batch_of(1));
     TransitionBatch samples = batch_of(n - 1);
     samples.keep_dropout = true;
-    const std::vector<float> sampled = model_.generate(samples);
+    const std::vector<float> sampled = generate_in_chunks(model_, samples);
     values.reserve(requests.size() * n * window_values);
     for (std::size_t k = 0; k < requests.size(); ++k) {
       const auto mode = modes.begin() + static_cast<std::ptrdiff_t>(k * window_values);
@@ -94,7 +162,7 @@ std::vector<TransitionPrediction> TransitionPredictor::predict_batch(const std::
     std::vector<float> own(values.begin() + static_cast<std::ptrdiff_t>(k * n * window_values),
                            values.begin() + static_cast<std::ptrdiff_t>((k + 1) * n * window_values));
     TransitionPrediction out;
-    out.samples = samples_;
+    out.samples = samples;
     out.variance_m2.assign(window_values, 0.0f);
     for (std::size_t i = 1; i < n; ++i) {
       for (std::size_t p = 0; p < window_values; ++p) {
@@ -114,9 +182,11 @@ std::vector<TransitionPrediction> TransitionPredictor::predict_batch(const std::
     for (std::size_t p = 0; p < window_values; ++p) {
       const float predicted = out.most_probable[p];
       const float old = window_depths[p];
-      const bool changed = predicted > 0.0f && (old <= 0.0f || std::abs(predicted - old) > patch_.change_threshold_m);
-      out.changed[p] = changed ? 1 : 0;
-      if (changed) out.patched[p] = predicted;
+      out.changed[p] = predicted > 0.0f && (old <= 0.0f || std::abs(predicted - old) > patch_.change_threshold_m) ? 1 : 0;
+    }
+    if (patch_.min_change_width_px > 1) out.changed = opened_window_mask(out.changed, patch_.min_change_width_px);
+    for (std::size_t p = 0; p < window_values; ++p) {
+      if (out.changed[p]) out.patched[p] = out.most_probable[p];
       else if (patch_.zero_variance_where_unchanged) out.patched_variance_m2[p] = 0.0f;
     }
     predictions.push_back(std::move(out));
@@ -128,7 +198,8 @@ TransitionPrediction TransitionPredictor::apply(Observation& state, const Action
   return std::move(apply_batch({{&state, action, reward}}).front());
 }
 
-std::vector<TransitionPrediction> TransitionPredictor::apply_batch(const std::vector<StateRequest>& requests) {
+std::vector<TransitionPrediction> TransitionPredictor::apply_batch(const std::vector<StateRequest>& requests,
+                                                                 int samples) {
   std::vector<WindowPose> poses;
   std::vector<std::vector<float>> windows;
   for (const StateRequest& r : requests) {
@@ -146,7 +217,7 @@ std::vector<TransitionPrediction> TransitionPredictor::apply_batch(const std::ve
   for (std::size_t k = 0; k < requests.size(); ++k) {
     window_requests.push_back({&windows[k], requests[k].action.primitive, requests[k].reward});
   }
-  std::vector<TransitionPrediction> predictions = predict_batch(window_requests);
+  std::vector<TransitionPrediction> predictions = predict_batch(window_requests, samples);
   for (std::size_t k = 0; k < requests.size(); ++k) {
     Observation& state = *requests[k].state;
     TransitionPrediction& prediction = predictions[k];

@@ -103,7 +103,7 @@ int plan_command(const PlanOptions& o, const Invocation& invocation) {
     model = std::make_unique<SimulatorPlanningModel>(*robot);
   } else {
     predictor = std::make_unique<TransitionPredictor>(TransitionModelHandle::load(prediction.transition), prediction.samples,
-                                                      prediction.seed ^ o.scene.seed);
+                                                      prediction.seed ^ o.scene.seed, planning_patch_config());
     model = std::make_unique<TransitionPlanningModel>(*predictor);
   }
   PlannerConfig config = o.planner.planner_config();
@@ -207,7 +207,7 @@ int planning_experiment_command(const PlanningExperimentOptions& o, const Invoca
     const std::unique_ptr<Robot> robot = robots.make(config.seed);
     LearnedProposer proposer(manipulation, config.policy, config.spread);
     TransitionPredictor predictor(TransitionModelHandle::load(config.prediction.transition), config.prediction.samples,
-                                  config.prediction.seed ^ config.seed);
+                                  config.prediction.seed ^ config.seed, planning_patch_config());
     TransitionPlanningModel model(predictor);
     Planner planner(proposer, model, config.planner, robot->time_model());
     std::mt19937_64 rng(config.seed ^ 0x5bd1e995ULL);

@@ -130,7 +130,8 @@ int run(const RunOptions& o) {
           plan_model = std::make_unique<SimulatorPlanningModel>(*robot);
         } else {
           plan_predictor = std::make_unique<TransitionPredictor>(TransitionModelHandle::load(planner_transition),
-                                                                 prediction ? prediction->samples : 20, seed);
+                                                                 prediction ? prediction->samples : 20, seed,
+                                                                 planning_patch_config());
           plan_model = std::make_unique<TransitionPlanningModel>(*plan_predictor);
         }
         planner = std::make_unique<Planner>(*proposer, *plan_model, *planner_config, robot->time_model());

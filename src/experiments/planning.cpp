@@ -277,7 +277,8 @@ PlanningEpisode run_planning_episode(const RobotFactory& robots, std::uint64_t s
     PlannerConfig planner_config = config.planner;
     if (variant == PlanningVariant::transition) {
       predictor = std::make_unique<TransitionPredictor>(TransitionModelHandle::load(config.prediction.transition),
-                                                        config.prediction.samples, config.prediction.seed ^ seed);
+                                                        config.prediction.samples, config.prediction.seed ^ seed,
+                                                        planning_patch_config());
       model = std::make_unique<TransitionPlanningModel>(*predictor);
     } else {
       model = std::make_unique<SimulatorPlanningModel>(*robot);

@@ -262,3 +262,28 @@ TEST(TransitionPredictor, BatchedPredictionsEqualSingleOnes) {
 
 }  // namespace
 }  // namespace pickahead
+
+namespace pickahead {
+namespace {
+
+TEST(OpenedWindowMask, DropsThinLinesAndSpecksAndKeepsWideRegions) {
+  std::vector<std::uint8_t> mask(window_values, 0);
+  const auto set = [&](int u, int v) { mask[static_cast<std::size_t>(v * 64 + u)] = 1; };
+  for (int v = 10; v < 18; ++v) {
+    for (int u = 20; u < 26; ++u) set(u, v);  // an 6 x 8 object
+  }
+  for (int u = 0; u < 64; ++u) set(u, 40);       // a 1 px line
+  for (int u = 0; u < 64; ++u) set(u, 50), set(u, 51);  // a 2 px line
+  set(5, 5);                                      // a speck
+  const std::vector<std::uint8_t> opened = opened_window_mask(mask, 3);
+  for (std::size_t p = 0; p < window_values; ++p) {
+    const int u = static_cast<int>(p % 64), v = static_cast<int>(p / 64);
+    const bool object = u >= 20 && u < 26 && v >= 10 && v < 18;
+    EXPECT_EQ(opened[p] != 0, object) << "pixel " << u << ", " << v;
+  }
+  EXPECT_EQ(opened_window_mask(mask, 1), mask);
+  EXPECT_THROW(opened_window_mask(std::vector<std::uint8_t>(10, 1), 3), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace pickahead

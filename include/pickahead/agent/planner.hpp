@@ -124,6 +124,9 @@ class PlanningModel {
     const RobotState* world = nullptr;  // the simulator's state of `state` (null for T)
     Choice choice;
     double reward = 0.0;  // the outcome to predict (T); the simulator simulates its own
+    // False for a leaf: its state is only looked at (empty or not, pictures), never planned on, so T's
+    // variance there needs no more than the fewest samples.
+    bool planned_on = true;
   };
   struct Result {
     Observation state;
@@ -180,6 +183,8 @@ struct Plan {
   std::vector<int> best_path;
   double value = 0.0;          // of the root
   double plan_time_s = 0.0;    // wall time of plan()
+  double propose_time_s = 0.0; // of it in the proposer (M's maps and sigma_a)
+  double expand_time_s = 0.0;  // of it in the model (T, or the simulator)
   int levels = 0;              // levels expanded
   bool budget_exhausted = false;
 

@@ -33,7 +33,15 @@ class LearnedProposer final : public ActionProposer {
 };
 
 // T: each child is the parent's state with T's most probable window patched in and its variance added to
-// Sigma^2 (TransitionPredictor::apply), all children of a level in one batched pass.
+// Sigma^2 (TransitionPredictor::apply), all children of a level in one batched pass. Leaves (never planned
+// on) get T's fewest samples: their most probable window is the same, and their Sigma^2 is only pictured.
+//
+// The planner's patch (planning_patch_config): the loop's, and only changed regions at least 3 window pixels
+// wide. M's maps of a child are recomputed where its image changed; T's thin lines of blur over the window
+// made that nearly the whole window (20 k of 33 k cells for a grasp in 40 cubes), the opening about 10 k,
+// which halves a plan's time (BM_Plan).
+TransitionPatchConfig planning_patch_config();
+
 class TransitionPlanningModel final : public PlanningModel {
  public:
   explicit TransitionPlanningModel(TransitionPredictor& predictor) : predictor_(predictor) {}

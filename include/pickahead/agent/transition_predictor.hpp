@@ -31,7 +31,17 @@ struct TransitionPatchConfig {
   // T's variance there. Zero puts sigma on what changes (Spearman of sigma with |error| 0.42 instead of
   // 0.16, within 1 sigma 0.74 instead of 0.83), at the price of a worse likelihood where T misses a change.
   bool zero_variance_where_unchanged = true;
+  // Of the changed pixels only regions at least this many window pixels wide (2 mm each) are patched (a
+  // morphological opening; 0 or 1: every changed pixel). T's blur at the edges of objects it leaves in
+  // place changes thin lines by more than the threshold all over the window; an opening of 3 keeps a
+  // removed or moved object and drops those lines, so that fewer of M's cells see a change.
+  int min_change_width_px = 0;
 };
+
+// Morphological opening of a 64 x 64 window mask with a width x width square: only the pixels of squares
+// that fit inside the mask stay (thin lines and specks go, wider regions keep their shape). Width <= 1:
+// the mask. Throws std::invalid_argument for another size.
+std::vector<std::uint8_t> opened_window_mask(const std::vector<std::uint8_t>& mask, int width);
 
 struct TransitionPrediction {
   int samples = 0;                  // N, the most probable prediction included
@@ -69,7 +79,8 @@ class TransitionPredictor {
     Primitive primitive = Primitive::grasp_025;
     double reward = 0.0;
   };
-  std::vector<TransitionPrediction> predict_batch(const std::vector<WindowRequest>& requests);
+  // samples: N of this call (>= 2; 0: the predictor's), e.g. fewer where only the most probable window matters.
+  std::vector<TransitionPrediction> predict_batch(const std::vector<WindowRequest>& requests, int samples = 0);
 
   // Predicts the window of `action` in state.image with `reward` (measured, or M's estimate) and patches
   // it in (eq. 2): the most probable window replaces the image where it changed (prediction.changed:
@@ -83,7 +94,7 @@ class TransitionPredictor {
     Action action;
     double reward = 0.0;
   };
-  std::vector<TransitionPrediction> apply_batch(const std::vector<StateRequest>& requests);
+  std::vector<TransitionPrediction> apply_batch(const std::vector<StateRequest>& requests, int samples = 0);
 
  private:
   TransitionModelHandle model_;

@@ -5,7 +5,7 @@ target_link_libraries(test_agent PRIVATE pickahead_test_common pickahead::agent)
 # (~0.7 s start-up each).
 add_executable(test_reward_maps test_reward_maps.cpp test_reward_map_config.cpp test_learned_policies.cpp
                                 test_lower_confidence_bound.cpp test_reward_uncertainty.cpp test_transition_predictor.cpp
-                                test_baseline_predictors.cpp)
+                                test_baseline_predictors.cpp test_planning_models.cpp)
 target_link_libraries(test_reward_maps PRIVATE pickahead::agent_learned GTest::gtest_main pickahead_warnings)
 # The checks every config schema must pass.
 target_include_directories(test_reward_maps PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)

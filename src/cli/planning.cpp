@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
 
@@ -18,7 +19,10 @@
 #include "pickahead/agent/prediction_config.hpp"
 #include "pickahead/core/config.hpp"
 #include "pickahead/experiments/planning.hpp"
+#include "pickahead/agent/reward_maps.hpp"
 #include "pickahead/image/png_io.hpp"
+#include "pickahead/robot/gripper.hpp"
+#include "pickahead/sim/sim_robot.hpp"
 
 namespace pickahead::cli {
 
@@ -145,6 +149,91 @@ int plan_command(const PlanOptions& o, const Invocation& invocation) {
   return 0;
 }
 
+// --check-scene: every action M ranks highest and a coarse grid of the others, each executed from the
+// scene as it starts (the simulation restored between them): which objects each one takes out of the bin.
+// Tells whether some single action removes the middle object of a row first (or several objects at once).
+struct SceneCheckOptions {
+  int top = 60;        // M's best actions by psi (no spread)
+  int grid_stride = 4; // every this many cells along v and u, all rotations and primitives
+};
+
+int check_scene(const SceneOptions& scene, const ManipulationModelHandle& manipulation, const LearnedPolicyConfig& policy,
+                const SceneCheckOptions& check, bool json) {
+  sim::SimRobot robot(scene.sim_config());
+  const OrthographicImage image = robot.take_image(0);
+  const BinGeometry bin = robot.bin(0);
+  const RewardMapGeometry geometry = reward_map_geometry(image, manipulation.config(), policy.maps);
+  const RewardMaps maps = compute_reward_maps(manipulation, image, policy.maps, cells_in_bin(geometry, image, bin));
+  LearnedPolicyConfig all = policy;
+  all.empty_below_reward = 0.0;
+  all.failed_grasp_radius_m = 0.0;
+  std::vector<std::pair<std::string, Action>> actions;
+  for (const RankedAction& r : ranked_actions(maps, image, bin, 0, all, check.top, CandidateSpread{0.0, 0.0, 1})) {
+    actions.emplace_back("top", r.action);
+  }
+  for (int r = 0; r < geometry.rotations(); ++r) {
+    for (int v = 0; v < geometry.rows; v += check.grid_stride) {
+      for (int u = 0; u < geometry.cols; u += check.grid_stride) {
+        const Pose pose = geometry.pose(image, r, v, u);
+        if (!bin.contains_xy(pose.x, pose.y)) continue;
+        for (int p = 0; p < primitive_count; ++p) {
+          const Action a = map_action(geometry, image, {r, primitive_from_index(p), v, u}, 0, all.height);
+          if (!fingers_hit_wall(a, bin)) actions.emplace_back("grid", a);
+        }
+      }
+    }
+  }
+  // The middle object of the row: the one between the others along the row's longest extent.
+  const std::vector<sim::ObjectState> start = robot.objects();
+  std::vector<std::size_t> order(start.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  const auto spread = [&](auto key) {
+    double lo = 1e9, hi = -1e9;
+    for (const auto& o : start) lo = std::min(lo, key(o)), hi = std::max(hi, key(o));
+    return hi - lo;
+  };
+  const bool along_y = spread([](const sim::ObjectState& o) { return o.y; }) > spread([](const sim::ObjectState& o) { return o.x; });
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return along_y ? start[a].y < start[b].y : start[a].x < start[b].x;
+  });
+  const std::size_t middle = order.size() == 3 ? order[1] : start.size();
+  const std::shared_ptr<const RobotState> saved = robot.save_state();
+  std::map<std::string, int> counts;  // outcome -> actions
+  nlohmann::json removing = nlohmann::json::array();
+  int done = 0;
+  for (const auto& [source, action] : actions) {
+    robot.restore_state(*saved);
+    const Outcome outcome = robot.execute(action);
+    std::vector<int> gone;
+    const std::vector<sim::ObjectState> after = robot.objects();
+    for (std::size_t i = 0; i < after.size(); ++i) {
+      if (after[i].bin != 0) gone.push_back(static_cast<int>(i));
+    }
+    std::string kind = outcome.refused_collision ? "refused"
+                       : gone.empty()            ? "nothing removed"
+                       : gone.size() > 1         ? std::to_string(gone.size()) + " objects removed"
+                       : static_cast<std::size_t>(gone.front()) == middle ? "the middle object removed"
+                                                                           : "an outer object removed";
+    ++counts[(is_grasp(action.primitive) ? "grasp: " : "shift: ") + kind];
+    if (!gone.empty()) {
+      removing.push_back({{"source", source}, {"primitive", to_string(action.primitive)}, {"x_m", action.pose.x},
+                          {"y_m", action.pose.y}, {"yaw_rad", action.pose.a}, {"removed", gone}, {"reward", outcome.reward}});
+    }
+    if (++done % 200 == 0) std::fprintf(stderr, "%d/%zu actions tried\n", done, actions.size());
+  }
+  robot.restore_state(*saved);
+  std::printf("scene %s, seed %llu: %zu single actions from the start (%d of M's best, every %d-th cell of every "
+              "rotation and primitive), each on the restored scene\n", scene.objects.c_str(),
+              static_cast<unsigned long long>(scene.seed), actions.size(), check.top, check.grid_stride);
+  for (const auto& [kind, n] : counts) std::printf("  %-40s %6d\n", kind.c_str(), n);
+  if (json) {
+    nlohmann::json out = {{"objects", scene.objects}, {"seed", scene.seed}, {"actions", actions.size()},
+                          {"counts", counts}, {"removing", removing}, {"middle_object", middle}};
+    std::cout << out.dump() << std::endl;
+  }
+  return 0;
+}
+
 struct PlanningExperimentOptions {
   SceneOptions scene;
   ModelOptions models;
@@ -154,10 +243,17 @@ struct PlanningExperimentOptions {
   std::optional<int> episodes_simulator;
   int simulator_depth = 4, simulator_branching = 3;
   std::string out;
+  bool check = false;
+  SceneCheckOptions check_options;
   bool json = false;
 };
 
 int planning_experiment_command(const PlanningExperimentOptions& o, const Invocation& invocation) {
+  if (o.check) {
+    const PredictionConfig prediction = o.models.prediction();
+    return check_scene(o.scene, ManipulationModelHandle::load(o.models.manipulation), o.models.policy(prediction),
+                       o.check_options, o.json);
+  }
   PlanningExperimentConfig config = o.config;
   config.seed = o.scene.seed;
   config.prediction = o.models.prediction();
@@ -257,6 +353,13 @@ void add_planning_experiment(CLI::App& experiment, Commands& commands) {
   cmd->add_flag("--predict-between-images", o->config.predict_between_images,
                 "predict the state after each action (picking without looking) instead of an image after every one");
   cmd->add_option("--out", o->out, "folder for result.json and a picture of one plan");
+  cmd->add_flag("--check-scene", o->check,
+                "instead: execute M's best actions and a coarse grid of all others from the start of the scene (seed), "
+                "each on the restored simulation, and count which objects each removes");
+  cmd->add_option("--check-top", o->check_options.top, "--check-scene: M's best actions")->capture_default_str();
+  cmd->add_option("--check-stride", o->check_options.grid_stride, "--check-scene: every this many cells")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
   add_json_flag(*cmd, o->json);
   commands.push_back({cmd, [o](const Invocation& invocation) { return planning_experiment_command(*o, invocation); }});
 }

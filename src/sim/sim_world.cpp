@@ -6,6 +6,7 @@
 #include <memory>
 #include <mutex>
 #include <stdexcept>
+#include <string>
 #include <tuple>
 
 #include "contact_filter.hpp"
@@ -27,6 +28,26 @@ void install_mujoco_handlers() {
     mju_user_warning = [](const char*) {};
     mjcb_contactfilter = sleep_aware_contact_filter;
   });
+}
+
+// Calls f(array, size) for each mjData array of a WorldSnapshot, in a fixed order.
+template <class Data, class F>
+void for_each_saved_array(const mjModel* m, Data* d, F&& f) {
+  f(d->qpos, m->nq);
+  f(d->qvel, m->nv);
+  f(d->act, m->na);
+  f(d->ctrl, m->nu);
+  f(d->qacc_warmstart, m->nv);
+  f(d->qfrc_applied, m->nv);
+  f(d->xfrc_applied, 6 * m->nbody);
+  f(d->mocap_pos, 3 * m->nmocap);
+  f(d->mocap_quat, 4 * m->nmocap);
+  f(d->userdata, m->nuserdata);
+  f(d->xpos, 3 * m->nbody);
+  f(d->xquat, 4 * m->nbody);
+  f(d->xmat, 9 * m->nbody);
+  f(d->geom_xpos, 3 * m->ngeom);
+  f(d->geom_xmat, 9 * m->ngeom);
 }
 
 }  // namespace
@@ -98,6 +119,43 @@ void SimRobot::World::restore() {
   for (auto& w : data->warning) w.number = 0;
   mj_forward(model, data);
   for (auto& w : data->warning) w.number = 0;
+}
+
+std::size_t SimRobot::World::saved_number_count() const {
+  std::size_t count = 1;  // time
+  for_each_saved_array(model, data, [&](const mjtNum*, int n) { count += static_cast<std::size_t>(n); });
+  return count;
+}
+
+WorldSnapshot SimRobot::World::snapshot() const {
+  WorldSnapshot s;
+  const mjData* d = data;
+  s.numbers.reserve(saved_number_count());
+  s.numbers.push_back(d->time);
+  for_each_saved_array(model, d, [&](const mjtNum* array, int n) { s.numbers.insert(s.numbers.end(), array, array + n); });
+  std::copy(std::begin(d->warning), std::end(d->warning), s.warnings.begin());
+  s.sleep_qpos = sleep_qpos;
+  s.reported_lost = reported_lost;
+  return s;
+}
+
+void SimRobot::World::restore(const WorldSnapshot& s) {
+  if (s.numbers.size() != saved_number_count() || s.sleep_qpos.size() != sleep_qpos.size() ||
+      s.reported_lost.size() != reported_lost.size()) {
+    throw std::invalid_argument("world snapshot of " + std::to_string(s.numbers.size()) + " numbers and " +
+                                std::to_string(s.reported_lost.size()) + " objects does not fit this scene (" +
+                                std::to_string(saved_number_count()) + " numbers, " + std::to_string(reported_lost.size()) +
+                                " objects)");
+  }
+  const mjtNum* next = s.numbers.data();
+  data->time = *next++;
+  for_each_saved_array(model, data, [&](mjtNum* array, int n) {
+    std::copy(next, next + n, array);
+    next += n;
+  });
+  std::copy(s.warnings.begin(), s.warnings.end(), std::begin(data->warning));
+  sleep_qpos = s.sleep_qpos;
+  reported_lost = s.reported_lost;
 }
 
 bool SimRobot::World::is_asleep(std::size_t i) const { return body_asleep(model, data, object_body[i]); }

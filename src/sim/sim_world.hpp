@@ -20,9 +20,24 @@ mjModel* load_model_from_string(const std::string& xml);
 // so that an object hanging out of the fingers does not land on a wall.
 std::array<double, 2> drop_point(const BinGeometry& from, const BinGeometry& to, double x, double y);
 
+// What of a World later actions depend on (World::snapshot). MuJoCo's inputs to a step (qpos, qvel,
+// act, ctrl, qacc_warmstart, the applied forces, time, userdata = the sleep flags) and the poses that
+// the code reads before the next mj_forward or mj_step recomputes them: body and geom poses (objects(),
+// the image, which objects sleep at the start of an action). They are of the last step's start, not of
+// qpos, so mj_forward would not give them back. Contacts and constraint rows are recomputed before
+// they are read. About 25 kB for 40 cubes, where mjData's buffer alone (mj_copyData) is 36 MB.
+struct WorldSnapshot {
+  std::vector<mjtNum> numbers;  // the arrays of for_each_saved_array, in its order
+  std::array<mjWarningStat, mjNWARNING> warnings{};
+  std::vector<double> sleep_qpos;
+  std::vector<char> reported_lost;
+};
+
 struct SimRobot::World {
   const mjModel* model = nullptr;  // constant once loaded; what changes is in `data`
   mjData* data = nullptr;
+  // Unique over all Worlds of the process: a saved state belongs to one scene (a rebuild makes another).
+  std::uint64_t scene_id = 0;
   std::vector<ObjectSpec> objects;
   std::vector<int> object_body, object_qpos, object_dof;
   int gripper_body = -1;
@@ -38,7 +53,8 @@ struct SimRobot::World {
   std::vector<double> sleep_qpos;  // 7 per object
   std::vector<int> geom_object;    // object index of each geom, -1 for others
 
-  // State at the start of an action, for recovery from a blow-up.
+  // State at the start of an action, for recovery from a blow-up. Always saved anew before it is used,
+  // so not part of a snapshot.
   std::vector<double> saved_qpos, saved_qvel, saved_ctrl;
   double saved_time = 0.0;
   std::vector<char> saved_asleep;         // which objects slept, and where
@@ -58,6 +74,11 @@ struct SimRobot::World {
   // that velocity made the first step of every later action blow up again (33 resets in a row). Objects
   // are meant to rest between actions, so the restore stops them.
   void restore();
+
+  WorldSnapshot snapshot() const;
+  std::size_t saved_number_count() const;  // of WorldSnapshot::numbers
+  // Back to a snapshot of this world (std::invalid_argument if its sizes are not this model's).
+  void restore(const WorldSnapshot& snapshot);
 
   bool is_asleep(std::size_t i) const;
   std::vector<char> sleep_flags() const;  // is_asleep of every object

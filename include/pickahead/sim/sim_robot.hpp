@@ -3,7 +3,9 @@
 // orthographic top-down depth camera, behind the Robot interface.
 
 #include <array>
+#include <cstdint>
 #include <memory>
+#include <random>
 #include <vector>
 
 #include "pickahead/image/png_io.hpp"
@@ -46,6 +48,17 @@ class SimRobot final : public Robot {
   Outcome execute(const Action& action) override;
   double robot_time_s() const override { return robot_time_s_; }
   const RobotTimeModel& time_model() const override { return config_.time; }
+  // The world's dynamic state (MuJoCo's step inputs and the poses read between actions, the sleeping
+  // objects), robot time, the random generator, statistics(): a copy of arrays, about 25 kB for 40
+  // cubes (about 3 us into reused memory; the first touch of fresh memory costs about 80 us). Valid until
+  // the objects are replaced (place_objects, drop_objects).
+  std::shared_ptr<const RobotState> save_state() const override;
+  // Afterwards every action, image and query gives what it gave after save_state(). Throws
+  // std::invalid_argument for a state of another robot, of an earlier scene of this one, or not of a
+  // SimRobot.
+  void restore_state(const RobotState& state) override;
+  // FNV-1a over everything save_state() holds: equal after a restore, different after almost any action.
+  std::uint64_t state_hash() const;
 
   // The same view as take_image, in colour, for people; costs no robot time.
   RgbImage take_color_image(int bin);

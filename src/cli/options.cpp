@@ -5,10 +5,13 @@
 #include <algorithm>
 #include <cstdio>
 #include <stdexcept>
+#include <string>
 #include <type_traits>
 #include <variant>
+#include <vector>
 
 #include "pickahead/core/config.hpp"
+#include "pickahead/sim/arranged_scenes.hpp"
 #include "pickahead/sim/robot_factory.hpp"
 
 namespace pickahead::cli {
@@ -16,8 +19,8 @@ namespace pickahead::cli {
 void SceneOptions::add_to(CLI::App& app, const char* default_objects, int default_count, bool sensor_flag) {
   objects = default_objects;
   count = default_count;
-  app.add_option("--objects", objects, "object set")
-      ->check(CLI::IsMember({"blocks", "mixed", "novel"}))
+  app.add_option("--objects", objects, "object set, or the arranged scene row3 (three cubes at a wall; no --count)")
+      ->check(CLI::IsMember(std::vector<std::string>{"blocks", "mixed", "novel", std::string(sim::row3_scene_name)}))
       ->capture_default_str();
   app.add_option("--count", count, "objects dropped into bin 0")->check(CLI::Range(0, 500))->capture_default_str();
   app.add_option("--seed", seed, "random seed: the same seed gives bit-identical results")->capture_default_str();
@@ -31,7 +34,8 @@ void SceneOptions::add_to(CLI::App& app, const char* default_objects, int defaul
 sim::SimConfig SceneOptions::sim_config(bool sensor_model) const {
   sim::SimConfig config = config_file.empty() ? sim::SimConfig{} : sim::SimConfig::from_json(read_json_file(config_file));
   config.scene.object_set = objects;
-  config.scene.object_count = count;
+  // An arranged scene has its own objects: say so in the config (and the results' metadata).
+  config.scene.object_count = objects == sim::row3_scene_name ? sim::row3_cube_count : count;
   config.seed = seed;
   config.camera.sensor_model = sensor_model;
   return config;

@@ -81,9 +81,10 @@ SimConfig SimConfig::from_json(const nlohmann::json& json) {
 
 void SimConfig::validate() const {
   try {
-    object_set_from_string(scene.object_set);
+    if (scene.object_set != row3_scene_name) object_set_from_string(scene.object_set);
   } catch (const ConfigError& error) {
-    throw ConfigError(std::string("scene.object_set: ") + error.what());
+    throw ConfigError(std::string("scene.object_set: ") + error.what() + ", or the arranged scene " +
+                      std::string(row3_scene_name));
   }
   if (!(camera.depth_min_m < camera.depth_max_m)) {
     throw ConfigError("camera.depth_min_m (" + std::to_string(camera.depth_min_m) +

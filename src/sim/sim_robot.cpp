@@ -10,6 +10,7 @@
 
 #include "depth_renderer.hpp"
 #include "pickahead/robot/gripper.hpp"
+#include "pickahead/sim/arranged_scenes.hpp"
 #include "scene_xml.hpp"
 #include "sim_world.hpp"
 
@@ -87,7 +88,12 @@ std::uint64_t hash_of(const SimRobotState& s) {
 
 SimRobot::SimRobot(const SimConfig& config) : config_(config), rng_(config.seed) {
   config_.validate();
-  drop_objects(0, object_set_from_string(config_.scene.object_set), config_.scene.object_count);
+  if (config_.scene.object_set == row3_scene_name) {
+    config_.scene.object_count = row3_cube_count;  // the scene's own count (the configured one is ignored)
+    place_objects(0, row3_placements(bin(0), rng_));
+  } else {
+    drop_objects(0, object_set_from_string(config_.scene.object_set), config_.scene.object_count);
+  }
   statistics_ = {};
 }
 

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 #include "pickahead/core/config.hpp"
 #include "pickahead/robot/robot.hpp"
@@ -12,10 +13,12 @@ namespace pickahead::sim {
 enum class ObjectSet { blocks, mixed, novel };
 ObjectSet object_set_from_string(const std::string& name);  // throws naming the value
 std::string to_string(ObjectSet set);
+// The arranged scene of the paper's IV-D (arranged_scenes.hpp), named in place of an object set.
+inline constexpr std::string_view row3_scene_name = "row3";
 
 struct SceneConfig {
-  std::string object_set = "blocks";
-  int object_count = 40;      // dropped into bin 0 at reset
+  std::string object_set = "blocks";  // or an arranged scene: row3_scene_name
+  int object_count = 40;      // dropped into bin 0 at reset; ignored by an arranged scene
   int bin_count = 2;
   double bin_inner_size_x_m = 0.172;
   double bin_inner_size_y_m = 0.281;

@@ -33,8 +33,9 @@ struct ObjectState {
 
 class SimRobot final : public Robot {
  public:
-  // Builds the scene and drops scene.object_count objects of the set into bin 0. Throws
-  // std::invalid_argument when the scene cannot hold them, ConfigError for a bad config.
+  // Builds the scene and drops scene.object_count objects of the set into bin 0, or places an arranged
+  // scene (row3, arranged_scenes.hpp). Throws std::invalid_argument when the scene cannot hold them,
+  // ConfigError for a bad config.
   explicit SimRobot(const SimConfig& config);
   ~SimRobot() override;
   SimRobot(const SimRobot&) = delete;

@@ -12,3 +12,8 @@ target_include_directories(test_reward_maps PRIVATE ${PROJECT_SOURCE_DIR}/tests/
 add_test(NAME agent_reward_maps COMMAND test_reward_maps)
 # Passive OpenMP waiting: with spinning threads, tests slow down 5-20x while other processes load the cores.
 set_tests_properties(agent_reward_maps PROPERTIES TIMEOUT 120 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
+
+# Planning with the simulator as the model: the agent's planner on a SimRobot.
+pickahead_test(test_agent_sim test_simulator_planning.cpp)
+target_link_libraries(test_agent_sim PRIVATE pickahead::agent pickahead::sim)
+target_include_directories(test_agent_sim PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)

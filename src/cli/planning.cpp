@@ -4,6 +4,7 @@
 
 #include "planning_options.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -241,6 +242,7 @@ struct PlanningExperimentOptions {
   PlanningExperimentConfig config;
   int episodes = 30;
   std::optional<int> episodes_simulator;
+  std::vector<std::string> variants = {"greedy", "planned", "simulator"};
   int simulator_depth = 4, simulator_branching = 3;
   std::string out;
   bool check = false;
@@ -264,9 +266,10 @@ int planning_experiment_command(const PlanningExperimentOptions& o, const Invoca
   config.simulator_planner.depth = o.simulator_depth;
   config.simulator_planner.branching = o.simulator_branching;
   config.simulator_planner.candidates = std::max(config.simulator_planner.candidates, o.simulator_branching);
-  config.episodes_greedy = o.episodes;
-  config.episodes_transition = o.episodes;
-  config.episodes_simulator = o.episodes_simulator.value_or(std::max(1, o.episodes / 3));
+  const auto chosen = [&](const char* name) { return std::find(o.variants.begin(), o.variants.end(), name) != o.variants.end(); };
+  config.episodes_greedy = chosen("greedy") ? o.episodes : 0;
+  config.episodes_transition = chosen("planned") ? o.episodes : 0;
+  config.episodes_simulator = chosen("simulator") ? o.episodes_simulator.value_or(std::max(1, o.episodes / 3)) : 0;
   const ManipulationModelHandle manipulation = ManipulationModelHandle::load(o.models.manipulation);
   const RobotFactory robots = o.scene.robot_factory();
   const bool tty = stderr_is_terminal();
@@ -343,6 +346,9 @@ void add_planning_experiment(CLI::App& experiment, Commands& commands) {
       ->capture_default_str();
   cmd->add_option("--episodes-simulator", o->episodes_simulator, "episodes of planning with the simulator (default episodes / 3)")
       ->check(CLI::Range(0, 100000));
+  cmd->add_option("--variants", o->variants, "which to run: greedy, planned (with T), simulator")
+      ->check(CLI::IsMember({"greedy", "planned", "simulator"}))
+      ->capture_default_str();
   cmd->add_option("--simulator-depth", o->simulator_depth, "depth of the simulator's plans")->check(CLI::Range(1, 64))->capture_default_str();
   cmd->add_option("--simulator-branching", o->simulator_branching, "branching of the simulator's plans")
       ->check(CLI::Range(1, 1000))

@@ -44,6 +44,9 @@ int main(int argc, char** argv) {
   } catch (const pickahead::ConfigError& e) {
     std::cerr << "pickahead: configuration error: " << e.what() << std::endl;
     return 2;
+  } catch (const CLI::ParseError& e) {  // options that do not go together, found by the command
+    std::cerr << "pickahead: error: " << e.what() << std::endl;
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "pickahead: error: " << e.what() << std::endl;
     return 1;

@@ -46,7 +46,7 @@ std::filesystem::path temp_dir() {
 TEST(Cli, HelpOnEverySubcommand) {
   for (const char* sub : {"", "render ", "run ", "collect ", "train manipulation ", "train transition ", "dataset info ",
                           "dataset curve ", "dataset export ", "eval grasp-rate ", "eval transition ", "predict ",
-                          "experiment grasp-rate-vs-step "}) {
+                          "experiment grasp-rate-vs-step ", "experiment planning ", "plan "}) {
     const Result r = run(std::string(sub) + "--help");
     EXPECT_EQ(r.exit_code, 0) << sub << r.output;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << r.output;
@@ -183,6 +183,65 @@ TEST(Cli, RunWithPredictionGraspsWithoutLookingEveryTime) {
   again.erase("wall_time_s");
   first.erase("wall_time_s");
   EXPECT_EQ(again, first) << "not reproducible from the seed";
+}
+
+// One plan on row3 with the shipped models: its picture, its JSON, and the simulation back as it was (the
+// true images after the path came from a saved copy).
+TEST(Cli, PlanWritesThePathAsPicturesAndJson) {
+  const std::string models = PICKAHEAD_MODELS_DIR;
+  const auto dir = temp_dir() / "plan";
+  const std::string command = "plan --objects row3 --seed 3 --depth 2 --branching 2 --model " + models +
+                              "/manipulation.pt --prediction-config " + models + "/prediction.json --out " +
+                              dir.string() + " --json";
+  const Result r = run(command);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(last_line(r.output));
+  EXPECT_GE(j["nodes"].get<int>(), 1);
+  EXPECT_LE(j["nodes"].get<int>(), 1 + 2 + 4);
+  EXPECT_EQ(j["config"]["depth"], 2);
+  EXPECT_EQ(j["model"], "transition");
+  ASSERT_FALSE(j["best_path"].empty()) << r.output;
+  EXPECT_EQ(j["true_rewards"].size(), j["best_path"].size());
+  EXPECT_EQ(j["l1_mm_predicted_vs_true"].size(), j["best_path"].size() + 1);
+  EXPECT_TRUE(std::filesystem::exists(dir / "plan.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "plan.json"));
+  EXPECT_EQ(run(command + " --candidates 1").exit_code, 2) << "fewer candidates than branching is refused";
+}
+
+// The planning experiment's JSON has the fields for every variant, from two short episodes each.
+TEST(Cli, PlanningExperimentReportsEveryVariant) {
+  const std::string models = PICKAHEAD_MODELS_DIR;
+  const Result r = run("experiment planning --scene row3 --seed 5 --episodes 1 --episodes-simulator 1 --depth 1 "
+                       "--branching 2 --simulator-depth 1 --simulator-branching 2 --max-actions 4 --model " + models +
+                       "/manipulation.pt --prediction-config " + models + "/prediction.json --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(last_line(r.output));
+  for (const char* variant : {"greedy", "planned", "simulator"}) {
+    ASSERT_TRUE(j.contains(variant)) << variant << "\n" << r.output;
+    for (const char* field : {"mean_actions", "mean_actions_stderr", "success_rate", "episodes", "plan_time_s"}) {
+      EXPECT_TRUE(j[variant].contains(field)) << variant << " " << field;
+    }
+    EXPECT_EQ(j[variant]["episodes"], 1);
+    const auto& run_json = j[variant]["runs"][0];
+    EXPECT_LE(run_json["actions"].get<int>(), 4);
+    EXPECT_EQ(run_json["sequence"].size(), run_json["actions"].get<std::size_t>());
+  }
+}
+
+TEST(Cli, RunWithThePphPlanner) {
+  const std::string models = PICKAHEAD_MODELS_DIR;
+  const Result r = run("run --policy single --model " + models + "/manipulation.pt --transition " + models +
+                       "/transition-bicycle.pt --prediction-config " + models +
+                       "/prediction.json --planner pph --depth 2 --branching 2 --objects blocks --count 6 --duration 25 "
+                       "--seed 2 --no-sensor-model --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(last_line(r.output));
+  EXPECT_EQ(j["planner"]["objective"], "pph");
+  EXPECT_GT(j["planner"]["plans"].get<int>(), 0);
+  EXPECT_GT(j["grasp_attempts"].get<int>(), 0);
+  EXPECT_NE(j["policy"].get<std::string>().find("planned"), std::string::npos);
+  EXPECT_EQ(run("run --policy heuristic --planner pph --objects blocks --count 6 --duration 25").exit_code, 2)
+      << "a planner needs a learned policy";
 }
 
 TEST(Cli, RunWithABaselinePredictorNeedsAHorizon) {

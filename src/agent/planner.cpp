@@ -27,6 +27,122 @@ struct PendingChild {
   double reward_condition = 0.0;
 };
 
+bool has_children(const PlanNode& node) {
+  return std::any_of(node.actions_tried.begin(), node.actions_tried.end(),
+                     [](const PlanNode::Edge& e) { return !e.outcomes.empty(); });
+}
+
+// A child's path totals from its parent's, the action that leads to it and its outcome: `simulated` is
+// the simulator's reward, else the outcome is the pending child's assumption or the expected reward.
+PlanNode child_of(const PlanNode& parent, const PlanCandidate& candidate, const PendingChild& p,
+                  std::optional<double> simulated, const PlannerConfig& config, const RobotTimeModel& time) {
+  const bool grasp = is_grasp(candidate.choice.action.primitive);
+  const double sigma = candidate.choice.estimated_sigma.value_or(0.0);
+  const double p_success = std::clamp(candidate.lower_bound, 0.0, 1.0);
+  PlanNode child;
+  child.parent = p.parent;
+  child.parent_action = p.edge;
+  child.depth = parent.depth + 1;
+  child.weight = p.weight;
+  child.images = parent.images;
+  child.image_sigma2_level = parent.image_sigma2_level;
+  child.robot_time_s = parent.robot_time_s;
+  int steps = parent.steps_since_image;
+  // The loop would look before an action too uncertain to take on a predicted state.
+  if (steps > 0 && sigma * sigma > config.image_above_sigma2 * (child.image_sigma2_level + 1.0)) {
+    ++child.images;
+    child.image_sigma2_level += 1.0;
+    child.robot_time_s += time.image_s;
+    steps = 0;
+  }
+  child.robot_time_s += time.cost_of(candidate.choice.action.primitive);
+  child.actions = parent.actions + 1;
+  child.expected_picks = parent.expected_picks;
+  child.retry_actions = parent.retry_actions;
+  if (simulated) {
+    const bool success = grasp && *simulated > 0.5;
+    if (grasp) child.success = success;
+    child.expected_picks += success ? 1.0 : 0.0;
+    child.retry_actions += 1.0;
+  } else if (p.success) {
+    child.success = p.success;
+    child.expected_picks += *p.success ? 1.0 : 0.0;
+    child.retry_actions += 1.0;
+  } else {
+    child.expected_picks += grasp ? p_success : 0.0;
+    child.retry_actions += grasp ? 1.0 / std::max(p_success, config.min_success_probability) : 1.0;
+  }
+  // After the action: the loop looks K actions after its image.
+  child.steps_since_image = steps + 1;
+  if (child.steps_since_image > config.max_predicted_steps) {
+    ++child.images;
+    child.robot_time_s += time.image_s;
+    child.steps_since_image = 0;
+  }
+  return child;
+}
+
+// The objective of a leaf's path (header comment). best_picks: the most expected picks of any leaf.
+double leaf_value(const PlanNode& leaf, PlanObjective objective, bool retries, double best_picks,
+                  const RobotTimeModel& time) {
+  switch (objective) {
+    case PlanObjective::fewest_actions: {
+      const double actions = retries ? leaf.retry_actions : leaf.actions;
+      return leaf.empty ? -actions : -(actions + 1.0 + std::max(0.0, best_picks - leaf.expected_picks));
+    }
+    case PlanObjective::pph:
+      return 3600.0 * leaf.expected_picks / (time.image_s + leaf.robot_time_s);
+    case PlanObjective::most_objects:
+    default:
+      return leaf.expected_picks;
+  }
+}
+
+// Action values (weighted means over their outcomes) and node values (the best action's; ties keep the
+// better-ranked action, which comes first), children before parents: children come later in `nodes`.
+void back_up(Plan& plan) {
+  for (auto n = plan.nodes.size(); n-- > 0;) {
+    PlanNode& node = plan.nodes[n];
+    if (!has_children(node)) continue;
+    node.best_action = -1;
+    for (std::size_t e = 0; e < node.actions_tried.size(); ++e) {
+      PlanNode::Edge& edge = node.actions_tried[e];
+      double weighted = 0.0, weights = 0.0;
+      for (const int c : edge.outcomes) {
+        const PlanNode& child = plan.nodes[static_cast<std::size_t>(c)];
+        weighted += child.weight * child.value;
+        weights += child.weight;
+      }
+      if (weights <= 0.0) continue;  // every outcome refused
+      edge.value = weighted / weights;
+      if (node.best_action < 0 || edge.value > node.actions_tried[static_cast<std::size_t>(node.best_action)].value) {
+        node.best_action = static_cast<int>(e);
+      }
+    }
+    node.value = node.actions_tried[static_cast<std::size_t>(node.best_action)].value;
+  }
+  plan.value = plan.nodes.front().value;
+}
+
+// Root to leaf along the best actions, taking each action's most probable outcome (ties: the first, which
+// is the success of a branched grasp).
+std::vector<int> best_path(const Plan& plan) {
+  std::vector<int> path;
+  for (int n = 0;;) {
+    path.push_back(n);
+    const PlanNode& node = plan.nodes[static_cast<std::size_t>(n)];
+    if (node.best_action < 0) return path;
+    const PlanNode::Edge& edge = node.actions_tried[static_cast<std::size_t>(node.best_action)];
+    int most_probable = edge.outcomes.front();
+    for (const int c : edge.outcomes) {
+      if (plan.nodes[static_cast<std::size_t>(c)].weight > plan.nodes[static_cast<std::size_t>(most_probable)].weight) {
+        most_probable = c;
+      }
+    }
+    n = most_probable;
+  }
+}
+
 }  // namespace
 
 std::string to_string(PlanObjective objective) {
@@ -139,7 +255,7 @@ nlohmann::json Plan::to_json() const {
     path.push_back(step);
   }
   int leaves = 0;
-  for (const PlanNode& n : nodes) leaves += n.actions_tried.empty() ? 1 : 0;
+  for (const PlanNode& n : nodes) leaves += has_children(n) ? 0 : 1;
   return {{"value", value},
           {"nodes", nodes.size()},
           {"leaves", leaves},
@@ -261,58 +377,14 @@ Plan Planner::plan(const Observation& root, std::mt19937_64& rng) {
     for (std::size_t k = 0; k < pending.size(); ++k) {
       if (results[k].refused) continue;
       const PendingChild& p = pending[k];
-      // `parent` is used only before the push_back below (which may move the nodes).
       const PlanNode& parent = plan.nodes[static_cast<std::size_t>(p.parent)];
-      const PlanCandidate& candidate = parent.actions_tried[static_cast<std::size_t>(p.edge)].candidate;
-      const bool grasp = is_grasp(candidate.choice.action.primitive);
-      const double sigma = candidate.choice.estimated_sigma.value_or(0.0);
-      const double p_success = std::clamp(candidate.lower_bound, 0.0, 1.0);
-
-      PlanNode child;
-      child.parent = p.parent;
-      child.parent_action = p.edge;
-      child.depth = parent.depth + 1;
-      child.weight = p.weight;
-      child.images = parent.images;
-      child.image_sigma2_level = parent.image_sigma2_level;
-      child.robot_time_s = parent.robot_time_s;
-      int steps = parent.steps_since_image;
-      // The loop would look before an action too uncertain to take on a predicted state.
-      if (steps > 0 && sigma * sigma > config_.image_above_sigma2 * (child.image_sigma2_level + 1.0)) {
-        ++child.images;
-        child.image_sigma2_level += 1.0;
-        child.robot_time_s += time_.image_s;
-        steps = 0;
-      }
-      child.robot_time_s += time_.cost_of(candidate.choice.action.primitive);
-      child.actions = parent.actions + 1;
-      child.expected_picks = parent.expected_picks;
-      child.retry_actions = parent.retry_actions;
-      if (simulated) {
-        const bool success = grasp && results[k].reward.value_or(0.0) > 0.5;
-        if (grasp) child.success = success;
-        child.expected_picks += success ? 1.0 : 0.0;
-        child.retry_actions += 1.0;
-      } else if (p.success) {
-        child.success = p.success;
-        child.expected_picks += *p.success ? 1.0 : 0.0;
-        child.retry_actions += 1.0;
-      } else {
-        child.expected_picks += grasp ? p_success : 0.0;
-        child.retry_actions += grasp ? 1.0 / std::max(p_success, config_.min_success_probability) : 1.0;
-      }
-      // After the action: the loop looks K actions after its image.
-      child.steps_since_image = steps + 1;
-      if (child.steps_since_image > config_.max_predicted_steps) {
-        ++child.images;
-        child.robot_time_s += time_.image_s;
-        child.steps_since_image = 0;
-      }
+      PlanNode child = child_of(parent, parent.actions_tried[static_cast<std::size_t>(p.edge)].candidate, p,
+                                simulated ? results[k].reward : std::nullopt, config_, time_);
       child.state = std::move(results[k].state);
       child.world = std::move(results[k].world);
       const int index = static_cast<int>(plan.nodes.size());
       plan.nodes[static_cast<std::size_t>(p.parent)].actions_tried[static_cast<std::size_t>(p.edge)].outcomes.push_back(index);
-      plan.nodes.push_back(std::move(child));  // `parent` and `candidate` are invalid from here
+      plan.nodes.push_back(std::move(child));  // `parent` is invalid from here
       next.push_back(index);
     }
     frontier = std::move(next);
@@ -323,62 +395,16 @@ Plan Planner::plan(const Observation& root, std::mt19937_64& rng) {
   // Leaves: predicted empty by the proposer, or (unexpanded) when the heightmap shows nothing.
   double best_picks = 0.0;
   for (PlanNode& node : plan.nodes) {
-    std::erase_if(node.actions_tried, [](const PlanNode::Edge& e) { return e.outcomes.empty(); });
-    if (node.actions_tried.empty()) {
-      if (!node.empty && !node.expanded) node.empty = proposer_.looks_empty(node.state);
-      best_picks = std::max(best_picks, node.expected_picks);
-    }
+    if (has_children(node)) continue;
+    if (!node.empty && !node.expanded) node.empty = proposer_.looks_empty(node.state);
+    best_picks = std::max(best_picks, node.expected_picks);
   }
-  // Values, children before parents (children always come later in `nodes`).
-  for (auto n = plan.nodes.size(); n-- > 0;) {
-    PlanNode& node = plan.nodes[n];
-    if (node.actions_tried.empty()) {
-      switch (config_.objective) {
-        case PlanObjective::fewest_actions: {
-          const double actions = (simulated || branched) ? node.actions : node.retry_actions;
-          node.value = node.empty ? -actions : -(actions + 1.0 + std::max(0.0, best_picks - node.expected_picks));
-          break;
-        }
-        case PlanObjective::pph:
-          node.value = 3600.0 * node.expected_picks / (time_.image_s + node.robot_time_s);
-          break;
-        case PlanObjective::most_objects:
-        default:
-          node.value = node.expected_picks;
-      }
-      continue;
-    }
-    node.best_action = -1;
-    for (std::size_t e = 0; e < node.actions_tried.size(); ++e) {
-      PlanNode::Edge& edge = node.actions_tried[e];
-      double weighted = 0.0, weights = 0.0;
-      for (const int c : edge.outcomes) {
-        weighted += plan.nodes[static_cast<std::size_t>(c)].weight * plan.nodes[static_cast<std::size_t>(c)].value;
-        weights += plan.nodes[static_cast<std::size_t>(c)].weight;
-      }
-      edge.value = weights > 0.0 ? weighted / weights : -std::numeric_limits<double>::infinity();
-      // Strictly better only: ties keep the higher-ranked action (edges are in rank order).
-      if (node.best_action < 0 || edge.value > node.actions_tried[static_cast<std::size_t>(node.best_action)].value) {
-        node.best_action = static_cast<int>(e);
-      }
-    }
-    node.value = node.actions_tried[static_cast<std::size_t>(node.best_action)].value;
+  const bool retries = !simulated && !branched;  // 1 / p per grasp on expected-reward trees
+  for (PlanNode& node : plan.nodes) {
+    if (!has_children(node)) node.value = leaf_value(node, config_.objective, retries, best_picks, time_);
   }
-  plan.value = plan.nodes.front().value;
-  // The best path: best actions, most probable outcomes (ties: the first, a success).
-  for (int n = 0;;) {
-    plan.best_path.push_back(n);
-    const PlanNode& node = plan.nodes[static_cast<std::size_t>(n)];
-    if (node.best_action < 0) break;
-    const PlanNode::Edge& edge = node.actions_tried[static_cast<std::size_t>(node.best_action)];
-    int most_probable = edge.outcomes.front();
-    for (const int c : edge.outcomes) {
-      if (plan.nodes[static_cast<std::size_t>(c)].weight > plan.nodes[static_cast<std::size_t>(most_probable)].weight) {
-        most_probable = c;
-      }
-    }
-    n = most_probable;
-  }
+  back_up(plan);
+  plan.best_path = best_path(plan);
   model_.finish();
   plan.plan_time_s = seconds_since(start);
   return plan;

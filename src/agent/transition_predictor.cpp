@@ -11,8 +11,9 @@ namespace pickahead {
 namespace {
 
 constexpr std::size_t window_values = transition_window_px * transition_window_px;
-// Windows per generator call: a plan level's thousands of windows in one call ran 3x slower per window
-// than in calls of this size (the activations no longer fit the caches).
+// Windows per generator call: a plan's levels of up to 1620 windows in one call took 4.5 s for T over a
+// depth-4 tree, in calls of this size 2.0 s (BM_Plan/4/3/0; the activations of a huge batch no longer fit
+// the caches).
 constexpr int max_windows_per_call = 160;
 
 // model.generate(batch), max_windows_per_call windows at a time.

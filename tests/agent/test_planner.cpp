@@ -79,6 +79,11 @@ class RowModel final : public PlanningModel {
       Result result;
       result.state = *r.state;
       const int cube = cube_of(r.choice.action);
+      if (refuse_shift_of == cube && !is_grasp(r.choice.action.primitive)) {
+        result.refused = true;
+        results.push_back(std::move(result));
+        continue;
+      }
       int& state = result.state.image_number;
       if (is_grasp(r.choice.action.primitive)) {
         if (r.reward >= 0.5) state &= ~(1 << cube);
@@ -92,6 +97,7 @@ class RowModel final : public PlanningModel {
     return results;
   }
   int calls = 0;
+  int refuse_shift_of = -1;  // a cube whose shift the model refuses (fingers would hit a wall)
 };
 
 Observation row_state() {
@@ -138,6 +144,26 @@ TEST(Planner, FindsTheFourActionPathThatShiftsTheMiddleCubeFirst) {
   ASSERT_TRUE(plan.first_choice());
   EXPECT_EQ(cube_of(plan.first_choice()->action), 1);
   EXPECT_EQ(model.calls, plan.levels);  // one batched call per level
+}
+
+TEST(Planner, RefusedActionsHaveNoChildrenAndTheTreeStaysConsistent) {
+  RowProposer proposer;
+  RowModel model;
+  model.refuse_shift_of = 0;  // greedy's first choice
+  Planner planner(proposer, model, row_config(4, 5));
+  std::mt19937_64 rng(1);
+  const Plan plan = planner.plan(row_state(), rng);
+  const PlanNode& root = plan.nodes.front();
+  ASSERT_FALSE(root.actions_tried.empty());
+  EXPECT_EQ(cube_of(root.actions_tried.front().candidate.choice.action), 0);
+  EXPECT_TRUE(root.actions_tried.front().outcomes.empty());
+  EXPECT_EQ(best_actions(plan).front(), std::make_pair(false, 1));
+  // Every child is an outcome of the action its index names.
+  for (std::size_t n = 1; n < plan.nodes.size(); ++n) {
+    const PlanNode& node = plan.nodes[n];
+    const auto& outcomes = plan.nodes[static_cast<std::size_t>(node.parent)].actions_tried[static_cast<std::size_t>(node.parent_action)].outcomes;
+    EXPECT_NE(std::find(outcomes.begin(), outcomes.end(), static_cast<int>(n)), outcomes.end()) << "node " << n;
+  }
 }
 
 TEST(Planner, DepthOneIsGreedy) {

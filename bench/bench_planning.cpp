@@ -14,17 +14,8 @@
 namespace pickahead {
 namespace {
 
-BinScene blocks_bin_scene() {
-  sim::SimConfig config;
-  config.scene.object_set = "blocks";
-  config.scene.object_count = 40;
-  config.seed = 1000;
-  sim::SimRobot robot(config);
-  return {robot.render_depth(0, false), robot.bin(0)};
-}
-
 void BM_Plan(benchmark::State& state) {
-  static const BinScene scenes[] = {blocks_bin_scene(), mixed_bin_scene()};
+  static const BinScene scenes[] = {bin_scene("blocks", 40, 1000), mixed_bin_scene()};
   const BinScene& scene = scenes[state.range(2)];
   const ManipulationModelHandle manipulation = ManipulationModelHandle::load(PICKAHEAD_MODELS_DIR "/manipulation.pt");
   const std::string shipped = PICKAHEAD_MODELS_DIR "/transition-bicycle.pt";

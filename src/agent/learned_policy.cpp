@@ -273,25 +273,9 @@ ActionSelection action_selection_from_string(const std::string& name) {
   throw std::invalid_argument("unknown action selection \"" + name + "\" (expected greedy, top_n or epsilon_greedy)");
 }
 
-namespace {
-
-// Reads an enum field by name; an unknown name is a ConfigError naming the field's path.
-template <typename Enum, typename FromString>
-void read_named(ConfigReader& reader, const char* field, Enum& value, FromString&& from_string) {
-  std::string name = to_string(value);
-  reader.read(field, name);
-  try {
-    value = from_string(name);
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(reader.field_path(field) + ": " + e.what());
-  }
-}
-
-}  // namespace
-
 void LearnedPolicyConfig::read(ConfigReader& reader) {
-  read_named(reader, "objective", objective, grasp_objective_from_string);
-  read_named(reader, "selection", selection, action_selection_from_string);
+  reader.read_named("objective", objective, grasp_objective_from_string);
+  reader.read_named("selection", selection, action_selection_from_string);
   reader.read("top_n", top_n, 1, max_top_n);
   reader.read("epsilon", epsilon, 0.0, 1.0);
   reader.read("shifts", shifts);
@@ -305,7 +289,7 @@ void LearnedPolicyConfig::read(ConfigReader& reader) {
   reader.read("failed_grasp_angle_rad", failed_grasp_angle_rad, 0.0, std::numbers::pi / 2);
   reader.read("remembered_failures", remembered_failures, 0, max_remembered_failures);
   reader.read("grasp_neighbourhood_cells", grasp_neighbourhood_cells, 0, max_neighbourhood_cells);
-  read_named(reader, "grasp_neighbourhood_statistic", grasp_neighbourhood_statistic, neighbourhood_statistic_from_string);
+  reader.read_named("grasp_neighbourhood_statistic", grasp_neighbourhood_statistic, neighbourhood_statistic_from_string);
   reader.read("lcb_alpha", lcb_alpha, 0.0, max_lcb_alpha);
   reader.read("lcb_initial_candidates", lcb_initial_candidates, 1, max_top_n);
   reader.read_object("maps", [&](ConfigReader& r) { maps.read(r); });
@@ -512,21 +496,29 @@ RewardMapCache::Update LearnedPolicy::last_map_update() const {
   return found == map_caches_.end() ? RewardMapCache::Update{} : found->second.last_update();
 }
 
+const RewardMaps& policy_maps(RewardMapCache& cache, const ManipulationModelHandle& model, const Observation& observation,
+                              const LearnedPolicyConfig& config) {
+  const RewardMapGeometry geometry = reward_map_geometry(observation.image, model.config(), config.maps);
+  const CellBlocks region =
+      cells_in_bin(geometry, observation.image, observation.bin_geometry, config.grasp_neighbourhood_cells);
+  return cache.compute(model, observation.image, config.maps, region);
+}
+
+std::optional<ActionUncertainty> exact_uncertainty(const ManipulationModelHandle& model, const RewardMaps& maps,
+                                                   const Observation& observation, const LearnedPolicyConfig& config) {
+  if (!observation.has_variance()) return std::nullopt;
+  // Pointers, not references to the reference parameters: the lambda outlives this call.
+  return ActionUncertainty{config.lcb_alpha, config.lcb_initial_candidates,
+                           [m = &model, g = &maps.geometry, o = &observation, c = &config](const std::vector<MapIndex>& cells) {
+                             return reward_variance_exact(*m, *g, o->image, o->variance_m2, c->maps, cells);
+                           }};
+}
+
 std::optional<Choice> LearnedPolicy::decide(const Observation& observation, std::mt19937_64& rng) {
   // Step 1 looks only at cells whose centre is in the bin (and the grasp score at their neighbours).
-  const RewardMapGeometry geometry = reward_map_geometry(observation.image, model_.config(), config_.maps);
-  const CellBlocks region =
-      cells_in_bin(geometry, observation.image, observation.bin_geometry, config_.grasp_neighbourhood_cells);
   last_bin_ = observation.bin;
-  const RewardMaps& maps = map_caches_[observation.bin].compute(model_, observation.image, config_.maps, region);
-  std::optional<ActionUncertainty> uncertainty;
-  if (observation.has_variance()) {
-    uncertainty = ActionUncertainty{config_.lcb_alpha, config_.lcb_initial_candidates,
-                                    [&](const std::vector<MapIndex>& cells) {
-                                      return reward_variance_exact(model_, maps.geometry, observation.image,
-                                                                   observation.variance_m2, config_.maps, cells);
-                                    }};
-  }
+  const RewardMaps& maps = policy_maps(map_caches_[observation.bin], model_, observation, config_);
+  const std::optional<ActionUncertainty> uncertainty = exact_uncertainty(model_, maps, observation, config_);
   last_decision_ = choose_from_maps(maps, observation.image, observation.bin_geometry, observation.bin, config_, rng,
                                     failed_grasps_, uncertainty ? &*uncertainty : nullptr);
   if (!last_decision_) return std::nullopt;

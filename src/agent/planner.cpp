@@ -182,19 +182,8 @@ void PlannerConfig::read(ConfigReader& reader) {
   reader.read("branching", branching, 1, max_branching);
   reader.read("candidates", candidates, 1, max_branching);
   reader.read("node_budget", node_budget, 1, max_node_budget);
-  std::string objective_name = to_string(objective), outcomes_name = to_string(outcomes);
-  reader.read("objective", objective_name);
-  reader.read("outcomes", outcomes_name);
-  try {
-    objective = plan_objective_from_string(objective_name);
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(reader.field_path("objective") + ": " + e.what());
-  }
-  try {
-    outcomes = outcome_branching_from_string(outcomes_name);
-  } catch (const std::invalid_argument& e) {
-    throw ConfigError(reader.field_path("outcomes") + ": " + e.what());
-  }
+  reader.read_named("objective", objective, plan_objective_from_string);
+  reader.read_named("outcomes", outcomes, outcome_branching_from_string);
   reader.read("empty_below_lower_bound", empty_below_lower_bound, -1.0, 1.0);
   reader.read("image_above_sigma2", image_above_sigma2, 0.0, std::numeric_limits<double>::infinity());
   reader.read("max_predicted_steps", max_predicted_steps, 0, 1000000);

@@ -3,8 +3,6 @@
 
 #include <stdexcept>
 
-#include "pickahead/agent/reward_maps.hpp"
-#include "pickahead/agent/reward_uncertainty.hpp"
 
 namespace pickahead {
 
@@ -39,17 +37,8 @@ std::vector<ActionProposer::Proposal> LearnedProposer::propose(const std::vector
     auto memo = std::make_shared<MapsMemo>();
     // A child starts from its parent's maps: only the cells that see its patch are computed again.
     if (const auto* parent = dynamic_cast<const MapsMemo*>(request.parent)) memo->cache = parent->cache;
-    const RewardMapGeometry geometry = reward_map_geometry(state.image, model.config(), config.maps);
-    const CellBlocks region = cells_in_bin(geometry, state.image, state.bin_geometry, config.grasp_neighbourhood_cells);
-    const RewardMaps& maps = memo->cache.compute(model, state.image, config.maps, region);
-    std::optional<ActionUncertainty> uncertainty;
-    if (state.has_variance()) {
-      uncertainty = ActionUncertainty{config.lcb_alpha, config.lcb_initial_candidates,
-                                      [&](const std::vector<MapIndex>& cells) {
-                                        return reward_variance_exact(model, maps.geometry, state.image,
-                                                                     state.variance_m2, config.maps, cells);
-                                      }};
-    }
+    const RewardMaps& maps = policy_maps(memo->cache, model, state, config);
+    const std::optional<ActionUncertainty> uncertainty = exact_uncertainty(model, maps, state, config);
     Proposal proposal;
     for (const RankedAction& r : ranked_actions(maps, state.image, state.bin_geometry, state.bin, config, count, spread_,
                                                 policy_.failed_grasps(), uncertainty ? &*uncertainty : nullptr)) {
@@ -72,5 +61,28 @@ std::vector<PlanningModel::Result> TransitionPlanningModel::expand(const std::ve
   if (!leaves.empty()) predictor_.apply_batch(leaves, fewest_samples);
   return results;
 }
+
+namespace {
+
+std::unique_ptr<TransitionPredictor> planning_predictor(const std::optional<PlanningTransition>& transition) {
+  if (!transition) return nullptr;
+  return std::make_unique<TransitionPredictor>(TransitionModelHandle::load(transition->model_path), transition->samples,
+                                               transition->seed, planning_patch_config());
+}
+
+std::unique_ptr<PlanningModel> planning_model(TransitionPredictor* predictor, Robot& robot) {
+  if (predictor != nullptr) return std::make_unique<TransitionPlanningModel>(*predictor);
+  return std::make_unique<SimulatorPlanningModel>(robot);
+}
+
+}  // namespace
+
+PlanningSetup::PlanningSetup(ManipulationModelHandle manipulation, LearnedPolicyConfig policy,
+                             const std::optional<PlanningTransition>& transition, Robot& robot, PlannerConfig config,
+                             CandidateSpread spread)
+    : proposer_(std::move(manipulation), std::move(policy), spread),
+      predictor_(planning_predictor(transition)),
+      model_(planning_model(predictor_.get(), robot)),
+      planner_(proposer_, *model_, config, robot.time_model()) {}
 
 }  // namespace pickahead

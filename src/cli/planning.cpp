@@ -101,25 +101,21 @@ int plan_command(const PlanOptions& o, const Invocation& invocation) {
   const std::unique_ptr<Robot> robot = robots.make(o.scene.seed);
   const PredictionConfig prediction = o.models.prediction();
   const ManipulationModelHandle manipulation = ManipulationModelHandle::load(o.models.manipulation);
-  LearnedProposer proposer(manipulation, o.models.policy(prediction));
-  std::unique_ptr<TransitionPredictor> predictor;
-  std::unique_ptr<PlanningModel> model;
-  if (o.planner.model == "simulator") {
-    model = std::make_unique<SimulatorPlanningModel>(*robot);
-  } else {
-    predictor = std::make_unique<TransitionPredictor>(TransitionModelHandle::load(prediction.transition), prediction.samples,
-                                                      prediction.seed ^ o.scene.seed, planning_patch_config());
-    model = std::make_unique<TransitionPlanningModel>(*predictor);
-  }
   PlannerConfig config = o.planner.planner_config();
   if (o.planner.objective.empty()) config.objective = PlanObjective::fewest_actions;
-  Planner planner(proposer, *model, config, robot->time_model());
+  std::optional<PlanningTransition> transition;
+  if (o.planner.model != "simulator") {
+    transition = PlanningTransition{prediction.transition, prediction.samples, prediction.seed ^ o.scene.seed};
+  }
+  PlanningSetup setup(manipulation, o.models.policy(prediction), transition, *robot, config);
+  Planner& planner = setup.planner();
+  const PlanningModel& model = setup.model();
   std::mt19937_64 rng(o.scene.seed ^ 0x5bd1e995ULL);
   const PlanSequence sequence = plan_and_compare(*robot, planner, 0, rng);
   const Plan& plan = sequence.plan;
 
   std::printf("plan from one image of %s x %d (seed %llu) with %s: %zu nodes, %d levels, %.2f s, value %.3f (%s)%s\n",
-              o.scene.objects.c_str(), o.scene.count, static_cast<unsigned long long>(o.scene.seed), model->name().c_str(),
+              o.scene.objects.c_str(), o.scene.count, static_cast<unsigned long long>(o.scene.seed), model.name().c_str(),
               plan.nodes.size(), plan.levels, plan.plan_time_s, plan.value, to_string(config.objective).c_str(),
               plan.budget_exhausted ? " (node budget reached)" : "");
   std::printf("%4s %-10s %8s %8s %8s %8s %8s %7s %6s %10s\n", "step", "action", "x mm", "y mm", "yaw deg", "psi",
@@ -139,7 +135,7 @@ int plan_command(const PlanOptions& o, const Invocation& invocation) {
   write_rgb_png(png, sequence.picture());
   nlohmann::json out = j;
   out["config"] = config.to_json();
-  out["model"] = model->name();
+  out["model"] = model.name();
   out["objects"] = o.scene.objects;
   out["seed"] = o.scene.seed;
   out["command"] = invocation.command_line;
@@ -304,11 +300,11 @@ int planning_experiment_command(const PlanningExperimentOptions& o, const Invoca
     std::ofstream((std::filesystem::path(o.out) / "result.json").string()) << out.dump(1) << "\n";
     // The picture: one plan with T on the first seed, predicted against true images.
     const std::unique_ptr<Robot> robot = robots.make(config.seed);
-    LearnedProposer proposer(manipulation, config.policy, config.spread);
-    TransitionPredictor predictor(TransitionModelHandle::load(config.prediction.transition), config.prediction.samples,
-                                  config.prediction.seed ^ config.seed, planning_patch_config());
-    TransitionPlanningModel model(predictor);
-    Planner planner(proposer, model, config.planner, robot->time_model());
+    PlanningSetup setup(manipulation, config.policy,
+                        PlanningTransition{config.prediction.transition, config.prediction.samples,
+                                           config.prediction.seed ^ config.seed},
+                        *robot, config.planner, config.spread);
+    Planner& planner = setup.planner();
     std::mt19937_64 rng(config.seed ^ 0x5bd1e995ULL);
     const PlanSequence sequence = plan_and_compare(*robot, planner, 0, rng);
     const std::string png = (std::filesystem::path(o.out) / "plan.png").string();

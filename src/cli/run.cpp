@@ -119,23 +119,15 @@ int run(const RunOptions& o) {
       if (predict && !o.diagnose_dir.empty()) diagnosis.emplace(*robot, *learned);
       // With --planner the loop acts on the plans of M's candidates with T (or the simulator).
       Policy* acting = policy.get();
-      std::unique_ptr<LearnedProposer> proposer;
-      std::unique_ptr<TransitionPredictor> plan_predictor;
-      std::unique_ptr<PlanningModel> plan_model;
-      std::unique_ptr<Planner> planner;
+      std::unique_ptr<PlanningSetup> setup;
       std::unique_ptr<PlanningPolicy> planning;
       if (planner_config) {
-        proposer = std::make_unique<LearnedProposer>(learned->model(), learned->config());
-        if (o.planner.model == "simulator") {
-          plan_model = std::make_unique<SimulatorPlanningModel>(*robot);
-        } else {
-          plan_predictor = std::make_unique<TransitionPredictor>(TransitionModelHandle::load(planner_transition),
-                                                                 prediction ? prediction->samples : 20, seed,
-                                                                 planning_patch_config());
-          plan_model = std::make_unique<TransitionPlanningModel>(*plan_predictor);
+        std::optional<PlanningTransition> transition;
+        if (o.planner.model != "simulator") {
+          transition = PlanningTransition{planner_transition, prediction ? prediction->samples : 20, seed};
         }
-        planner = std::make_unique<Planner>(*proposer, *plan_model, *planner_config, robot->time_model());
-        planning = std::make_unique<PlanningPolicy>(policy->name() + "_planned", *planner);
+        setup = std::make_unique<PlanningSetup>(learned->model(), learned->config(), transition, *robot, *planner_config);
+        planning = std::make_unique<PlanningPolicy>(policy->name() + "_planned", setup->planner());
         acting = planning.get();
       }
       EpisodeResult result = run_episode(*robot, *acting, limits, rng, predictor.get(), diagnosis ? &*diagnosis : nullptr);

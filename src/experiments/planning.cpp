@@ -187,21 +187,17 @@ nlohmann::json PlanningEpisode::to_json() const {
           {"decisions", decisions}, {"plan_time_s", plan_time_s}, {"sequence", sequence}};
 }
 
-double PlanningVariantResult::mean_actions() const {
+MeanStderr PlanningVariantResult::emptied_actions() const {
   std::vector<double> actions;
   for (const auto& e : episodes) {
     if (e.emptied) actions.push_back(e.actions);
   }
-  return mean_stderr(actions).mean;
+  return mean_stderr(actions);
 }
 
-double PlanningVariantResult::mean_actions_stderr() const {
-  std::vector<double> actions;
-  for (const auto& e : episodes) {
-    if (e.emptied) actions.push_back(e.actions);
-  }
-  return mean_stderr(actions).stderr_;
-}
+double PlanningVariantResult::mean_actions() const { return emptied_actions().mean; }
+
+double PlanningVariantResult::mean_actions_stderr() const { return emptied_actions().stderr_; }
 
 double PlanningVariantResult::success_rate() const {
   if (episodes.empty()) return 0.0;
@@ -266,26 +262,16 @@ PlanningEpisode run_planning_episode(const RobotFactory& robots, std::uint64_t s
   std::mt19937_64 rng(seed ^ 0x5bd1e995ULL);
   // The policy of the variant.
   std::unique_ptr<Policy> inner;
-  std::unique_ptr<LearnedProposer> proposer;
-  std::unique_ptr<TransitionPredictor> predictor;
-  std::unique_ptr<PlanningModel> model;
-  std::unique_ptr<Planner> planner;
+  std::unique_ptr<PlanningSetup> setup;
   if (variant == PlanningVariant::greedy) {
     inner = std::make_unique<LearnedPolicy>(manipulation, config.policy);
   } else {
-    proposer = std::make_unique<LearnedProposer>(manipulation, config.policy, config.spread);
-    PlannerConfig planner_config = config.planner;
-    if (variant == PlanningVariant::transition) {
-      predictor = std::make_unique<TransitionPredictor>(TransitionModelHandle::load(config.prediction.transition),
-                                                        config.prediction.samples, config.prediction.seed ^ seed,
-                                                        planning_patch_config());
-      model = std::make_unique<TransitionPlanningModel>(*predictor);
-    } else {
-      model = std::make_unique<SimulatorPlanningModel>(*robot);
-      planner_config = config.simulator_planner;
-    }
-    planner = std::make_unique<Planner>(*proposer, *model, planner_config, robot->time_model());
-    inner = std::make_unique<PlanningPolicy>(to_string(variant), *planner);
+    const bool with_t = variant == PlanningVariant::transition;
+    std::optional<PlanningTransition> transition;
+    if (with_t) transition = PlanningTransition{config.prediction.transition, config.prediction.samples, config.prediction.seed ^ seed};
+    setup = std::make_unique<PlanningSetup>(manipulation, config.policy, transition, *robot,
+                                            with_t ? config.planner : config.simulator_planner, config.spread);
+    inner = std::make_unique<PlanningPolicy>(to_string(variant), setup->planner());
   }
   TimedPolicy policy(*inner);
 

@@ -114,6 +114,15 @@ struct ActionUncertainty {
   std::function<std::vector<float>(const std::vector<MapIndex>&)> variance_of;
 };
 
+// The maps a learned policy decides on for `observation`: the cells whose centre is in its bin (grown
+// by grasp_neighbourhood_cells), through `cache` (recomputed only where the image changed).
+const RewardMaps& policy_maps(RewardMapCache& cache, const ManipulationModelHandle& model, const Observation& observation,
+                              const LearnedPolicyConfig& config);
+// The exact sigma_a of eq. 6 on `maps` of `observation`, for the lower confidence bound with the config's
+// alpha; nothing on an observation without variance (a measured image). Refers to its arguments.
+std::optional<ActionUncertainty> exact_uncertainty(const ManipulationModelHandle& model, const RewardMaps& maps,
+                                                   const Observation& observation, const LearnedPolicyConfig& config);
+
 // Expected number of objects of a grasp at a cell: p(one) + 2 p(two or more).
 double expected_objects(const RewardMaps& maps, int rotation, int v, int u);
 

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,33 @@ class SimulatorPlanningModel final : public PlanningModel {
   Robot& robot_;
   std::shared_ptr<const RobotState> root_;
   long long simulated_actions_ = 0;
+};
+
+// T for a planner: a model file, N latent samples, the seed of its samples.
+struct PlanningTransition {
+  std::string model_path;
+  int samples = 20;
+  std::uint64_t seed = 0;
+};
+
+// A planner and what it plans with, made in one place: M's candidates (LearnedProposer) and T from its
+// file (with planning_patch_config), or without `transition` the simulation `robot` itself. The planner
+// refers to its parts, so a setup stays where it was made (no copy, no move).
+class PlanningSetup {
+ public:
+  PlanningSetup(ManipulationModelHandle manipulation, LearnedPolicyConfig policy,
+                const std::optional<PlanningTransition>& transition, Robot& robot, PlannerConfig config,
+                CandidateSpread spread = {});
+  PlanningSetup(const PlanningSetup&) = delete;
+  PlanningSetup& operator=(const PlanningSetup&) = delete;
+  Planner& planner() { return planner_; }
+  const PlanningModel& model() const { return *model_; }
+
+ private:
+  LearnedProposer proposer_;
+  std::unique_ptr<TransitionPredictor> predictor_;  // null when planning with the simulator
+  std::unique_ptr<PlanningModel> model_;
+  Planner planner_;
 };
 
 }  // namespace pickahead

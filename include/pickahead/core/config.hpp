@@ -28,6 +28,18 @@ class ConfigReader {
   void read(const char* field, std::uint64_t& value, std::uint64_t min, std::uint64_t max);  // e.g. seeds
   void read(const char* field, bool& value);
   void read(const char* field, std::string& value);
+  // An enum field by name: `to_string(value)` is the default, `from_string` (which throws
+  // std::invalid_argument for an unknown name) reads it; an unknown name is a ConfigError naming the field.
+  template <typename Enum, typename FromString>
+  void read_named(const char* field, Enum& value, FromString&& from_string) {
+    std::string name = to_string(value);
+    read(field, name);
+    try {
+      value = from_string(name);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(field_path(field) + ": " + e.what());
+    }
+  }
   // A field that holds a nested object, read by `read_object`.
   void read_object(const char* field, const std::function<void(ConfigReader&)>& read_object);
   // Throws for any field in the object that was not read: catches typos such as "pixel_densty".

@@ -15,6 +15,7 @@
 #include "pickahead/agent/learned_policy.hpp"
 #include "pickahead/agent/planner.hpp"
 #include "pickahead/agent/prediction_config.hpp"
+#include "pickahead/experiments/box_and_blocks.hpp"
 #include "pickahead/image/rgb_image.hpp"
 #include "pickahead/models/manipulation_model_handle.hpp"
 #include "pickahead/robot/robot.hpp"
@@ -67,6 +68,9 @@ struct PlanningVariantResult {
   // Episodes by action count (emptied ones; failures under "failed").
   nlohmann::json action_histogram() const;
   nlohmann::json to_json() const;  // the fields, the histogram and the episodes
+
+ private:
+  MeanStderr emptied_actions() const;
 };
 
 struct PlanningExperimentConfig {

@@ -72,6 +72,10 @@ PredictionConfig read_prediction_config(const std::string& path) {
   return config;
 }
 
+PredictionConfig read_prediction_config_if_present(const std::string& path) {
+  return std::filesystem::exists(path) ? read_prediction_config(path) : PredictionConfig{};
+}
+
 std::unique_ptr<ObservationPredictor> make_state_predictor(const PredictionConfig& config, std::uint64_t run_seed) {
   if (config.uses_baseline()) {
     if (config.horizon <= 0) {

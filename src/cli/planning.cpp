@@ -76,7 +76,7 @@ struct ModelOptions {
         ->check(CLI::ExistingFile);
   }
   PredictionConfig prediction() const {
-    PredictionConfig p = std::filesystem::exists(prediction_config) ? read_prediction_config(prediction_config) : PredictionConfig{};
+    PredictionConfig p = read_prediction_config_if_present(prediction_config);
     if (!transition.empty()) p.transition = transition;
     return p;
   }

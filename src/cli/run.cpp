@@ -37,7 +37,7 @@ struct PredictionOptions {
   bool enabled() const { return !transition.empty(); }
   // The config file's settings (when the file exists), with the options above in their place.
   PredictionConfig config() const {
-    PredictionConfig config = std::filesystem::exists(config_file) ? read_prediction_config(config_file) : PredictionConfig{};
+    PredictionConfig config = read_prediction_config_if_present(config_file);
     config.transition = transition;
     if (alpha) config.lcb_alpha = *alpha;
     if (sigma_image2) config.sigma_image2 = *sigma_image2;
@@ -89,7 +89,8 @@ int run(const RunOptions& o) {
     planner_config->image_above_sigma2 = prediction ? prediction->sigma_image2 : std::numeric_limits<double>::infinity();
     planner_config->max_predicted_steps = !prediction ? 0 : prediction->horizon > 0 ? prediction->horizon : 1000000;
     if (o.planner.model == "transition") {
-      planner_transition = prediction ? prediction->transition : o.prediction.config().transition;
+      // Without --transition (an image after every action) the planner's T is the prediction config's.
+      planner_transition = prediction ? prediction->transition : read_prediction_config_if_present(o.prediction.config_file).transition;
       if (is_baseline_prediction_name(planner_transition)) {
         throw CLI::ValidationError("--plan-with", "plans with a transition model file, not the baseline " + planner_transition);
       }

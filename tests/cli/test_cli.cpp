@@ -244,6 +244,19 @@ TEST(Cli, RunWithThePphPlanner) {
       << "a planner needs a learned policy";
 }
 
+// Without --transition the loop takes an image after every action and the planner's T is the prediction
+// config's (it once came out as an empty file name).
+TEST(Cli, RunWithThePlannerAndNoPredictionUsesTheConfigsTransitionModel) {
+  const std::string models = PICKAHEAD_MODELS_DIR;
+  const Result r = run("run --policy single --model " + models + "/manipulation.pt --prediction-config " + models +
+                       "/prediction.json --planner fewest-actions --depth 1 --branching 2 --objects blocks --count 6 "
+                       "--duration 15 --seed 3 --no-sensor-model --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(last_line(r.output));
+  EXPECT_GT(j["planner"]["plans"].get<int>(), 0);
+  EXPECT_EQ(j["blind_grasps"], 0) << "no prediction between images";
+}
+
 TEST(Cli, RunWithABaselinePredictorNeedsAHorizon) {
   const std::string base = std::string("run --policy single --model ") + PICKAHEAD_MODELS_DIR +
                            "/manipulation.pt --objects blocks --count 6 --duration 30 --seed 4 --no-sensor-model ";

@@ -41,6 +41,8 @@ struct PredictionConfig {
 // The config in a JSON file, `transition` resolved against the file's folder. Throws ConfigError naming
 // the field.
 PredictionConfig read_prediction_config(const std::string& path);
+// The same when the file exists, else the defaults (the commands' --prediction-config is optional).
+PredictionConfig read_prediction_config_if_present(const std::string& path);
 
 // The loop's predictor for `config` (T loaded from its file, or a baseline), with T's samples seeded by
 // config.seed ^ run_seed. Throws ConfigError for a baseline without a horizon (it would never look again

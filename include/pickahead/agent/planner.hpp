@@ -201,7 +201,6 @@ class Planner {
   const PlannerConfig& config() const { return config_; }
   PlannerConfig& config() { return config_; }
   ActionProposer& proposer() { return proposer_; }
-  PlanningModel& model() { return model_; }
   // The tree from `root` (breadth first, header comment); rng draws the actions beyond the best.
   Plan plan(const Observation& root, std::mt19937_64& rng);
 

@@ -95,8 +95,8 @@ int grasp_type_label(Primitive primitive, const Outcome& outcome, const TypeLabe
   constexpr double success_reward = 0.5;  // grasp rewards are 0 or 1; anything from 0.5 counts as held
   if (is_shift(primitive)) return -1;
   if (outcome.reward < success_reward) return static_cast<int>(GraspType::fail);
-  const bool several = outcome.final_opening_m > rule.two_or_more_opening_m ||
-                       (rule.use_ground_truth_count && outcome.objects_moved_to_other_bin >= 2);
+  const bool several = rule.source == TypeLabelSource::object_count ? outcome.objects_moved_to_other_bin >= 2
+                                                                     : outcome.final_opening_m > rule.two_or_more_opening_m;
   return static_cast<int>(several ? GraspType::two_or_more : GraspType::one_object);
 }
 

@@ -62,6 +62,7 @@ SimConfig SimConfig::from_json(const nlohmann::json& json) {
     r.read("descend_speed_m_per_s", p.descend_speed_m_per_s, 0.01, 5.0);
     r.read("lift_speed_m_per_s", p.lift_speed_m_per_s, 0.01, 5.0);
     r.read("carry_speed_m_per_s", p.carry_speed_m_per_s, 0.01, 5.0);
+    r.read("held_acceleration_m_per_s2", p.held_acceleration_m_per_s2, 0.1, 200.0);
     r.read("shift_speed_m_per_s", p.shift_speed_m_per_s, 0.01, 5.0);
     r.read("approach_clearance_m", p.approach_clearance_m, 0.0, 0.2);
     r.read("lift_height_m", p.lift_height_m, 0.05, 0.5);

@@ -22,6 +22,9 @@ constexpr double park_x_m = 0.0, park_y_m = 0.6, park_z_m = 0.3;  // out of ever
 constexpr double finger_squeeze_m = -0.005;  // commanded past closed so the fingers keep squeezing
 constexpr double finger_rest_speed_m_per_s = 0.01;  // a closing finger slower than this has stopped
 constexpr double resting_check_s = 0.04;  // after the lift: objects slow at both ends of this pause sleep
+constexpr int max_wake_rounds = 6;           // rounds of waking sleepers next to moved objects, per action
+constexpr double moved_object_m = 0.001;     // an object that moved more than this during an action...
+constexpr double wake_gap_m = 0.005;         // ...wakes the sleepers whose bounding spheres come this close
 constexpr int settle_check_steps = 10;    // settle() looks at the objects' speeds this often
 
 double yaw_of_quat(const double* q) {
@@ -189,18 +192,20 @@ void SimRobot::set_object_velocity(std::size_t index, const std::array<double, 6
 bool SimRobot::settle() {
   auto& w = *world_;
   Stepper stepper(w, config_.physics, statistics_.physics_steps);
-  std::vector<char> slow_before(w.objects.size(), 0);
+  std::vector<int> slow_checks(w.objects.size(), 0);
   const int max_steps = static_cast<int>(config_.physics.settle_max_s / w.model->opt.timestep);
+  // Slow at every check over resting_check_s: at rest, not at the top of a bounce nor beginning to tip
+  // over (two checks 0.02 s apart froze rods of novel piles that were still tipping).
+  const int checks_at_rest =
+      1 + static_cast<int>(std::ceil(resting_check_s / (settle_check_steps * w.model->opt.timestep) - 1e-9));
   w.save();
   try {
     for (int s = 0; s < max_steps; s += settle_check_steps) {
-      // Objects slow at two checks in a row are at rest (not at the top of a bounce): they sleep.
       double fastest = 0.0;
       for (std::size_t i = 0; i < w.objects.size(); ++i) {
         const double speed = w.object_speed(i);
-        const bool slow = speed < config_.physics.settle_speed_m_per_s;
-        if (slow && slow_before[i]) w.set_asleep(i, true);
-        slow_before[i] = slow;
+        slow_checks[i] = speed < config_.physics.settle_speed_m_per_s ? slow_checks[i] + 1 : 0;
+        if (slow_checks[i] >= checks_at_rest) w.set_asleep(i, true);
         if (!w.is_asleep(i)) fastest = std::max(fastest, speed);
       }
       if (fastest < config_.physics.settle_speed_m_per_s && s > 0) return true;
@@ -311,6 +316,9 @@ void SimRobot::drop_objects(int bin_index, ObjectSet set, int count) {
   }
   mj_forward(w.model, w.data);
   settle();
+  // Once more with everything awake: in a falling pile some objects come to rest on others that are
+  // still sliding, and would stay frozen where those left them.
+  w.wake_all();
   settle();
   for (int round = 0; round < 3 && reset_lost_objects(bin_index) > 0; ++round) settle();
   for (std::size_t i = 0; i < objects.size(); ++i) {
@@ -521,6 +529,7 @@ Outcome SimRobot::execute(const Action& action) {
     w.sleep_far_from(centers, config_.physics.awake_radius_m, config_.physics.settle_speed_m_per_s);
   }
   const int lost_before = statistics_.objects_lost;
+  const std::vector<double> start_positions = w.object_positions();
   std::vector<char> carried;  // objects in the acting bin when a held grasp set off for the other one
   try {
     outcome = is_grasp(action.primitive) ? execute_grasp(action, carried) : execute_shift(action);
@@ -549,7 +558,16 @@ Outcome SimRobot::execute(const Action& action) {
   reset_lost_objects(action.bin);
   // Picks count objects at rest, so the settle that the next image needs happens here; take_image does
   // not repeat it (the physics is the same as settling there). It costs no robot time.
-  const bool settled = settle();
+  bool settled = settle();
+  // Sleepers next to what the action moved may have been frozen leaning on it or while tipping over:
+  // wake them and settle again, until nothing next to a sleeper moved in the last settle.
+  std::vector<double> reference = start_positions;
+  for (int round = 0; settled && round < max_wake_rounds; ++round) {
+    if (w.wake_sleepers_near_moved(reference, moved_object_m, wake_gap_m) == 0) break;
+    reference = w.object_positions();
+    settled = settle();
+    ++statistics_.wake_rounds;
+  }
   settled_by_last_action_ = true;
   if (!outcome.physics_reset && settled && !carried.empty()) {
     const int target_bin = (action.bin + 1) % bin_count();
@@ -594,7 +612,7 @@ Outcome SimRobot::execute_grasp(const Action& action, std::vector<char>& carried
 
   // Lift; the opening is read once the arm has come to rest above the bin, as on the real robot.
   const double up[3] = {pose.x, pose.y, physics.lift_height_m};
-  stepper.move(xyz_act, xyz_qpos, up, 3, physics.lift_speed_m_per_s, 0.004);
+  stepper.move_smoothly(xyz_act, xyz_qpos, up, 3, physics.lift_speed_m_per_s, physics.held_acceleration_m_per_s2, 0.004);
   stepper.run(0.01);
   stepper.sleep_resting_objects_in(resting_check_s);
 
@@ -613,8 +631,9 @@ Outcome SimRobot::execute_grasp(const Action& action, std::vector<char>& carried
   const auto drop = drop_point(from, to, pose.x, pose.y);
   const double carry[3] = {drop[0], drop[1], physics.lift_height_m};
   // Release once the arm is within 2 mm of the drop point: an object let go at speed flies out of the bin.
-  // (The arm may still be moving then: in one test a cube left the fingers at 0.5 m/s.)
-  stepper.move(xyz_act, xyz_qpos, carry, 3, physics.carry_speed_m_per_s, 0.002, 0.1);
+  // The carry is jerk-limited, as a real arm's motion is: it arrives at rest.
+  stepper.move_smoothly(xyz_act, xyz_qpos, carry, 3, physics.carry_speed_m_per_s, physics.held_acceleration_m_per_s2,
+                        0.002, 0.1);
   for (int k = 0; k < 2; ++k) w.data->ctrl[w.act_finger[k]] = GripperGeometry::max_opening_m / 2;
   stepper.run(0.02);
   return outcome;

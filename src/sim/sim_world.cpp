@@ -179,6 +179,30 @@ void SimRobot::World::wake_all() {
   for (std::size_t i = 0; i < objects.size(); ++i) set_asleep(i, false);
 }
 
+int SimRobot::World::wake_sleepers_near_moved(const std::vector<double>& start_positions, double moved_m,
+                                              double gap_m) {
+  const std::vector<double> now = object_positions();
+  const auto distance = [](const double* a, const double* b) { return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]); };
+  std::vector<std::size_t> moved;
+  for (std::size_t j = 0; j < objects.size(); ++j) {
+    if (distance(now.data() + 3 * j, start_positions.data() + 3 * j) > moved_m) moved.push_back(j);
+  }
+  int woken = 0;
+  for (std::size_t i = 0; i < objects.size(); ++i) {
+    if (!is_asleep(i)) continue;
+    for (const std::size_t j : moved) {
+      const double reach = objects[i].bounding_radius_m + objects[j].bounding_radius_m + gap_m;
+      const double* p = now.data() + 3 * i;
+      if (distance(p, now.data() + 3 * j) < reach || distance(p, start_positions.data() + 3 * j) < reach) {
+        set_asleep(i, false);
+        ++woken;
+        break;
+      }
+    }
+  }
+  return woken;
+}
+
 double SimRobot::World::object_speed(std::size_t i) const {
   const double* v = data->qvel + object_dof[i];
   // Rotation counts by the speed of a point 2 cm from the centre.
@@ -339,6 +363,14 @@ void Stepper::sleep_resting_objects_in(double seconds) {
   sleep_countdown_ = std::max(1, static_cast<int>(std::lround(seconds / m_->opt.timestep)));
 }
 
+namespace {
+double linear(double t) { return t; }
+// Minimum jerk: s = 10 t^3 - 15 t^4 + 6 t^5; peak ds/dt 15/8, peak d2s/dt2 10 / sqrt(3).
+double minimum_jerk(double t) { return t * t * t * (10.0 + t * (-15.0 + 6.0 * t)); }
+constexpr double minimum_jerk_peak_speed = 1.875;
+constexpr double minimum_jerk_peak_acceleration = 5.7735026918962576;
+}  // namespace
+
 void Stepper::move(const int* act, const int* qpos, const double* goal, int n, double speed, double tolerance,
                    double max_wait_s) {
   double start[4], distance = 0.0;
@@ -346,9 +378,27 @@ void Stepper::move(const int* act, const int* qpos, const double* goal, int n, d
     start[k] = d_->ctrl[act[k]];
     distance = std::max(distance, std::abs(goal[k] - start[k]));
   }
-  const int ramp = static_cast<int>(std::ceil(distance / speed / m_->opt.timestep));
-  for (int s = 1; s <= ramp; ++s) {
-    const double t = static_cast<double>(s) / ramp;
+  follow(act, qpos, start, goal, n, distance / speed, linear, tolerance, max_wait_s);
+}
+
+void Stepper::move_smoothly(const int* act, const int* qpos, const double* goal, int n, double speed,
+                            double acceleration, double tolerance, double max_wait_s) {
+  double start[4], squared = 0.0;
+  for (int k = 0; k < n; ++k) {
+    start[k] = d_->ctrl[act[k]];
+    squared += (goal[k] - start[k]) * (goal[k] - start[k]);
+  }
+  const double distance = std::sqrt(squared);  // along the straight line, so both limits hold in space
+  const double duration_s = std::max(minimum_jerk_peak_speed * distance / speed,
+                                     std::sqrt(minimum_jerk_peak_acceleration * distance / acceleration));
+  follow(act, qpos, start, goal, n, duration_s, minimum_jerk, tolerance, max_wait_s);
+}
+
+void Stepper::follow(const int* act, const int* qpos, const double* start, const double* goal, int n,
+                     double duration_s, double (*profile)(double), double tolerance, double max_wait_s) {
+  const int steps = static_cast<int>(std::ceil(duration_s / m_->opt.timestep));
+  for (int s = 1; s <= steps; ++s) {
+    const double t = profile(static_cast<double>(s) / steps);
     for (int k = 0; k < n; ++k) d_->ctrl[act[k]] = start[k] + t * (goal[k] - start[k]);
     once();
   }

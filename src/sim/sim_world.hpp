@@ -84,6 +84,11 @@ struct SimRobot::World {
   std::vector<char> sleep_flags() const;  // is_asleep of every object
   void set_asleep(std::size_t i, bool sleep);
   void wake_all();
+  // Wakes the sleepers whose bounding sphere comes within `gap_m` of that of an object that has moved
+  // more than `moved_m` since `start_positions` (object_positions() then), at its old or its new place:
+  // an object frozen while it leant on one that the action took away or pushed, or while it began to tip
+  // over, must fall now. Returns how many woke.
+  int wake_sleepers_near_moved(const std::vector<double>& start_positions, double moved_m, double gap_m);
   double object_speed(std::size_t i) const;
   // Puts to sleep the objects at rest farther than `radius` from every point in `centers` (x, y pairs).
   void sleep_far_from(const std::vector<std::array<double, 2>>& centers, double radius, double rest_speed);
@@ -139,8 +144,16 @@ class Stepper {
   // (a gripper blocked by an object never gets there).
   void move(const int* act, const int* qpos, const double* goal, int n, double speed, double tolerance = 0.002,
             double max_wait_s = 0.04);
+  // The same along a minimum-jerk (quintic) profile: zero velocity and acceleration at both ends, peak
+  // speed at most `speed` and peak acceleration at most `acceleration` (m/s^2).
+  void move_smoothly(const int* act, const int* qpos, const double* goal, int n, double speed, double acceleration,
+                     double tolerance = 0.002, double max_wait_s = 0.04);
 
  private:
+  // Steps through s(t) in [0, 1] over `duration_s` from `start` to `goal`, then waits as move() does.
+  void follow(const int* act, const int* qpos, const double* start, const double* goal, int n, double duration_s,
+              double (*profile)(double), double tolerance, double max_wait_s);
+
   SimRobot::World& w_;
   const mjModel* m_;
   mjData* d_;

@@ -65,9 +65,20 @@ TEST(ManipulationConfig, DefaultsAreTheDesignNumbers) {
   EXPECT_EQ(grasp_type_label(Primitive::grasp_050, outcome), 0);
   outcome.reward = 1.0;
   outcome.final_opening_m = 0.024;
+  outcome.objects_moved_to_other_bin = 1;
   EXPECT_EQ(grasp_type_label(Primitive::grasp_050, outcome), 1);
+  // One cube held across its diagonal (3.54 cm) is one object, by count and by the paper's 4 cm.
+  const TypeLabelRule by_opening{TypeLabelSource::opening};
+  outcome.final_opening_m = 0.0354;
+  EXPECT_EQ(grasp_type_label(Primitive::grasp_050, outcome), 1);
+  EXPECT_EQ(grasp_type_label(Primitive::grasp_050, outcome, by_opening), 1);
   outcome.final_opening_m = 0.05;
+  EXPECT_EQ(grasp_type_label(Primitive::grasp_050, outcome), 1) << "the count decides, not the opening";
+  EXPECT_EQ(grasp_type_label(Primitive::grasp_050, outcome, by_opening), 2);
+  outcome.objects_moved_to_other_bin = 2;
+  outcome.final_opening_m = 0.03;  // two thin objects
   EXPECT_EQ(grasp_type_label(Primitive::grasp_050, outcome), 2);
+  EXPECT_EQ(grasp_type_label(Primitive::grasp_050, outcome, by_opening), 1);
 }
 
 TEST(ManipulationModel, ShapesAndFullyConvolutionalEquivalence) {

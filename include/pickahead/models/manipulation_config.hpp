@@ -91,12 +91,14 @@ float normalized_depth(float depth_m, double depth_min_m, double depth_max_m);
 void normalize_depths(std::vector<float>& depths, const ManipulationModelConfig& config);
 
 // Type label of an executed action for the type head: -1 for shifts (no label: they grasp nothing),
-// 0 when the grasp failed (reward < 0.5), 2 when the final opening exceeds `two_or_more_opening_m`
-// (two 2.5 cm cubes side by side keep the jaws above 3.5 cm; docs/architecture.md) or, if
-// `use_ground_truth_count`, when the simulation moved two or more objects; else 1.
+// 0 when the grasp failed (reward < 0.5), 2 when it took two or more objects, else 1. "Two or more" is
+// by default the count that the simulation knows (objects that came to rest in the other bin); a robot
+// without that count uses the paper's rule, a final opening above 4 cm. (The old rule, above 3.5 cm,
+// also labelled one 2.5 cm cube held across its diagonal, 3.54 cm, as two.)
+enum class TypeLabelSource { object_count, opening };
 struct TypeLabelRule {
-  double two_or_more_opening_m = 0.035;
-  bool use_ground_truth_count = false;
+  TypeLabelSource source = TypeLabelSource::object_count;
+  double two_or_more_opening_m = 0.04;  // with TypeLabelSource::opening
 };
 int grasp_type_label(Primitive primitive, const Outcome& outcome, const TypeLabelRule& rule = {});
 

@@ -290,6 +290,7 @@ void LearnedPolicyConfig::read(ConfigReader& reader) {
   reader.read("remembered_failures", remembered_failures, 0, max_remembered_failures);
   reader.read("grasp_neighbourhood_cells", grasp_neighbourhood_cells, 0, max_neighbourhood_cells);
   reader.read_named("grasp_neighbourhood_statistic", grasp_neighbourhood_statistic, neighbourhood_statistic_from_string);
+  reader.read("only_grasp_primitive", only_grasp_primitive, -1, grasp_primitive_count - 1);
   reader.read("lcb_alpha", lcb_alpha, 0.0, max_lcb_alpha);
   reader.read("lcb_initial_candidates", lcb_initial_candidates, 1, max_top_n);
   reader.read_object("maps", [&](ConfigReader& r) { maps.read(r); });
@@ -331,11 +332,14 @@ std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const Ort
     c.tie = reward;
     return true;
   };
-  const auto grasps = collect(maps, validator, 0, grasp_primitive_count, grasp_score);
+  const bool one_primitive = config.only_grasp_primitive >= 0;
+  const int grasp_begin = one_primitive ? config.only_grasp_primitive : 0;
+  const int grasp_end = one_primitive ? config.only_grasp_primitive + 1 : grasp_primitive_count;
+  const auto grasps = collect(maps, validator, grasp_begin, grasp_end, grasp_score);
   const auto best_grasps =
       best_valid(grasps, maps, validator, config.objective == GraspObjective::single ? wanted : 1, uncertainty);
   std::vector<Found> best_shifts;
-  if (config.shifts) {
+  if (config.shifts && !one_primitive) {
     best_shifts = best_valid(collect(maps, validator, grasp_primitive_count, primitive_count, single_score), maps,
                              validator, wanted, uncertainty);
   }
@@ -367,7 +371,7 @@ std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const Ort
     };
     // With an uncertainty a grasp counts as succeeding when its lower bound reaches the threshold.
     const auto succeeds = [&](const Found& f) { return f.reward_lower_bound >= config.multiple_min_grasp_reward; };
-    ranked = best_valid(collect(maps, validator, 0, grasp_primitive_count, multiple_score), maps, validator, wanted,
+    ranked = best_valid(collect(maps, validator, grasp_begin, grasp_end, multiple_score), maps, validator, wanted,
                         uncertainty, uncertainty ? std::function<bool(const Found&)>(succeeds) : nullptr);
     if (ranked.empty()) ranked = best_valid(grasps, maps, validator, wanted, uncertainty);
   } else {

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "command.hpp"
 #include "options.hpp"
@@ -15,6 +17,8 @@ namespace {
 
 struct CollectOptions {
   SceneOptions scene;
+  std::vector<std::string> also_objects;  // scenes that alternate with --objects, episode by episode
+  std::vector<int> also_counts;
   CollectConfig config;
   bool inline_training = false;
   std::string model_config;
@@ -26,13 +30,26 @@ int collect_command(const CollectOptions& o) {
   config.object_set = o.scene.objects;
   config.object_count = o.scene.count;
   config.seed = o.scene.seed;
+  if (o.also_objects.size() != o.also_counts.size()) {
+    throw CLI::ValidationError("--also-count", "give one count per --also-objects set (" +
+                               std::to_string(o.also_objects.size()) + " sets, " + std::to_string(o.also_counts.size()) +
+                               " counts)");
+  }
+  std::vector<RobotFactory> robots = {o.scene.robot_factory()};
+  for (std::size_t k = 0; k < o.also_objects.size(); ++k) {
+    config.alternate_scenes.push_back({o.also_objects[k], o.also_counts[k]});
+    SceneOptions scene = o.scene;
+    scene.objects = o.also_objects[k];
+    scene.count = o.also_counts[k];
+    robots.push_back(scene.robot_factory());
+  }
   config.background_training = !o.inline_training;
   if (!o.model_config.empty()) config.model = ManipulationModelConfig::from_json(read_json_file(o.model_config));
   std::fprintf(stderr, "collecting into %s: %d actions (%d random, epsilon 0 at %d), retraining every %d (%s)\n",
                config.db_path.c_str(), config.actions, config.scaled_random_actions(), config.scaled_epsilon_zero_at(),
                config.retrain_every, config.background_training ? "beside the collection" : "inline");
   const bool tty = stderr_is_terminal();
-  const CollectSummary summary = collect(o.scene.robot_factory(), config, [&](const CollectProgress& p) {
+  const CollectSummary summary = collect(robots, config, [&](const CollectProgress& p) {
     if (!p.event.empty()) std::fprintf(stderr, "%s[%lld] %s\n", tty ? "\r\033[K" : "", static_cast<long long>(p.actions), p.event.c_str());
     if (tty || p.actions % 100 == 0 || p.actions == p.target) {
       std::fprintf(stderr, "%s%s %lld/%lld actions  %.1f actions/s  ETA %s  grasp rate (last 200) %.1f %%  eps %.2f%s",
@@ -62,6 +79,15 @@ void add_collect_command(CLI::App& app, Commands& commands) {
   c.training.max_epochs = 8;  // periodic retraining warm-starts: fewer epochs suffice
   auto* cmd = app.add_subcommand("collect", "self-supervised data collection with periodic retraining of M");
   options->scene.add_to(*cmd, "mixed", 25);
+  cmd->add_option("--also-objects", options->also_objects,
+                  "object sets whose scenes alternate with --objects, episode by episode (e.g. blocks)")
+      ->check(CLI::IsMember(std::vector<std::string>{"blocks", "mixed", "novel"}));
+  cmd->add_option("--also-count", options->also_counts, "objects per --also-objects scene, one per set")
+      ->check(CLI::Range(1, 500));
+  cmd->add_option("--primitive-epsilon", c.primitive_epsilon,
+                  "share of non-random actions that are the best grasp of a uniformly drawn grasp primitive")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->add_option("--actions", c.actions, "actions in the dataset when done")->check(CLI::Range(1, 10000000))->capture_default_str();
   cmd->add_option("--db", c.db_path, "SQLite dataset (created, or resumed)")->required();
   cmd->add_option("--model-out", c.model_path, "checkpoint of M (default: DB.model.pt)");

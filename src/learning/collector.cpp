@@ -40,9 +40,20 @@ double CollectConfig::epsilon_at(std::int64_t i) const {
   return 1.0 - static_cast<double>(i - random) / static_cast<double>(zero - random);
 }
 
+CollectScene CollectConfig::scene_of_episode(std::uint64_t episode) const {
+  const std::uint64_t k = episode % (alternate_scenes.size() + 1);
+  return k == 0 ? CollectScene{object_set, object_count} : alternate_scenes[k - 1];
+}
+
 nlohmann::json CollectConfig::to_json(const nlohmann::json& robot) const {
+  nlohmann::json alternates = nlohmann::json::array();
+  for (const auto& scene : alternate_scenes) {
+    alternates.push_back({{"object_set", scene.object_set}, {"object_count", scene.object_count}});
+  }
   return {{"object_set", object_set},
           {"object_count", object_count},
+          {"alternate_scenes", alternates},
+          {"primitive_epsilon", primitive_epsilon},
           {"actions", actions},
           {"random_actions", scaled_random_actions()},
           {"epsilon_zero_at", scaled_epsilon_zero_at()},
@@ -215,12 +226,28 @@ class ExploringPolicy final : public Policy {
   std::optional<Choice> decide(const Observation& observation, std::mt19937_64& rng) override {
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     last_was_random_ = unit(rng) < epsilon();
+    last_explored_primitive_ = false;
     if (last_was_random_) {
       return Choice{random_action(observation.image, observation.bin_geometry, observation.bin,
                                   config_.random_shift_probability, rng),
                     std::nullopt, std::nullopt};
     }
     const AddElapsed timer(policy_s_);
+    // Drawn only when exploring is on, so that a collection without it draws as before.
+    if (config_.primitive_epsilon > 0.0 && unit(rng) < config_.primitive_epsilon) {
+      std::uniform_int_distribution<int> primitive(0, grasp_primitive_count - 1);
+      const LearnedPolicyConfig greedy_config = greedy_.config();
+      LearnedPolicyConfig& explore = greedy_.config();
+      explore.only_grasp_primitive = primitive(rng);
+      explore.shift_below_grasp_reward = 0.0;  // try the primitive, whatever M thinks of it
+      explore.empty_below_reward = 0.0;
+      std::optional<Choice> choice = greedy_.decide(observation, rng);
+      greedy_.config() = greedy_config;
+      if (choice) {
+        last_explored_primitive_ = true;
+        return choice;
+      }
+    }
     return greedy_.decide(observation, rng);
   }
   // Random actions too: a failed grasp is not repeated by the greedy one (learned_policy.hpp).
@@ -229,6 +256,7 @@ class ExploringPolicy final : public Policy {
 
   double epsilon() const { return config_.epsilon_at(actions_); }
   bool last_was_random() const { return last_was_random_; }
+  bool last_explored_primitive() const { return last_explored_primitive_; }
 
  private:
   LearnedPolicy& greedy_;
@@ -236,13 +264,24 @@ class ExploringPolicy final : public Policy {
   const std::int64_t& actions_;
   double& policy_s_;
   bool last_was_random_ = false;
+  bool last_explored_primitive_ = false;
 };
 
 }  // namespace
 
-CollectSummary collect(const RobotFactory& robots, const CollectConfig& input,
+CollectSummary collect(const RobotFactory& robots, const CollectConfig& config,
+                       const std::function<void(const CollectProgress&)>& on_progress) {
+  return collect(std::vector<RobotFactory>{robots}, config, on_progress);
+}
+
+CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const CollectConfig& input,
                        const std::function<void(const CollectProgress&)>& on_progress) {
   CollectConfig config = input;
+  if (scene_robots.size() != config.alternate_scenes.size() + 1) {
+    throw std::invalid_argument("collect: " + std::to_string(scene_robots.size()) + " robot factories for " +
+                                std::to_string(config.alternate_scenes.size() + 1) + " scenes");
+  }
+  const RobotFactory& robots = scene_robots.front();
   if (config.db_path.empty()) throw std::invalid_argument("collect: no database path");
   if (config.model_path.empty()) config.model_path = config.db_path + ".model.pt";
   const auto start = std::chrono::steady_clock::now();
@@ -252,9 +291,10 @@ CollectSummary collect(const RobotFactory& robots, const CollectConfig& input,
   if (stored.is_null() || stored.empty()) {
     dataset.set_collection_config(config.to_json(robots.description));
   } else if (stored.value("object_set", config.object_set) != config.object_set ||
-             stored.value("seed", config.seed) != config.seed) {
+             stored.value("seed", config.seed) != config.seed ||
+             stored.value("alternate_scenes", nlohmann::json::array()) != config.to_json()["alternate_scenes"]) {
     throw std::invalid_argument("collect: " + config.db_path + " was collected with " + stored.dump() +
-                                "; resume it with the same --objects and --seed, or use another --db");
+                                "; resume it with the same --objects, --also-objects and --seed, or use another --db");
   }
 
   CollectSummary summary;
@@ -355,7 +395,7 @@ CollectSummary collect(const RobotFactory& robots, const CollectConfig& input,
     record.estimated_reward = step.choice.estimated_reward;
     record.estimated_sigma = step.choice.estimated_sigma;
     record.cumulative_robot_time_s = robot->robot_time_s();
-    record.policy = policy.last_was_random() ? "random" : "greedy";
+    record.policy = policy.last_was_random() ? "random" : policy.last_explored_primitive() ? "primitive" : "greedy";
     record.epsilon = policy.epsilon();
     {
       const AddElapsed timer(summary.timing.dataset_s);
@@ -402,11 +442,12 @@ CollectSummary collect(const RobotFactory& robots, const CollectConfig& input,
     std::unique_ptr<Robot> scene;
     {
       const AddElapsed timer(summary.timing.robot_s);
-      scene = robots.make(seed);
+      scene = scene_robots[episode_counter % scene_robots.size()].make(seed);
     }
     robot = scene.get();
     std::mt19937_64 rng(seed ^ 0x5851f42d4c957f2dULL);
-    episode = dataset.begin_episode({config.object_set, config.object_count, seed, "epsilon_greedy"});
+    const CollectScene kind = config.scene_of_episode(episode_counter);
+    episode = dataset.begin_episode({kind.object_set, kind.object_count, seed, "epsilon_greedy"});
     ++episode_counter;
     before_id = 0;
     settings.max_actions = static_cast<int>(std::min<std::int64_t>(config.episode_actions, config.actions - n));

@@ -204,6 +204,44 @@ TEST(Collect, TinyCollectionLeavesAConsistentDatasetAndCheckpoint) {
   std::filesystem::remove_all(dir);
 }
 
+// Episodes alternate between the primary scene and the alternate ones, and every decision that is not
+// random tries a drawn grasp primitive when primitive_epsilon is 1: all four openings appear.
+TEST(Collect, AlternatesScenesAndExploresEveryGraspPrimitive) {
+  const auto dir = fresh_dir("alternate");
+  CollectConfig config = tiny_collection(dir, 24);
+  config.random_actions = 0;
+  config.epsilon_zero_at = 0;
+  config.episode_actions = 6;
+  config.primitive_epsilon = 1.0;
+  config.alternate_scenes = {{"mixed", 5}};
+  sim::SimConfig mixed;
+  mixed.scene.object_set = "mixed";
+  mixed.scene.object_count = 5;
+  mixed.camera.sensor_model = false;
+  const std::vector<RobotFactory> robots = {tiny_scenes(), sim::sim_robot_factory(mixed)};
+  EXPECT_THROW(collect(std::vector<RobotFactory>{tiny_scenes()}, config), std::invalid_argument);
+  collect(robots, config);
+  const Dataset dataset = Dataset::open(config.db_path, OpenMode::read_only);
+  const auto episodes = dataset.episodes();
+  ASSERT_GE(episodes.size(), 4u);
+  for (std::size_t k = 0; k < episodes.size(); ++k) {
+    EXPECT_EQ(episodes[k].info.object_set, k % 2 == 0 ? "blocks" : "mixed") << "episode " << k;
+    EXPECT_EQ(episodes[k].info.object_count, k % 2 == 0 ? 6 : 5) << "episode " << k;
+  }
+  std::vector<int> tried(grasp_primitive_count, 0);
+  for (const ActionRecord& a : dataset.actions()) {
+    EXPECT_EQ(a.policy, "primitive");
+    ASSERT_TRUE(is_grasp(a.action.primitive));
+    ++tried[static_cast<std::size_t>(a.action.primitive)];
+  }
+  for (int p = 0; p < grasp_primitive_count; ++p) EXPECT_GT(tried[static_cast<std::size_t>(p)], 0) << "primitive " << p;
+  // A resume must use the same scenes.
+  CollectConfig other = config;
+  other.alternate_scenes = {{"novel", 5}};
+  EXPECT_THROW(collect(robots, other), std::invalid_argument);
+  std::filesystem::remove_all(dir);
+}
+
 // The retraining at 8 actions runs beside the collection and is swapped in at 16; the last one (at 20)
 // runs in the foreground, so the final checkpoint has seen everything.
 TEST(Collect, BackgroundRetrainingIsSwappedInOneIntervalLater) {

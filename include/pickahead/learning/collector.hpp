@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -26,6 +27,12 @@
 #include "pickahead/robot/robot.hpp"
 
 namespace pickahead {
+
+// A scene kind of a collection: which objects, how many.
+struct CollectScene {
+  std::string object_set;
+  int object_count = 0;
+};
 
 struct CollectConfig {
   std::string db_path;
@@ -39,7 +46,14 @@ struct CollectConfig {
   int retrain_every = 500;      // actions between retrainings of M
   bool background_training = true;  // retrain beside the collection (header comment), else in between
   int episode_actions = 300;    // a fresh scene (new objects) after this many actions
+  // Episodes cycle through the primary scene (object_set x object_count) and these: e.g. blocks beside
+  // mixed, so that multi-object grasps occur in the data.
+  std::vector<CollectScene> alternate_scenes;
   double random_shift_probability = 0.1;  // share of shifts among random actions (the paper: ~6 %)
+  // Exploration over the grasp primitives: with this probability a non-random action is the best grasp
+  // of one grasp primitive drawn uniformly (not thresholded into a shift or "empty"), so that every
+  // opening keeps being tried once the greedy policy prefers one of them everywhere.
+  double primitive_epsilon = 0.0;
   double shift_reward_radius_m = 0.065;   // shift reward: best grasp reward within a 0.13 m square
   std::uint64_t seed = 0;
   ManipulationModelConfig model;
@@ -50,6 +64,8 @@ struct CollectConfig {
   int scaled_random_actions() const;
   int scaled_epsilon_zero_at() const;
   double epsilon_at(std::int64_t action_index) const;  // 1 during the random phase
+  // The scene of episode k (0-based, counted over the dataset).
+  CollectScene scene_of_episode(std::uint64_t episode) const;
   // `robot`: the factory's description, stored with it.
   nlohmann::json to_json(const nlohmann::json& robot = {}) const;
 };
@@ -87,6 +103,9 @@ struct CollectSummary {
 // `robots` makes the robot of each scene; its scenes must hold `object_set` x `object_count` (the
 // dataset's episodes say so).
 CollectSummary collect(const RobotFactory& robots, const CollectConfig& config,
+                       const std::function<void(const CollectProgress&)>& on_progress = {});
+// With alternate scenes: `robots[0]` makes the primary scene, `robots[k]` alternate_scenes[k - 1].
+CollectSummary collect(const std::vector<RobotFactory>& robots, const CollectConfig& config,
                        const std::function<void(const CollectProgress&)>& on_progress = {});
 
 // Reward of a shift (docs/architecture.md): change of the best grasp reward of M within a square of side

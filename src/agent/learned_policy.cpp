@@ -296,9 +296,11 @@ void LearnedPolicyConfig::read(ConfigReader& reader) {
   reader.read_object("maps", [&](ConfigReader& r) { maps.read(r); });
 }
 
-double expected_objects(const RewardMaps& maps, int rotation, int v, int u) {
-  return maps.type_probability(rotation, GraspType::one_object, v, u) +
-         2.0 * maps.type_probability(rotation, GraspType::two_or_more, v, u);
+double expected_objects(double reward, const RewardMaps& maps, int rotation, int v, int u) {
+  const double one = maps.type_probability(rotation, GraspType::one_object, v, u);
+  const double several = maps.type_probability(rotation, GraspType::two_or_more, v, u);
+  const double share = one + several > 0.0 ? several / (one + several) : 0.0;
+  return reward * (1.0 + share);
 }
 
 bool repeats_failed_grasp(const Action& action, const std::vector<Action>& failed_grasps,
@@ -365,7 +367,7 @@ std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const Ort
   } else if (config.objective == GraspObjective::multiple) {
     const auto multiple_score = [&](int r, int, int v, int u, float reward, Candidate& c) {
       if (reward < config.multiple_min_grasp_reward) return false;
-      c.score = static_cast<float>(expected_objects(maps, r, v, u));
+      c.score = static_cast<float>(expected_objects(reward, maps, r, v, u));
       c.tie = reward;
       return true;
     };

@@ -153,12 +153,12 @@ TEST(LearnedPolicies, MultipleMaximisesExpectedObjects) {
   HandMade h;
   const MapIndex sure_single = h.central(4, Primitive::grasp_050, 1, 1);
   h.reward(sure_single) = 0.95f;
-  h.set_types(4, sure_single.v, sure_single.u, 0.05f, 0.95f, 0.0f);  // E = 0.95
+  h.set_types(4, sure_single.v, sure_single.u, 0.05f, 0.95f, 0.0f);  // E = 0.95 (1 + 0)
   const MapIndex double_grasp = h.central(7, Primitive::grasp_086, -3, 2);
   h.reward(double_grasp) = 0.7f;
-  h.set_types(7, double_grasp.v, double_grasp.u, 0.1f, 0.2f, 0.7f);  // E = 1.6
+  h.set_types(7, double_grasp.v, double_grasp.u, 0.1f, 0.2f, 0.7f);  // E = 0.7 (1 + 0.7 / 0.9)
   const MapIndex unlikely = h.central(10, Primitive::grasp_070, 4, -4);
-  h.reward(unlikely) = 0.5f;  // not predicted to succeed: ignored despite E = 2
+  h.reward(unlikely) = 0.5f;  // not predicted to succeed: ignored despite E = 1
   h.set_types(10, unlikely.v, unlikely.u, 0.0f, 0.0f, 1.0f);
 
   LearnedPolicyConfig config;
@@ -170,9 +170,19 @@ TEST(LearnedPolicies, MultipleMaximisesExpectedObjects) {
   decision = h.choose(config);
   ASSERT_TRUE(decision.has_value());
   EXPECT_TRUE(same_index(decision->index, double_grasp));
-  EXPECT_NEAR(decision->score, 1.6, 1e-6);
+  const double expected = 0.7 * (1.0 + 0.7 / 0.9);
+  EXPECT_NEAR(decision->score, expected, 1e-6);
   EXPECT_NEAR(decision->estimated_reward, 0.7, 1e-6);
-  EXPECT_NEAR(expected_objects(h.maps, 7, double_grasp.v, double_grasp.u), 1.6, 1e-6);
+  EXPECT_NEAR(expected_objects(0.7, h.maps, 7, double_grasp.v, double_grasp.u), expected, 1e-6);
+  // The success probability is the primitive's reward, not the type head's (which has no primitive
+  // input): a surer grasp with an even share of several objects wins.
+  const MapIndex sure_share = h.central(1, Primitive::grasp_086, 2, -3);
+  h.reward(sure_share) = 0.95f;
+  h.set_types(1, sure_share.v, sure_share.u, 0.5f, 0.25f, 0.25f);  // E = 0.95 (1 + 0.5) = 1.425
+  decision = h.choose(config);
+  ASSERT_TRUE(decision.has_value());
+  EXPECT_TRUE(same_index(decision->index, sure_share));
+  EXPECT_NEAR(decision->score, 1.425, 1e-5);
 }
 
 TEST(LearnedPolicies, TopNAndEpsilonGreedy) {

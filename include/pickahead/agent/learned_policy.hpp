@@ -124,8 +124,11 @@ const RewardMaps& policy_maps(RewardMapCache& cache, const ManipulationModelHand
 std::optional<ActionUncertainty> exact_uncertainty(const ManipulationModelHandle& model, const RewardMaps& maps,
                                                    const Observation& observation, const LearnedPolicyConfig& config);
 
-// Expected number of objects of a grasp at a cell: p(one) + 2 p(two or more).
-double expected_objects(const RewardMaps& maps, int rotation, int v, int u);
+// Expected number of objects of a grasp with reward (success probability) `reward` at a cell:
+// reward x (1 + q), q = p(two or more) / (p(one) + p(two or more)), the type head's share of several
+// objects among successful grasps there. The type head has no primitive input, so the primitive enters
+// through its reward (before issue 13: p(one) + 2 p(two or more), the same for all four openings).
+double expected_objects(double reward, const RewardMaps& maps, int rotation, int v, int u);
 
 // The decision of the header comment on given maps; nothing when the bin looks empty (or no action is
 // valid). failed_grasps: grasps not to repeat (step 4). uncertainty: rank by lower confidence bounds

@@ -294,6 +294,13 @@ void LearnedPolicyConfig::read(ConfigReader& reader) {
   reader.read("lcb_alpha", lcb_alpha, 0.0, max_lcb_alpha);
   reader.read("lcb_initial_candidates", lcb_initial_candidates, 1, max_top_n);
   reader.read_object("maps", [&](ConfigReader& r) { maps.read(r); });
+  reader.read_object("height", [&](ConfigReader& r) {
+    constexpr double max_offset_m = 0.05;
+    r.read("grasp_below_center_m", height.grasp_below_center_m, -max_offset_m, max_offset_m);
+    r.read("grasp_above_jaw_m", height.grasp_above_jaw_m, -max_offset_m, max_offset_m);
+    r.read("shift_above_deepest_m", height.shift_above_deepest_m, -max_offset_m, max_offset_m);
+    r.read("min_height_m", height.min_height_m, 0.0, max_offset_m);
+  });
 }
 
 double expected_objects(double reward, const RewardMaps& maps, int rotation, int v, int u) {

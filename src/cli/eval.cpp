@@ -12,6 +12,7 @@
 #include "pickahead/experiments/failure_log.hpp"
 #include "pickahead/experiments/grasp_rate.hpp"
 #include "pickahead/experiments/transition_eval.hpp"
+#include "pickahead/experiments/type_calibration.hpp"
 #include "pickahead/image/png_io.hpp"
 #include "pickahead/learning/transition_pairs.hpp"
 
@@ -48,6 +49,40 @@ int eval_grasp_rate(const GraspRateOptions& o) {
     out["objects"] = o.scene.objects;
     out["count"] = o.scene.count;
     out["model"] = o.policy.spec.model_path;
+    std::cout << out.dump() << std::endl;
+  }
+  return 0;
+}
+
+struct TypeCalibrationOptions {
+  std::string db, model;
+  int bins = 10;
+  bool json = false;
+};
+
+int eval_type_calibration(const TypeCalibrationOptions& o) {
+  const ManipulationModelHandle model = ManipulationModelHandle::load(o.model);
+  const Dataset dataset = Dataset::open(o.db, OpenMode::read_only);
+  const TypeCalibration c = type_calibration(training_set_from_dataset(dataset, model.config()), model, o.bins);
+  std::printf("type head of %s on the successful grasps of %s (%d): predicted share of two or more %.3f, actual %.3f, "
+              "Brier score %.4f, expected calibration error %.3f\n",
+              o.model.c_str(), o.db.c_str(), c.successful_grasps, c.mean_predicted, c.actual_share, c.brier_score,
+              c.expected_calibration_error);
+  std::printf("%-12s %8s %14s %12s\n", "predicted q", "grasps", "mean predicted", "actual share");
+  for (const auto& b : c.bins) {
+    if (b.grasps == 0) continue;
+    std::printf("%.1f-%.1f      %8d %14.3f %12.3f\n", b.q_from, b.q_to, b.grasps, b.mean_predicted, b.actual_share);
+  }
+  std::printf("%-12s %8s %10s %12s\n", "primitive", "attempts", "success", "two or more");
+  for (int p = 0; p < grasp_primitive_count; ++p) {
+    const PrimitiveCounts& n = c.primitives[static_cast<std::size_t>(p)];
+    std::printf("%-12s %8d %9.1f%% %11.1f%%\n", std::string(to_string(static_cast<Primitive>(p))).c_str(), n.attempts,
+                n.attempts ? 100.0 * n.successes / n.attempts : 0.0, n.successes ? 100.0 * n.several / n.successes : 0.0);
+  }
+  if (o.json) {
+    nlohmann::json out = c.to_json();
+    out["db"] = o.db;
+    out["model"] = o.model;
     std::cout << out.dump() << std::endl;
   }
   return 0;
@@ -148,6 +183,16 @@ void add_eval_commands(CLI::App& app, Commands& commands) {
   gr_cmd->add_option("--failures", gr->failures, "write a picture of every failed grasp, a grid and a JSON list here");
   add_json_flag(*gr_cmd, gr->json);
   commands.push_back({gr_cmd, [gr](const Invocation&) { return eval_grasp_rate(*gr); }});
+
+  auto tc = std::make_shared<TypeCalibrationOptions>();
+  auto* tc_cmd = eval->add_subcommand("type-calibration",
+                                      "M's predicted share of two-or-more grasps against the actual one, per primitive too");
+  tc_cmd->add_option("--db", tc->db, "SQLite dataset (held out from M's training, for an honest figure)")
+      ->required()->check(CLI::ExistingFile);
+  tc_cmd->add_option("--model", tc->model, "manipulation model")->required()->check(CLI::ExistingFile);
+  tc_cmd->add_option("--bins", tc->bins, "bins of the predicted share")->check(CLI::Range(1, 100))->capture_default_str();
+  add_json_flag(*tc_cmd, tc->json);
+  commands.push_back({tc_cmd, [tc](const Invocation&) { return eval_type_calibration(*tc); }});
 
   auto t = std::make_shared<TransitionEvalOptions>();
   auto* t_cmd = eval->add_subcommand("transition", "transition models vs baselines on held-out pairs");

@@ -87,10 +87,10 @@ struct LearnedPolicyConfig {
   double lcb_alpha = 1.0;
   int lcb_initial_candidates = 16;  // sigma_a of this many candidates first, doubled as needed
   RewardMapConfig maps;
-  ActionHeightRule height;  // not read from JSON: the robot's rule
+  ActionHeightRule height;  // the robot's rule for z (action_height.hpp); JSON "height" with its fields
 
   // Fields: objective ("single" | "multiple"), selection ("greedy" | "top_n" | "epsilon_greedy"), the
-  // numbers above by name, and "maps" (RewardMapConfig).
+  // numbers above by name, "maps" (RewardMapConfig) and "height" (ActionHeightRule).
   void read(ConfigReader& reader);
 };
 

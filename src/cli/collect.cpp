@@ -22,6 +22,7 @@ struct CollectOptions {
   CollectConfig config;
   bool inline_training = false;
   std::string model_config;
+  std::string objective = "single";
   bool json = false;
 };
 
@@ -44,6 +45,7 @@ int collect_command(const CollectOptions& o) {
     robots.push_back(scene.robot_factory());
   }
   config.background_training = !o.inline_training;
+  config.policy.objective = grasp_objective_from_string(o.objective);
   if (!o.model_config.empty()) config.model = ManipulationModelConfig::from_json(read_json_file(o.model_config));
   std::fprintf(stderr, "collecting into %s: %d actions (%d random, epsilon 0 at %d), retraining every %d (%s)\n",
                config.db_path.c_str(), config.actions, config.scaled_random_actions(), config.scaled_epsilon_zero_at(),
@@ -112,6 +114,10 @@ void add_collect_command(CLI::App& app, Commands& commands) {
                 "retrain between actions (the robot waits) instead of beside the collection, one interval behind");
   cmd->add_option("--model-config", options->model_config, "JSON file with the architecture of M (widths)")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--objective", options->objective,
+                  "what the greedy part maximises: single (reward) or multiple (expected objects, for multi-object grasps)")
+      ->check(CLI::IsMember(std::vector<std::string>{"single", "multiple"}))
+      ->capture_default_str();
   cmd->add_option("--rotations", c.policy.maps.rotations, "rotations of the reward maps")
       ->check(field_range(RewardMapConfig::schema(), "rotations"))->capture_default_str();
   cmd->add_flag("--json", options->json, "print the summary as one JSON object on the last line");

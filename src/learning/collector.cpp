@@ -54,6 +54,7 @@ nlohmann::json CollectConfig::to_json(const nlohmann::json& robot) const {
           {"object_count", object_count},
           {"alternate_scenes", alternates},
           {"primitive_epsilon", primitive_epsilon},
+          {"objective", to_string(policy.objective)},
           {"actions", actions},
           {"random_actions", scaled_random_actions()},
           {"epsilon_zero_at", scaled_epsilon_zero_at()},

@@ -38,11 +38,15 @@ const std::function<double(double, double)> floor_only = [](double, double) { re
 TEST(ActionHeight, GraspOnFlatFloorIsTheJawClearance) {
   const OrthographicImage image = scene_image(floor_only);
   const ActionHeightRule rule;
-  // centre: 0.35 + 0.015 = 0.365; jaws: 0.35 - 0.008 = 0.342; depth = min = 0.342 -> 8 mm above the floor.
+  // centre: 0.35 + 0.015 = 0.365; jaws: 0.35 - 0 = 0.35; depth = min = 0.35 -> on the floor, clamped to
+  // the minimum height. The original's 8 mm clearance: 0.342 -> 8 mm above the floor.
+  ActionHeightRule original;
+  original.grasp_above_jaw_m = 0.008;
   for (int p = 0; p < grasp_primitive_count; ++p) {
     const double z = action_height(image, 0.0, 0.0, 0.3, primitive_from_index(p));
     EXPECT_NEAR(z, std::max(rule.min_height_m, rule.grasp_above_jaw_m), 1e-6) << p;
-    EXPECT_NEAR(z, 0.008, 1e-6);
+    EXPECT_NEAR(z, 0.002, 1e-6);
+    EXPECT_NEAR(action_height(image, 0.0, 0.0, 0.3, primitive_from_index(p), original), 0.008, 1e-6);
   }
 }
 
@@ -77,9 +81,9 @@ TEST(ActionHeight, GraspStaysAboveWhatIsUnderBothJaws) {
     return 0.0;
   };
   const OrthographicImage image = scene_image(scene);
-  // jaws: min depth 0.30 - 0.008 = 0.292 < centre 0.325 + 0.015 -> z = 0.35 - 0.292 = 0.058
-  EXPECT_NEAR(action_height(image, 0.0, 0.0, 0.0, Primitive::grasp_050), 0.058, 1e-6);
-  EXPECT_NEAR(action_height(image, 0.0, 0.0, pi, Primitive::grasp_050), 0.058, 1e-6);
+  // jaws: min depth 0.30 - 0 = 0.30 < centre 0.325 + 0.015 -> z = 0.35 - 0.30 = 0.05
+  EXPECT_NEAR(action_height(image, 0.0, 0.0, 0.0, Primitive::grasp_050), 0.05, 1e-6);
+  EXPECT_NEAR(action_height(image, 0.0, 0.0, pi, Primitive::grasp_050), 0.05, 1e-6);
   EXPECT_NEAR(action_height(image, 0.0, 0.0, pi / 2, Primitive::grasp_050), 0.01, 1e-6);
   // grasp_086's jaws (0.043 + 0.006 from the centre) are past the walls: the cube rule applies.
   EXPECT_NEAR(action_height(image, 0.0, 0.0, 0.0, Primitive::grasp_086), 0.01, 1e-6);
@@ -96,12 +100,12 @@ TEST(ActionHeight, GraspFollowsTheLowerJawPatch) {
   const OrthographicImage image = scene_image(scene);
   EXPECT_NEAR(action_height(image, 0.0, 0.0, 0.0, Primitive::grasp_050), 0.01, 1e-6);
   // A 2 cm step under both jaws and a thin 3 cm post under the centre: both jaws at 2 cm
-  // (depth 0.33 - 0.008 = 0.322), centre 0.32 + 0.015 = 0.335 -> the jaws decide: z = 0.028.
+  // (depth 0.33 - 0 = 0.33), centre 0.32 + 0.015 = 0.335 -> the jaws decide: z = 0.02.
   auto step = [](double x, double y) {
     if (std::abs(x) < 0.00525 && std::abs(y) < 0.02) return 0.03;
     return std::abs(x) > 0.02 ? 0.02 : 0.0;
   };
-  EXPECT_NEAR(action_height(scene_image(step), 0.0, 0.0, 0.0, Primitive::grasp_050), 0.028, 1e-6);
+  EXPECT_NEAR(action_height(scene_image(step), 0.0, 0.0, 0.0, Primitive::grasp_050), 0.02, 1e-6);
 }
 
 TEST(ActionHeight, ShiftIsSevenMillimetresAboveTheDeepestPoint) {
@@ -132,7 +136,7 @@ TEST(ActionHeight, WorksInAnImageOfAnOffsetCamera) {
   const double cx = -0.111, cy = 0.05;
   const OrthographicImage image = scene_image(block(cx + 0.0202, cy + 0.0302, 0.0125, 0.0125, 0.025), cx, 0.0);
   EXPECT_NEAR(action_height(image, cx + 0.0202, cy + 0.0302, 0.2, Primitive::grasp_050), 0.01, 1e-6);
-  EXPECT_NEAR(action_height(image, cx - 0.05, cy, 0.2, Primitive::grasp_050), 0.008, 1e-6);
+  EXPECT_NEAR(action_height(image, cx - 0.05, cy, 0.2, Primitive::grasp_050), 0.002, 1e-6);
 }
 
 TEST(ActionHeight, MissingPixelsAreIgnored) {
@@ -145,7 +149,7 @@ TEST(ActionHeight, MissingPixelsAreIgnored) {
   EXPECT_NEAR(action_height(image, -0.06, 0.0, 0.0, Primitive::shift_x), 0.007, 1e-6);
   // Nothing measured at all: treated as the table plane.
   OrthographicImage blank(200, 300, 1000.0, 0.22, 0.41, {0.0, 0.0, camera_height, 0.0});
-  EXPECT_NEAR(action_height(blank, 0.0, 0.0, 0.0, Primitive::grasp_050), 0.008, 1e-6);
+  EXPECT_NEAR(action_height(blank, 0.0, 0.0, 0.0, Primitive::grasp_050), 0.002, 1e-6);
   EXPECT_NEAR(action_height(blank, 0.0, 0.0, 0.0, Primitive::shift_y), 0.007, 1e-6);
 }
 

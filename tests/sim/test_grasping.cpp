@@ -83,7 +83,7 @@ TEST(SimGrasp, GraspOnEmptyFloorFails) {
   const BinGeometry b = robot.bin(0);
   for (const Primitive p : {Primitive::grasp_025, Primitive::grasp_050, Primitive::grasp_086}) {
     const Action action = action_at(robot, 0, b.center_x_m + 0.01, b.center_y_m - 0.02, 0.7, p);
-    EXPECT_NEAR(action.pose.z, 0.008, 1e-4);  // the floor rule: 8 mm above the jaw patches
+    EXPECT_NEAR(action.pose.z, ActionHeightRule{}.min_height_m, 1e-4);  // the floor rule: the minimum height
     const Outcome outcome = robot.execute(action);
     EXPECT_FALSE(outcome.refused_collision);
     EXPECT_EQ(outcome.reward, 0.0) << to_string(p);
@@ -155,8 +155,9 @@ struct RestingPile {
   std::uint64_t seed;
   Primitive primitive;
   int min_picked;  // the grasps aim at the centre and yaw of the highest object: fine for cubes only
-  // Largest displacement of a sleeper when woken. Rods of novel piles (up to 12 cm long) settle 2.6 mm
-  // further at their ends after a wake (less than 1.5 degrees); frozen tips and leaners fell 5-19 mm.
+  // Largest displacement of a sleeper when woken. Rods and tripods of novel piles (up to 12 cm long)
+  // settle 2.6-3.3 mm further at their ends after a wake (under 2 degrees); before the wake rule frozen
+  // tips and leaners fell 5-19 mm.
   double tolerance_m;
 };
 
@@ -189,8 +190,8 @@ INSTANTIATE_TEST_SUITE_P(Piles, SimGraspPile,
                                            RestingPile{"mixed", 25, 5, Primitive::grasp_070, 0, 0.002},
                                            RestingPile{"mixed", 25, 6, Primitive::grasp_070, 0, 0.002},
                                            RestingPile{"mixed", 25, 7, Primitive::grasp_070, 0, 0.002},
-                                           RestingPile{"novel", 25, 6, Primitive::grasp_070, 0, 0.003},
-                                           RestingPile{"novel", 25, 8, Primitive::grasp_070, 0, 0.003}),
+                                           RestingPile{"novel", 25, 6, Primitive::grasp_070, 0, 0.004},
+                                           RestingPile{"novel", 25, 8, Primitive::grasp_070, 0, 0.004}),
                          [](const auto& info) { return std::string(info.param.set) + "_" + std::to_string(info.param.seed); });
 
 // A blow-up is undone and does not come back: in a novel scene a rod spun about its own axis just above

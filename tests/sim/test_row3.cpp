@@ -78,7 +78,7 @@ TEST(SimRow3, CubesSettleInARowTouchingEachOtherAndTheWall) {
 }
 
 // Across the row (closing direction along x, against the wall) one finger would have to go into the
-// wall; along it, the fingers meet the neighbours: the height rule puts them above the neighbours' tops
+// wall; along it, the fingers meet the neighbours: the height rule puts them on the neighbours' tops
 // (at the cube's centre its jaw patches also reach the wall's top, 4 mm away from the wall they do not).
 TEST(SimRow3, TheMiddleCubeCannotBeGraspedFirst) {
   SimRobot robot(row3_config(1));
@@ -97,7 +97,9 @@ TEST(SimRow3, TheMiddleCubeCannotBeGraspedFirst) {
     for (const double off_wall : {0.0, 0.004}) {
       const std::string along_name = name + " along the row, " + std::to_string(off_wall) + " m off the centre";
       const Action action = action_at(robot, 0, middle.x + off_wall, middle.y, middle.yaw + pi / 2, grasp);
-      EXPECT_GT(action.pose.z, cube_size_m) << along_name << ": the fingers should stay above the neighbours";
+      // The rule's clearance over the lower jaw patch is 0 (action_height.hpp): the tips at the
+      // neighbours' tops, within a millimetre of the measured depth.
+      EXPECT_GT(action.pose.z, cube_size_m - 0.001) << along_name << ": the fingers should stay on the neighbours";
       const Outcome along = robot.execute(action);
       EXPECT_FALSE(along.refused_collision) << along_name;
       EXPECT_EQ(along.reward, 0.0) << along_name << " held something, opening " << along.final_opening_m;

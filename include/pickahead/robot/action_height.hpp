@@ -17,7 +17,10 @@ struct ActionHeightRule {
   // ... but no lower than this above the top of the lower of the two jaw patches (in camera depth the
   // max over the jaws of their min depth; the finger over a higher neighbour may still touch it, as in
   // the original rule)
-  double grasp_above_jaw_m = 0.008;
+  // (0 since issue 13: the original's 8 mm left low boxes and discs grasped with the finger tips 10-14 mm
+  // above the floor; single on mixed, old M, seeds 100-139: 93.5 % at 8 mm, 95.4 % at 4, 95.8 % at 2,
+  // 96.2 % at 0, 96.5 % at -4 mm; fresh seeds 1000-1039: 94.0 % at 8 mm, 95.1 % at 0)
+  double grasp_above_jaw_m = 0.0;
   double shift_above_deepest_m = 0.007; // shift: finger tips this far above the deepest centre point
   double min_height_m = 0.002;          // never below the floor
 };
@@ -29,7 +32,7 @@ double patch_depth(const OrthographicImage& image, double world_x, double world_
                    double size_x_m, double size_y_m, PatchStatistic statistic);
 
 // Finger tip height (m above the table) for an action at world (x, y), yaw a.
-//  grasp: depth = min(median(centre) + 0.015, max over jaws of (min(jaw) - 0.008))
+//  grasp: depth = min(median(centre) + 0.015, max over jaws of (min(jaw) - grasp_above_jaw_m))
 //  shift: depth = max(centre) - 0.007 (7 mm above the deepest point under the closed fingers)
 double action_height(const OrthographicImage& image, double world_x, double world_y, double a, Primitive primitive,
                      const ActionHeightRule& rule = {});

@@ -76,6 +76,39 @@ TEST(LearnedPolicies, NeighbourhoodScoresPreferBroadOptima) {
   }
 }
 
+// The collection's exploration over primitives: only the given opening's grasps, no shifts; the height
+// rule and the primitive come from JSON, with errors that name the field.
+TEST(LearnedPolicies, OnlyOneGraspPrimitiveAndTheHeightRuleFromJson) {
+  HandMade h;
+  const MapIndex best = h.central(5, Primitive::grasp_070, 3, -2);
+  const MapIndex narrow = h.central(2, Primitive::grasp_025, -1, 1);
+  h.reward(best) = 0.95f;
+  h.reward(narrow) = 0.4f;
+  LearnedPolicyConfig config;
+  EXPECT_TRUE(same_index(h.choose(config)->index, best));
+  nlohmann::json text = {{"only_grasp_primitive", 0}, {"shift_below_grasp_reward", 0.0},
+                         {"height", {{"grasp_above_jaw_m", 0.008}}}};
+  ConfigReader reader(text, "policy");
+  config.read(reader);
+  EXPECT_EQ(config.only_grasp_primitive, 0);
+  EXPECT_EQ(config.height.grasp_above_jaw_m, 0.008);
+  const auto decision = h.choose(config);
+  ASSERT_TRUE(decision.has_value());
+  EXPECT_TRUE(same_index(decision->index, narrow));
+  for (const nlohmann::json& bad : {nlohmann::json{{"only_grasp_primitive", 4}},
+                                    nlohmann::json{{"height", {{"grasp_above_jaw_m", 0.2}}}}}) {
+    ConfigReader bad_reader(bad, "policy");
+    LearnedPolicyConfig c;
+    try {
+      c.read(bad_reader);
+      ADD_FAILURE() << "accepted " << bad.dump();
+    } catch (const ConfigError& e) {
+      const std::string field = bad.contains("height") ? "height.grasp_above_jaw_m" : "only_grasp_primitive";
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
+}
+
 // A failed grasp is not chosen again: neither its cell nor a neighbour within the radius at a yaw within
 // the angle (modulo a half turn). Other primitives at the same place, other bins, and cells just outside
 // the radius stay valid.

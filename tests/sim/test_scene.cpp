@@ -177,6 +177,8 @@ TEST(SimConfigJson, BadFieldsAreNamed) {
   EXPECT_TRUE(contains(m, "fruit")) << m;
   m = config_error(R"({"scene": {"bin_wall_height_m": 0.15}})");  // the lift no longer clears the walls
   EXPECT_TRUE(contains(m, "physics.lift_height_m")) << m;
+  m = config_error(R"({"physics": {"held_acceleration_m_per_s2": 0}})");
+  EXPECT_TRUE(contains(m, "physics.held_acceleration_m_per_s2 = 0 is outside")) << m;
   m = config_error(R"({"time": {"grasp_s": -2}})");
   EXPECT_TRUE(contains(m, "time.grasp_s")) << m;
   m = config_error(R"({"seed": 1.5})");

@@ -40,19 +40,18 @@ double CollectConfig::epsilon_at(std::int64_t i) const {
   return 1.0 - static_cast<double>(i - random) / static_cast<double>(zero - random);
 }
 
-CollectScene CollectConfig::scene_of_episode(std::uint64_t episode) const {
-  const std::uint64_t k = episode % (alternate_scenes.size() + 1);
-  return k == 0 ? CollectScene{object_set, object_count} : alternate_scenes[k - 1];
-}
-
-nlohmann::json CollectConfig::to_json(const nlohmann::json& robot) const {
+nlohmann::json CollectConfig::alternate_scenes_json() const {
   nlohmann::json alternates = nlohmann::json::array();
   for (const auto& scene : alternate_scenes) {
     alternates.push_back({{"object_set", scene.object_set}, {"object_count", scene.object_count}});
   }
+  return alternates;
+}
+
+nlohmann::json CollectConfig::to_json(const nlohmann::json& robot) const {
   return {{"object_set", object_set},
           {"object_count", object_count},
-          {"alternate_scenes", alternates},
+          {"alternate_scenes", alternate_scenes_json()},
           {"primitive_epsilon", primitive_epsilon},
           {"objective", to_string(policy.objective)},
           {"actions", actions},
@@ -217,6 +216,24 @@ class SharedTorchThreads {
   int previous_ = 1;
 };
 
+// Restricts a learned policy's config to one grasp primitive, tried whatever M thinks of it (no shift
+// or "empty" threshold), for the lifetime of this object.
+class ExploringPrimitive {
+ public:
+  ExploringPrimitive(LearnedPolicyConfig& config, int primitive) : config_(config), saved_(config) {
+    config_.only_grasp_primitive = primitive;
+    config_.shift_below_grasp_reward = 0.0;
+    config_.empty_below_reward = 0.0;
+  }
+  ~ExploringPrimitive() { config_ = saved_; }
+  ExploringPrimitive(const ExploringPrimitive&) = delete;
+  ExploringPrimitive& operator=(const ExploringPrimitive&) = delete;
+
+ private:
+  LearnedPolicyConfig& config_;
+  const LearnedPolicyConfig saved_;
+};
+
 // epsilon-greedy around the greedy learned policy, with the collection's own random actions (over the
 // whole bin, shifts among them), epsilon from the schedule at the current action count.
 class ExploringPolicy final : public Policy {
@@ -237,13 +254,9 @@ class ExploringPolicy final : public Policy {
     // Drawn only when exploring is on, so that a collection without it draws as before.
     if (config_.primitive_epsilon > 0.0 && unit(rng) < config_.primitive_epsilon) {
       std::uniform_int_distribution<int> primitive(0, grasp_primitive_count - 1);
-      const LearnedPolicyConfig greedy_config = greedy_.config();
-      LearnedPolicyConfig& explore = greedy_.config();
-      explore.only_grasp_primitive = primitive(rng);
-      explore.shift_below_grasp_reward = 0.0;  // try the primitive, whatever M thinks of it
-      explore.empty_below_reward = 0.0;
-      std::optional<Choice> choice = greedy_.decide(observation, rng);
-      greedy_.config() = greedy_config;
+      // The greedy policy itself, briefly restricted, so that its reward maps (cached per bin) serve both.
+      const ExploringPrimitive restricted(greedy_.config(), primitive(rng));
+      const std::optional<Choice> choice = greedy_.decide(observation, rng);
       if (choice) {
         last_explored_primitive_ = true;
         return choice;
@@ -293,7 +306,7 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
     dataset.set_collection_config(config.to_json(robots.description));
   } else if (stored.value("object_set", config.object_set) != config.object_set ||
              stored.value("seed", config.seed) != config.seed ||
-             stored.value("alternate_scenes", nlohmann::json::array()) != config.to_json()["alternate_scenes"]) {
+             stored.value("alternate_scenes", nlohmann::json::array()) != config.alternate_scenes_json()) {
     throw std::invalid_argument("collect: " + config.db_path + " was collected with " + stored.dump() +
                                 "; resume it with the same --objects, --also-objects and --seed, or use another --db");
   }
@@ -440,14 +453,15 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
     // A fresh scene per episode; its seed follows from the run seed and the episode's index, so a
     // resumed run continues deterministically.
     const std::uint64_t seed = config.seed * 1000003ULL + episode_counter;
+    const std::size_t scene_index = config.scene_index(episode_counter);
     std::unique_ptr<Robot> scene;
     {
       const AddElapsed timer(summary.timing.robot_s);
-      scene = scene_robots[episode_counter % scene_robots.size()].make(seed);
+      scene = scene_robots[scene_index].make(seed);
     }
     robot = scene.get();
     std::mt19937_64 rng(seed ^ 0x5851f42d4c957f2dULL);
-    const CollectScene kind = config.scene_of_episode(episode_counter);
+    const CollectScene kind = config.scene(scene_index);
     episode = dataset.begin_episode({kind.object_set, kind.object_count, seed, "epsilon_greedy"});
     ++episode_counter;
     before_id = 0;

@@ -566,7 +566,6 @@ Outcome SimRobot::execute(const Action& action) {
     if (w.wake_sleepers_near_moved(reference, moved_object_m, wake_gap_m) == 0) break;
     reference = w.object_positions();
     settled = settle();
-    ++statistics_.wake_rounds;
   }
   settled_by_last_action_ = true;
   if (!outcome.physics_reset && settled && !carried.empty()) {

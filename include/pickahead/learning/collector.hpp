@@ -64,8 +64,10 @@ struct CollectConfig {
   int scaled_random_actions() const;
   int scaled_epsilon_zero_at() const;
   double epsilon_at(std::int64_t action_index) const;  // 1 during the random phase
-  // The scene of episode k (0-based, counted over the dataset).
-  CollectScene scene_of_episode(std::uint64_t episode) const;
+  // Which scene episode k (0-based, counted over the dataset) uses: 0 the primary, j alternate_scenes[j - 1].
+  std::size_t scene_index(std::uint64_t episode) const { return episode % (alternate_scenes.size() + 1); }
+  CollectScene scene(std::size_t index) const { return index == 0 ? CollectScene{object_set, object_count} : alternate_scenes[index - 1]; }
+  nlohmann::json alternate_scenes_json() const;
   // `robot`: the factory's description, stored with it.
   nlohmann::json to_json(const nlohmann::json& robot = {}) const;
 };

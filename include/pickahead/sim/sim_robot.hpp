@@ -21,7 +21,6 @@ struct SimStatistics {
   int objects_lost = 0;     // objects that left the bins (each is dropped back at the next action)
   int refused_actions = 0;  // actions refused because the fingers would hit a bin wall
   long long physics_steps = 0;
-  int wake_rounds = 0;      // extra settles for sleepers woken next to objects an action moved
 };
 
 // Where one object is, for tests and ground truth.

@@ -65,9 +65,10 @@ struct PhysicsConfig {
   double lift_speed_m_per_s = 1.5;
   double carry_speed_m_per_s = 2.5;
   // The lift and the carry, which move held objects, follow a minimum-jerk profile (no velocity or
-  // acceleration step at either end) at most this fast and accelerating at most this much: the
-  // Panda's Cartesian acceleration limit. (A linear ramp started and stopped at full speed in one step.)
-  double held_acceleration_m_per_s2 = 13.0;
+  // acceleration step at either end) at most this fast and accelerating at most this much. 3 m/s²
+  // carries 0.22 m in 0.65 s, still quicker than the robot-time model's 6.5 s grasp allows for; at the
+  // Panda's Cartesian limit (13) the second cube of a two-cube grasp came loose and left the bins.
+  double held_acceleration_m_per_s2 = 3.0;
   double shift_speed_m_per_s = 0.4;
   double approach_clearance_m = 0.02;   // start the descent this far above the grasp height
   double lift_height_m = 0.13;          // finger tip height after the lift (above the bin walls)

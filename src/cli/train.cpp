@@ -17,7 +17,8 @@ namespace pickahead::cli {
 namespace {
 
 struct TrainManipulationOptions {
-  std::string db, out, init, model_config, teacher;
+  std::vector<std::string> dbs;
+  std::string out, init, model_config, teacher;
   ManipulationTrainingConfig training;
   bool json = false;
 };
@@ -28,14 +29,19 @@ int train_manipulation_command(const TrainManipulationOptions& o, const Invocati
                       " both set the architecture; give one");
   }
   const ManipulationTrainingConfig& training = o.training;
-  const Dataset dataset = Dataset::open(o.db, OpenMode::read_only);
+  std::string sources;
+  std::int64_t dataset_actions = 0;
+  for (const auto& db : o.dbs) {
+    sources += (sources.empty() ? "" : " + ") + db;
+    dataset_actions += Dataset::open(db, OpenMode::read_only).action_count();
+  }
   const ManipulationModelConfig config = o.model_config.empty()
                                              ? ManipulationModelConfig{}
                                              : ManipulationModelConfig::from_json(read_json_file(o.model_config));
   ManipulationModelHandle model =
       o.init.empty() ? ManipulationModelHandle::create(config, training.seed) : ManipulationModelHandle::load(o.init);
-  std::fprintf(stderr, "loading training windows from %s ...\n", o.db.c_str());
-  const TrainingSet data = training_set_from_dataset(dataset, model.config());
+  std::fprintf(stderr, "loading training windows from %s ...\n", sources.c_str());
+  const TrainingSet data = training_set_from_datasets(o.dbs, model.config());
   std::fprintf(stderr, "%zu windows; training (batch %d, Adam %.0e, at most %d epochs)\n", data.size(),
                training.batch_size, training.learning_rate, training.max_epochs);
   const auto start = std::chrono::steady_clock::now();
@@ -52,9 +58,9 @@ int train_manipulation_command(const TrainManipulationOptions& o, const Invocati
   }, teacher);
   ModelMetadata metadata;
   metadata.config = model.config();
-  metadata.dataset_id = o.db;
+  metadata.dataset_id = sources;
   metadata.training_command = invocation.command_line;
-  metadata.extra = {{"training", report.to_json()}, {"dataset_actions", dataset.action_count()}};
+  metadata.extra = {{"training", report.to_json()}, {"dataset_actions", dataset_actions}};
   if (!teacher.empty()) metadata.extra["teacher"] = o.teacher;
   model.save(o.out, metadata);
   std::printf("wrote %s: best epoch %d, validation loss %.4f, accuracy %.1f %% (%zu train / %zu validation windows)\n",
@@ -158,7 +164,8 @@ int train_transition_command(const TrainTransitionOptions& o, const Invocation& 
 void add_train_manipulation(CLI::App& train, Commands& commands) {
   auto o = std::make_shared<TrainManipulationOptions>();
   auto* cmd = train.add_subcommand("manipulation", "train the manipulation model M");
-  cmd->add_option("--db", o->db, "SQLite dataset")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--db", o->dbs, "SQLite datasets (several: their windows together, episodes kept apart)")
+      ->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "model file to write")->required();
   cmd->add_option("--init", o->init, "start from this model (warm start)")->check(CLI::ExistingFile);
   cmd->add_option("--teacher", o->teacher, "distil from this model (soft targets on all outputs)")->check(CLI::ExistingFile);

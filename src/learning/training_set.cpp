@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 #include <set>
+#include <stdexcept>
 #include <unordered_map>
 
 namespace pickahead {
@@ -15,6 +16,30 @@ void TrainingSet::append(const std::vector<float>& window, Primitive p, double r
   reward.push_back(static_cast<float>(reward_value));
   type.push_back(type_label);
   episode.push_back(episode_id);
+}
+
+void TrainingSet::append_set(const TrainingSet& other) {
+  if (other.size() == 0) return;
+  std::int64_t offset = 0;
+  if (size() > 0) {
+    offset = *std::max_element(episode.begin(), episode.end()) + 1 -
+             *std::min_element(other.episode.begin(), other.episode.end());
+  }
+  windows.insert(windows.end(), other.windows.begin(), other.windows.end());
+  primitive.insert(primitive.end(), other.primitive.begin(), other.primitive.end());
+  reward.insert(reward.end(), other.reward.begin(), other.reward.end());
+  type.insert(type.end(), other.type.begin(), other.type.end());
+  for (const std::int64_t e : other.episode) episode.push_back(e + offset);
+}
+
+TrainingSet training_set_from_datasets(const std::vector<std::string>& paths, const ManipulationModelConfig& config,
+                                       const TypeLabelRule& rule) {
+  if (paths.empty()) throw std::invalid_argument("training_set_from_datasets: no datasets");
+  TrainingSet set;
+  for (const std::string& path : paths) {
+    set.append_set(training_set_from_dataset(Dataset::open(path, OpenMode::read_only), config, rule));
+  }
+  return set;
 }
 
 TrainingSet training_set_from_dataset(const Dataset& dataset, const ManipulationModelConfig& config,

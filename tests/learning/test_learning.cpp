@@ -10,12 +10,14 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 #include <thread>
 
 #include "learning_test_util.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/learning/collector.hpp"
 #include "pickahead/learning/manipulation_training.hpp"
+#include "pickahead/learning/training_set.hpp"
 #include "pickahead/sim/robot_factory.hpp"
 
 namespace pickahead {
@@ -199,6 +201,20 @@ TEST(Collect, TinyCollectionLeavesAConsistentDatasetAndCheckpoint) {
   EXPECT_GT(greedy, 0);
   const auto model = ManipulationModelHandle::load(config.db_path + ".model.pt");
   EXPECT_EQ(model.metadata().extra["actions_at_training"], 20);
+  // Training windows of several datasets (here the same one twice): every window of each, and no
+  // episode id shared between them, so the validation split keeps each dataset's episodes whole.
+  const TrainingSet once = training_set_from_dataset(dataset, model.config());
+  const TrainingSet twice = training_set_from_datasets({config.db_path, config.db_path}, model.config());
+  ASSERT_EQ(twice.size(), 2 * once.size());
+  EXPECT_EQ(twice.windows.size(), 2 * once.windows.size());
+  const std::set<std::int64_t> episodes_once(once.episode.begin(), once.episode.end());
+  const std::set<std::int64_t> episodes_twice(twice.episode.begin(), twice.episode.end());
+  EXPECT_EQ(episodes_twice.size(), 2 * episodes_once.size());
+  for (std::size_t i = 0; i < once.size(); ++i) {
+    EXPECT_EQ(twice.reward[once.size() + i], once.reward[i]);
+    EXPECT_EQ(twice.type[once.size() + i], once.type[i]);
+  }
+  EXPECT_THROW(training_set_from_datasets({}, model.config()), std::invalid_argument);
   // Running it again with the same target has nothing to do.
   EXPECT_EQ(collect(tiny_scenes(), config).actions_after, 20);
   std::filesystem::remove_all(dir);

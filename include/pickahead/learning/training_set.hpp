@@ -4,6 +4,7 @@
 // LibTorch-free.
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "pickahead/data/dataset.hpp"
@@ -22,11 +23,18 @@ struct TrainingSet {
   std::size_t size() const { return reward.size(); }
   void append(const std::vector<float>& window, Primitive p, double reward_value, int type_label,
               std::int64_t episode_id);
+  // Appends every sample of another set, its episode ids renumbered after this set's largest, so that
+  // episodes of different datasets never share an id (the validation split keeps whole episodes).
+  void append_set(const TrainingSet& other);
 };
 
 // Every action of the dataset that was executed (not refused). Decodes each before image once.
 TrainingSet training_set_from_dataset(const Dataset& dataset, const ManipulationModelConfig& config,
                                       const TypeLabelRule& rule = {});
+// The same over several dataset files, in order, their episodes kept apart (append_set), e.g. one M for
+// the mixed and the blocks collections.
+TrainingSet training_set_from_datasets(const std::vector<std::string>& paths, const ManipulationModelConfig& config,
+                                       const TypeLabelRule& rule = {});
 
 // Sample indices of a training / validation split. Whole episodes go to validation, chosen by a seeded
 // shuffle (about `fraction` of them, at least one, never all); with one episode only, the last `fraction`

@@ -63,7 +63,8 @@ class ActingLoop {
   double elapsed_s() const { return robot_.robot_time_s() - start_s_; }
   // The action and success limits (the duration ends the loop where an image or action does not fit).
   bool limits_reached() const {
-    return result_.actions >= settings_.max_actions || result_.grasp_successes >= settings_.stop_after_grasp_successes;
+    return result_.actions >= settings_.max_actions || result_.grasp_successes >= settings_.stop_after_grasp_successes ||
+           failed_grasps_in_a_row_ >= settings_.stop_after_failed_grasps_in_a_row;
   }
   const RobotTimeModel& time() const { return robot_.time_model(); }
 
@@ -135,6 +136,7 @@ class ActingLoop {
       const bool success = outcome.reward > 0.5;
       ++result_.grasp_attempts;
       result_.grasp_successes += success ? 1 : 0;
+      failed_grasps_in_a_row_ = success ? 0 : failed_grasps_in_a_row_ + 1;
       const auto t = static_cast<std::size_t>(state_->steps_since_image);
       if (result_.grasp_attempts_by_step.size() <= t) {
         result_.grasp_attempts_by_step.resize(t + 1, 0);
@@ -171,6 +173,7 @@ class ActingLoop {
   std::vector<int> bins_;
   std::size_t bin_slot_ = 0;
   int empty_bins_in_a_row_ = 0;
+  int failed_grasps_in_a_row_ = 0;
   std::optional<Observation> state_;  // nothing: measure before the next decision
   LoopResult result_;
 };

@@ -290,7 +290,7 @@ void LearnedPolicyConfig::read(ConfigReader& reader) {
   reader.read("remembered_failures", remembered_failures, 0, max_remembered_failures);
   reader.read("grasp_neighbourhood_cells", grasp_neighbourhood_cells, 0, max_neighbourhood_cells);
   reader.read_named("grasp_neighbourhood_statistic", grasp_neighbourhood_statistic, neighbourhood_statistic_from_string);
-  reader.read("only_grasp_primitive", only_grasp_primitive, -1, grasp_primitive_count - 1);
+  reader.read("only_primitive", only_primitive, -1, primitive_count - 1);
   reader.read("lcb_alpha", lcb_alpha, 0.0, max_lcb_alpha);
   reader.read("lcb_initial_candidates", lcb_initial_candidates, 1, max_top_n);
   reader.read_object("maps", [&](ConfigReader& r) { maps.read(r); });
@@ -341,16 +341,19 @@ std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const Ort
     c.tie = reward;
     return true;
   };
-  const bool one_primitive = config.only_grasp_primitive >= 0;
-  const int grasp_begin = one_primitive ? config.only_grasp_primitive : 0;
-  const int grasp_end = one_primitive ? config.only_grasp_primitive + 1 : grasp_primitive_count;
+  const bool one_primitive = config.only_primitive >= 0;
+  const bool one_shift = one_primitive && config.only_primitive >= grasp_primitive_count;
+  const int grasp_begin = one_primitive ? config.only_primitive : 0;
+  const int grasp_end = one_shift ? grasp_begin : one_primitive ? config.only_primitive + 1 : grasp_primitive_count;
   const auto grasps = collect(maps, validator, grasp_begin, grasp_end, grasp_score);
   const auto best_grasps =
       best_valid(grasps, maps, validator, config.objective == GraspObjective::single ? wanted : 1, uncertainty);
   std::vector<Found> best_shifts;
-  if (config.shifts && !one_primitive) {
-    best_shifts = best_valid(collect(maps, validator, grasp_primitive_count, primitive_count, single_score), maps,
-                             validator, wanted, uncertainty);
+  if (one_shift || (config.shifts && !one_primitive)) {
+    const int shift_begin = one_shift ? config.only_primitive : grasp_primitive_count;
+    const int shift_end = one_shift ? config.only_primitive + 1 : primitive_count;
+    best_shifts = best_valid(collect(maps, validator, shift_begin, shift_end, single_score), maps, validator, wanted,
+                             uncertainty);
   }
   // The thresholds below compare rewards (lower bounds with an uncertainty): the best-ranked grasp's own.
   const double g_best = best_grasps.empty() ? 0.0 : best_grasps.front().reward_lower_bound;

@@ -87,7 +87,7 @@ void add_collect_command(CLI::App& app, Commands& commands) {
   cmd->add_option("--also-count", options->also_counts, "objects per --also-objects scene, one per set")
       ->check(CLI::Range(1, 500));
   cmd->add_option("--primitive-epsilon", c.primitive_epsilon,
-                  "share of non-random actions that are the best grasp of a uniformly drawn grasp primitive")
+                  "share of non-random actions that are the best action of a uniformly drawn primitive (4 openings, 2 shifts)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--actions", c.actions, "actions in the dataset when done")->check(CLI::Range(1, 10000000))->capture_default_str();
@@ -103,6 +103,9 @@ void add_collect_command(CLI::App& app, Commands& commands) {
       ->check(CLI::Range(0.0, 1.0))->capture_default_str();
   cmd->add_option("--episode-actions", c.episode_actions, "actions per scene")
       ->check(CLI::Range(1, 10000000))->capture_default_str();
+  cmd->add_option("--episode-failure-limit", c.episode_failure_limit,
+                  "a fresh scene after this many failed grasps in a row (0: never)")
+      ->check(CLI::Range(0, 10000000))->capture_default_str();
   const auto& training = ManipulationTrainingConfig::schema();
   cmd->add_option("--epochs", c.training.max_epochs, "at most this many epochs per retraining")
       ->check(field_range(training, "max_epochs"))->capture_default_str();

@@ -6,6 +6,7 @@
 #include <deque>
 #include <filesystem>
 #include <future>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <stdexcept>
@@ -60,6 +61,7 @@ nlohmann::json CollectConfig::to_json(const nlohmann::json& robot) const {
           {"retrain_every", retrain_every},
           {"background_training", background_training},
           {"episode_actions", episode_actions},
+          {"episode_failure_limit", episode_failure_limit},
           {"random_shift_probability", random_shift_probability},
           {"shift_reward_radius_m", shift_reward_radius_m},
           {"seed", seed},
@@ -216,12 +218,12 @@ class SharedTorchThreads {
   int previous_ = 1;
 };
 
-// Restricts a learned policy's config to one grasp primitive, tried whatever M thinks of it (no shift
-// or "empty" threshold), for the lifetime of this object.
+// Restricts a learned policy's config to one primitive (a grasp opening or a shift direction), tried
+// whatever M thinks of it (no shift or "empty" threshold), for the lifetime of this object.
 class ExploringPrimitive {
  public:
   ExploringPrimitive(LearnedPolicyConfig& config, int primitive) : config_(config), saved_(config) {
-    config_.only_grasp_primitive = primitive;
+    config_.only_primitive = primitive;
     config_.shift_below_grasp_reward = 0.0;
     config_.empty_below_reward = 0.0;
   }
@@ -253,7 +255,8 @@ class ExploringPolicy final : public Policy {
     const AddElapsed timer(policy_s_);
     // Drawn only when exploring is on, so that a collection without it draws as before.
     if (config_.primitive_epsilon > 0.0 && unit(rng) < config_.primitive_epsilon) {
-      std::uniform_int_distribution<int> primitive(0, grasp_primitive_count - 1);
+      // Shifts too: a greedy M almost never shifts, so without this its shift channels learn nothing.
+      std::uniform_int_distribution<int> primitive(0, primitive_count - 1);
       // The greedy policy itself, briefly restricted, so that its reward maps (cached per bin) serve both.
       const ExploringPrimitive restricted(greedy_.config(), primitive(rng));
       const std::optional<Choice> choice = greedy_.decide(observation, rng);
@@ -466,6 +469,8 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
     ++episode_counter;
     before_id = 0;
     settings.max_actions = static_cast<int>(std::min<std::int64_t>(config.episode_actions, config.actions - n));
+    settings.stop_after_failed_grasps_in_a_row =
+        config.episode_failure_limit > 0 ? config.episode_failure_limit : std::numeric_limits<int>::max();
     const AddElapsed timer(loop_s);
     run_acting_loop(*scene, policy, settings, rng, &recorder);
   }

@@ -165,6 +165,31 @@ TEST(ActingLoop, StopsAfterMaxActionsOrGraspSuccessesAndReportsEachStep) {
   EXPECT_EQ(with_after.after_numbers, (std::vector<int>{2, 3}));
 }
 
+// Failed grasps in a row end the run (collection: a fresh scene). A success resets the count; shifts
+// neither count nor reset it.
+TEST(ActingLoop, StopsAfterFailedGraspsInARow) {
+  ScriptedRobot robot;
+  robot.objects = {20, 0};
+  // Grasps 1, 2 fail, 3 succeeds, 4-7 fail.
+  robot.fail = [n = 0](const Action&) mutable { ++n; return n != 3 && n < 8; };
+  ScriptedPolicy policy;
+  LoopSettings settings;
+  settings.max_actions = 20;
+  settings.stop_after_failed_grasps_in_a_row = 3;
+  std::mt19937_64 rng(1);
+  const LoopResult result = run_acting_loop(robot, policy, settings, rng);
+  EXPECT_EQ(result.grasp_attempts, 6) << "two failures, a success, then three failures in a row";
+  EXPECT_EQ(result.grasp_successes, 1);
+
+  ScriptedRobot shifting;
+  shifting.objects = {20, 0};
+  shifting.fail = [](const Action&) { return true; };
+  ScriptedPolicy shifts;
+  shifts.primitive = Primitive::shift_x;  // no grasp: nothing counts
+  const LoopResult only_shifts = run_acting_loop(shifting, shifts, settings, rng);
+  EXPECT_EQ(only_shifts.actions, 20);
+}
+
 TEST(ActingLoop, APredictorReplacesImagesUntilItDeclines) {
   ScriptedRobot robot;
   robot.objects = {20, 0};

@@ -76,9 +76,10 @@ TEST(LearnedPolicies, NeighbourhoodScoresPreferBroadOptima) {
   }
 }
 
-// The collection's exploration over primitives: only the given opening's grasps, no shifts; the height
-// rule and the primitive come from JSON, with errors that name the field.
-TEST(LearnedPolicies, OnlyOneGraspPrimitiveAndTheHeightRuleFromJson) {
+// The collection's exploration over primitives: only the given opening's grasps (no shifts), or only one
+// shift direction (no grasps); the height rule and the primitive come from JSON, with errors that name
+// the field.
+TEST(LearnedPolicies, OnlyOnePrimitiveAndTheHeightRuleFromJson) {
   HandMade h;
   const MapIndex best = h.central(5, Primitive::grasp_070, 3, -2);
   const MapIndex narrow = h.central(2, Primitive::grasp_025, -1, 1);
@@ -86,16 +87,27 @@ TEST(LearnedPolicies, OnlyOneGraspPrimitiveAndTheHeightRuleFromJson) {
   h.reward(narrow) = 0.4f;
   LearnedPolicyConfig config;
   EXPECT_TRUE(same_index(h.choose(config)->index, best));
-  nlohmann::json text = {{"only_grasp_primitive", 0}, {"shift_below_grasp_reward", 0.0},
+  nlohmann::json text = {{"only_primitive", 0}, {"shift_below_grasp_reward", 0.0},
                          {"height", {{"grasp_above_jaw_m", 0.008}}}};
   ConfigReader reader(text, "policy");
   config.read(reader);
-  EXPECT_EQ(config.only_grasp_primitive, 0);
+  EXPECT_EQ(config.only_primitive, 0);
   EXPECT_EQ(config.height.grasp_above_jaw_m, 0.008);
   const auto decision = h.choose(config);
   ASSERT_TRUE(decision.has_value());
   EXPECT_TRUE(same_index(decision->index, narrow));
-  for (const nlohmann::json& bad : {nlohmann::json{{"only_grasp_primitive", 4}},
+  // A shift direction: its best shift, below the empty threshold and below the other direction's, and
+  // no grasp (the thresholds at 0, as the collection's exploration sets them; psi is 0.1 elsewhere).
+  const MapIndex shift = h.central(3, Primitive::shift_y, 2, 2);
+  const MapIndex other_shift = h.central(3, Primitive::shift_x, 2, 2);
+  h.reward(shift) = 0.2f;
+  h.reward(other_shift) = 0.5f;
+  config.only_primitive = index_of(Primitive::shift_y);
+  config.empty_below_reward = 0.0;
+  const auto shifted = h.choose(config);
+  ASSERT_TRUE(shifted.has_value());
+  EXPECT_TRUE(same_index(shifted->index, shift));
+  for (const nlohmann::json& bad : {nlohmann::json{{"only_primitive", 6}},
                                     nlohmann::json{{"height", {{"grasp_above_jaw_m", 0.2}}}}}) {
     ConfigReader bad_reader(bad, "policy");
     LearnedPolicyConfig c;
@@ -103,7 +115,7 @@ TEST(LearnedPolicies, OnlyOneGraspPrimitiveAndTheHeightRuleFromJson) {
       c.read(bad_reader);
       ADD_FAILURE() << "accepted " << bad.dump();
     } catch (const ConfigError& e) {
-      const std::string field = bad.contains("height") ? "height.grasp_above_jaw_m" : "only_grasp_primitive";
+      const std::string field = bad.contains("height") ? "height.grasp_above_jaw_m" : "only_primitive";
       EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
     }
   }

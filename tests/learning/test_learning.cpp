@@ -221,10 +221,10 @@ TEST(Collect, TinyCollectionLeavesAConsistentDatasetAndCheckpoint) {
 }
 
 // Episodes alternate between the primary scene and the alternate ones, and every decision that is not
-// random tries a drawn grasp primitive when primitive_epsilon is 1: all four openings appear.
-TEST(Collect, AlternatesScenesAndExploresEveryGraspPrimitive) {
+// random tries a drawn primitive when primitive_epsilon is 1: all four openings and both shifts appear.
+TEST(Collect, AlternatesScenesAndExploresEveryPrimitive) {
   const auto dir = fresh_dir("alternate");
-  CollectConfig config = tiny_collection(dir, 24);
+  CollectConfig config = tiny_collection(dir, 36);
   config.random_actions = 0;
   config.epsilon_zero_at = 0;
   config.episode_actions = 6;
@@ -244,13 +244,12 @@ TEST(Collect, AlternatesScenesAndExploresEveryGraspPrimitive) {
     EXPECT_EQ(episodes[k].info.object_set, k % 2 == 0 ? "blocks" : "mixed") << "episode " << k;
     EXPECT_EQ(episodes[k].info.object_count, k % 2 == 0 ? 6 : 5) << "episode " << k;
   }
-  std::vector<int> tried(grasp_primitive_count, 0);
+  std::vector<int> tried(primitive_count, 0);
   for (const ActionRecord& a : dataset.actions()) {
     EXPECT_EQ(a.policy, "primitive");
-    ASSERT_TRUE(is_grasp(a.action.primitive));
-    ++tried[static_cast<std::size_t>(a.action.primitive)];
+    ++tried[static_cast<std::size_t>(index_of(a.action.primitive))];
   }
-  for (int p = 0; p < grasp_primitive_count; ++p) EXPECT_GT(tried[static_cast<std::size_t>(p)], 0) << "primitive " << p;
+  for (int p = 0; p < primitive_count; ++p) EXPECT_GT(tried[static_cast<std::size_t>(p)], 0) << "primitive " << p;
   // A resume must use the same scenes.
   CollectConfig other = config;
   other.alternate_scenes = {{"novel", 5}};

@@ -36,6 +36,7 @@ struct LoopSettings {
   double duration_s = std::numeric_limits<double>::infinity();  // robot time budget
   int max_actions = std::numeric_limits<int>::max();             // executed actions (grasps and shifts)
   int stop_after_grasp_successes = std::numeric_limits<int>::max();
+  int stop_after_failed_grasps_in_a_row = std::numeric_limits<int>::max();
   std::vector<int> bins;           // bins to work, in switching order, starting with the first; empty: all
   int max_refusals_per_image = 20; // refused actions on one state before a new image is taken
   // Make the state after the last action too (an image, or a prediction): collection stores it.

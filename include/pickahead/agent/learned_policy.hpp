@@ -65,7 +65,9 @@ struct LearnedPolicyConfig {
   int top_n = 5;            // top_n: choose uniformly among this many best actions (the original's Top5)
   double epsilon = 0.1;     // epsilon_greedy: probability of a random action
   bool shifts = true;       // consider the two shift primitives
-  int only_grasp_primitive = -1;  // 0-3: grasps of this primitive only (collection's exploration); -1: all
+  // The collection's exploration: 0-3 grasps of this opening only (no shifts), 4-5 shifts of this
+  // direction only (no grasps); -1: every primitive.
+  int only_primitive = -1;
   double shift_below_grasp_reward = 0.6;   // shift when the best grasp reward is below this
   double empty_below_reward = 0.3;         // empty when neither best grasp nor best shift reaches this
   double multiple_min_grasp_reward = 0.6;  // `multiple`: a grasp counts as succeeding from this reward on

@@ -46,13 +46,17 @@ struct CollectConfig {
   int retrain_every = 500;      // actions between retrainings of M
   bool background_training = true;  // retrain beside the collection (header comment), else in between
   int episode_actions = 300;    // a fresh scene (new objects) after this many actions
+  // ... or after this many failed grasps in a row (0: never). A greedy M that rates the bare floor by a
+  // wall highly can otherwise fail there for the rest of the episode (seen: 276 of 300 grasps failed).
+  int episode_failure_limit = 20;
   // Episodes cycle through the primary scene (object_set x object_count) and these: e.g. blocks beside
   // mixed, so that multi-object grasps occur in the data.
   std::vector<CollectScene> alternate_scenes;
   double random_shift_probability = 0.1;  // share of shifts among random actions (the paper: ~6 %)
-  // Exploration over the grasp primitives: with this probability a non-random action is the best grasp
-  // of one grasp primitive drawn uniformly (not thresholded into a shift or "empty"), so that every
-  // opening keeps being tried once the greedy policy prefers one of them everywhere.
+  // Exploration over the primitives: with this probability a non-random action is the best action of
+  // one primitive drawn uniformly from the four grasp openings and the two shifts (not thresholded into
+  // a shift or "empty"), so that every opening and the shifts keep being tried once the greedy policy
+  // prefers one grasp everywhere.
   double primitive_epsilon = 0.0;
   double shift_reward_radius_m = 0.065;   // shift reward: best grasp reward within a 0.13 m square
   std::uint64_t seed = 0;

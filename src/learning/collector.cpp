@@ -64,6 +64,7 @@ nlohmann::json CollectConfig::to_json(const nlohmann::json& robot) const {
           {"episode_failure_limit", episode_failure_limit},
           {"random_shift_probability", random_shift_probability},
           {"shift_reward_radius_m", shift_reward_radius_m},
+          {"also_train_on", also_train_on},
           {"seed", seed},
           {"model", model.to_json()},
           {"training", training.to_json()},
@@ -170,11 +171,13 @@ class Retraining {
     std::int64_t actions = 0;  // windows it was trained on
   };
 
-  Retraining(const ManipulationModelHandle& acting, const TrainingSet& all, std::int64_t actions,
-             ManipulationTrainingConfig config, bool background) {
+  // Trains on `extra` (CollectConfig::also_train_on) and the first `actions` windows of `all`.
+  Retraining(const ManipulationModelHandle& acting, const TrainingSet& extra, const TrainingSet& all,
+             std::int64_t actions, ManipulationTrainingConfig config, bool background) {
     config.seed += static_cast<std::uint64_t>(actions);
-    auto work = [model = acting.clone(), data = training_prefix(all, static_cast<std::size_t>(actions)), config,
-                 actions]() {
+    TrainingSet windows = extra;
+    windows.append_set(training_prefix(all, static_cast<std::size_t>(actions)));
+    auto work = [model = acting.clone(), data = std::move(windows), config, actions]() {
       Result result{model, train_manipulation(model, data, config), actions};
       return result;
     };
@@ -331,10 +334,12 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
     throw std::runtime_error("collect: " + config.db_path + " holds " + std::to_string(summary.actions_before) +
                              " actions but " + std::to_string(training.size()) + " training windows");
   }
+  const TrainingSet extra_training =
+      config.also_train_on.empty() ? TrainingSet{} : training_set_from_datasets(config.also_train_on, model.config());
   SharedTorchThreads threads(config.background_training);
   std::optional<Retraining> retraining;
   const auto start_retraining = [&](std::int64_t actions) {
-    retraining.emplace(model, training, actions, config.training, config.background_training);
+    retraining.emplace(model, extra_training, training, actions, config.training, config.background_training);
   };
   // Waits for the running retraining, swaps its model in and writes the checkpoint; the event text.
   const auto finish_retraining = [&]() -> std::string {
@@ -344,9 +349,10 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
     trained_at = result.actions;
     ++retrainings;
     save_checkpoint(model, config, trained_at, retrainings, result.report);
-    char text[160];
-    std::snprintf(text, sizeof text, "retrained on %lld windows: validation loss %.3f, accuracy %.1f %% (epoch %d)",
-                  static_cast<long long>(result.actions), result.report.best_validation_loss,
+    char text[200];
+    const std::string extra = extra_training.size() == 0 ? "" : " + " + std::to_string(extra_training.size()) + " earlier";
+    std::snprintf(text, sizeof text, "retrained on %lld%s windows: validation loss %.3f, accuracy %.1f %% (epoch %d)",
+                  static_cast<long long>(result.actions), extra.c_str(), result.report.best_validation_loss,
                   100 * result.report.best_validation_accuracy, result.report.best_epoch);
     return text;
   };

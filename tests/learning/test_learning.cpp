@@ -217,6 +217,17 @@ TEST(Collect, TinyCollectionLeavesAConsistentDatasetAndCheckpoint) {
   EXPECT_THROW(training_set_from_datasets({}, model.config()), std::invalid_argument);
   // Running it again with the same target has nothing to do.
   EXPECT_EQ(collect(tiny_scenes(), config).actions_after, 20);
+  // A second collection that also trains on this one: its last retraining saw both sets of windows.
+  const auto second_dir = fresh_dir("tiny_also");
+  CollectConfig second = tiny_collection(second_dir, 8);
+  second.seed = 12;
+  second.also_train_on = {config.db_path};
+  collect(tiny_scenes(), second);
+  const auto second_model = ManipulationModelHandle::load(second.db_path + ".model.pt");
+  const nlohmann::json& report = second_model.metadata().extra["training"];
+  EXPECT_EQ(report["train_samples"].get<int>() + report["validation_samples"].get<int>(), 8 + 20);
+  EXPECT_EQ(second_model.metadata().extra["actions_at_training"], 8);
+  std::filesystem::remove_all(second_dir);
   std::filesystem::remove_all(dir);
 }
 

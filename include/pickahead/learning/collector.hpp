@@ -59,6 +59,10 @@ struct CollectConfig {
   // prefers one grasp everywhere.
   double primitive_epsilon = 0.0;
   double shift_reward_radius_m = 0.065;   // shift reward: best grasp reward within a 0.13 m square
+  // Datasets whose windows every retraining uses beside the collection's own (read once at the start),
+  // e.g. the earlier collections: retrained on a few thousand new windows only, a warm-started M forgot
+  // how to grasp in `mixed` scenes within ten episodes.
+  std::vector<std::string> also_train_on;
   std::uint64_t seed = 0;
   ManipulationModelConfig model;
   ManipulationTrainingConfig training;

@@ -341,17 +341,20 @@ std::optional<PolicyDecision> choose_from_maps(const RewardMaps& maps, const Ort
     c.tie = reward;
     return true;
   };
-  const bool one_primitive = config.only_primitive >= 0;
-  const bool one_shift = one_primitive && config.only_primitive >= grasp_primitive_count;
-  const int grasp_begin = one_primitive ? config.only_primitive : 0;
-  const int grasp_end = one_shift ? grasp_begin : one_primitive ? config.only_primitive + 1 : grasp_primitive_count;
-  const auto grasps = collect(maps, validator, grasp_begin, grasp_end, grasp_score);
+  // The primitive indices [begin, end) looked at: all (shifts if enabled), or only_primitive alone.
+  const int only = config.only_primitive;
+  const bool only_grasp = only >= 0 && only < grasp_primitive_count;
+  const bool only_shift = only >= grasp_primitive_count;
+  const int grasp_begin = only_grasp ? only : 0;
+  const int grasp_end = only_grasp ? only + 1 : only_shift ? 0 : grasp_primitive_count;
+  const int shift_begin = only_shift ? only : grasp_primitive_count;
+  const int shift_end = only_shift ? only + 1 : (config.shifts && !only_grasp) ? primitive_count : grasp_primitive_count;
+  std::vector<Candidate> grasps;
+  if (grasp_begin < grasp_end) grasps = collect(maps, validator, grasp_begin, grasp_end, grasp_score);
   const auto best_grasps =
       best_valid(grasps, maps, validator, config.objective == GraspObjective::single ? wanted : 1, uncertainty);
   std::vector<Found> best_shifts;
-  if (one_shift || (config.shifts && !one_primitive)) {
-    const int shift_begin = one_shift ? config.only_primitive : grasp_primitive_count;
-    const int shift_end = one_shift ? config.only_primitive + 1 : primitive_count;
+  if (shift_begin < shift_end) {
     best_shifts = best_valid(collect(maps, validator, shift_begin, shift_end, single_score), maps, validator, wanted,
                              uncertainty);
   }

@@ -457,6 +457,8 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
 
   LoopSettings settings;
   settings.observe_after_last_action = true;  // every action is stored with its after image
+  settings.stop_after_failed_grasps_in_a_row =
+      config.episode_failure_limit > 0 ? config.episode_failure_limit : std::numeric_limits<int>::max();
   double loop_s = 0.0;
   while (n < config.actions) {
     // A fresh scene per episode; its seed follows from the run seed and the episode's index, so a
@@ -475,8 +477,6 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
     ++episode_counter;
     before_id = 0;
     settings.max_actions = static_cast<int>(std::min<std::int64_t>(config.episode_actions, config.actions - n));
-    settings.stop_after_failed_grasps_in_a_row =
-        config.episode_failure_limit > 0 ? config.episode_failure_limit : std::numeric_limits<int>::max();
     const AddElapsed timer(loop_s);
     run_acting_loop(*scene, policy, settings, rng, &recorder);
   }

@@ -183,7 +183,6 @@ TEST(ActingLoop, StopsAfterFailedGraspsInARow) {
 
   ScriptedRobot shifting;
   shifting.objects = {20, 0};
-  shifting.fail = [](const Action&) { return true; };
   ScriptedPolicy shifts;
   shifts.primitive = Primitive::shift_x;  // no grasp: nothing counts
   const LoopResult only_shifts = run_acting_loop(shifting, shifts, settings, rng);

@@ -30,6 +30,7 @@ void add_eval_commands(CLI::App& app, Commands& commands);       // eval grasp-r
 void add_predict_command(CLI::App& app, Commands& commands);
 void add_experiment_commands(CLI::App& app, Commands& commands);  // experiment grasp-rate-vs-step | planning
 void add_plan_command(CLI::App& app, Commands& commands);
+void add_report_command(CLI::App& app, Commands& commands);  // report --in DIR --out DIR
 // experiment planning, added by add_experiment_commands to its `experiment` command.
 void add_planning_experiment(CLI::App& experiment, Commands& commands);
 

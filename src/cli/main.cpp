@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   add_predict_command(app, commands);
   add_plan_command(app, commands);
   add_experiment_commands(app, commands);
+  add_report_command(app, commands);
 
   try {
     app.parse(argc, argv);

@@ -205,8 +205,13 @@ nlohmann::json summary_json(const std::vector<EpisodeResult>& episodes) {
     j[name] = m.mean;
     j[std::string(name) + "_stderr"] = m.stderr_;
   }
+  int lost = 0;
   nlohmann::json runs = nlohmann::json::array();
-  for (const auto& e : episodes) runs.push_back(e.to_json());
+  for (const auto& e : episodes) {
+    runs.push_back(e.to_json());
+    lost += e.objects_lost;
+  }
+  j["objects_lost"] = lost;  // in all episodes together
   j["runs"] = runs;
   return j;
 }

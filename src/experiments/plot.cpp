@@ -195,4 +195,64 @@ std::string dual_axis_plot_svg(const std::vector<ErrorBarSeries>& series, const 
   return svg.str();
 }
 
+std::string bar_chart_svg(const std::vector<Bar>& bars, const BarChartOptions& o) {
+  double high = 0.0;
+  for (const Bar& b : bars) {
+    high = std::max({high, b.value + b.error, b.reference.value_or(0.0)});
+  }
+  const double step0 = tick_step(std::max(1e-9, high - o.x_min), 6);
+  const double x_max = o.x_max.value_or(std::max(o.x_min + step0, std::ceil(high / step0 - 1e-9) * step0));
+  const double step = tick_step(x_max - o.x_min, 6);
+  const double top = o.title.empty() ? 12 : 36, row = o.bar_height_px + 8;
+  const double legend = o.reference_label.empty() ? 0 : 22;
+  PlotArea a{230, top, o.width_px - 230.0 - 60.0, row * static_cast<double>(bars.size()) + 8, 0};
+  a.svg_height_px = static_cast<int>(a.top + a.height + 44 + legend);
+  const auto px = [&](double x) { return a.left + (std::clamp(x, o.x_min, x_max) - o.x_min) / (x_max - o.x_min) * a.width; };
+  std::ostringstream svg;
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << o.width_px << "\" height=\"" << a.svg_height_px
+      << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  if (!o.title.empty()) {
+    svg << "<text x=\"" << o.width_px / 2 << "\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">" << escape(o.title)
+        << "</text>\n";
+  }
+  x_grid_and_frame(svg, a, o.x_min, x_max, step, px, o.x_label, "");
+  char buffer[512];
+  for (std::size_t k = 0; k < bars.size(); ++k) {
+    const Bar& b = bars[k];
+    const double y = a.top + 8 + row * static_cast<double>(k), mid = y + o.bar_height_px / 2.0;
+    std::snprintf(buffer, sizeof buffer,
+                  "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\" dominant-baseline=\"middle\">%s</text>\n"
+                  "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%d\" fill=\"%s\"/>\n",
+                  a.left - 6, mid, escape(b.label).c_str(), px(o.x_min), y, px(b.value) - px(o.x_min), o.bar_height_px,
+                  b.color.c_str());
+    svg << buffer;
+    if (b.error > 0) {
+      std::snprintf(buffer, sizeof buffer,
+                    "<path d=\"M%.1f %.1fH%.1fM%.1f %.1fV%.1fM%.1f %.1fV%.1f\" stroke=\"#333\" stroke-width=\"1.5\"/>\n",
+                    px(b.value - b.error), mid, px(b.value + b.error), px(b.value - b.error), mid - 5, mid + 5,
+                    px(b.value + b.error), mid - 5, mid + 5);
+      svg << buffer;
+    }
+    if (b.reference) {
+      std::snprintf(buffer, sizeof buffer,
+                    "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"black\" stroke-width=\"3\"/>\n",
+                    px(*b.reference), y - 2, px(*b.reference), y + o.bar_height_px + 2);
+      svg << buffer;
+    }
+    std::snprintf(buffer, sizeof buffer, "<text x=\"%.1f\" y=\"%.1f\" dominant-baseline=\"middle\">%g</text>\n",
+                  px(b.value + b.error) + 4, mid, b.value);
+    svg << buffer;
+  }
+  if (!o.reference_label.empty()) {
+    const double y = a.top + a.height + 34;
+    std::snprintf(buffer, sizeof buffer,
+                  "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"black\" stroke-width=\"3\"/>"
+                  "<text x=\"%.1f\" y=\"%.1f\" dominant-baseline=\"middle\">%s</text>\n",
+                  a.left, y - 7, a.left, y + 7, a.left + 8, y, escape(o.reference_label).c_str());
+    svg << buffer;
+  }
+  svg << "</svg>\n";
+  return svg.str();
+}
+
 }  // namespace pickahead

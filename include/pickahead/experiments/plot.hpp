@@ -1,6 +1,7 @@
 #pragma once
-// Small SVG line plots for figures people look at (learning curves); no plotting library needed.
+// Small SVG plots for figures people look at (learning curves, Fig. 7, bars); no plotting library needed.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,5 +49,26 @@ struct DualAxisPlotOptions {
 
 // Values outside an axis range are clipped to it.
 std::string dual_axis_plot_svg(const std::vector<ErrorBarSeries>& series, const DualAxisPlotOptions& options);
+
+// One horizontal bar: a value with an optional error bar and an optional reference mark (e.g. the paper's).
+struct Bar {
+  std::string label;
+  double value = 0.0;
+  double error = 0.0;              // half-length of the error bar; 0: none
+  std::optional<double> reference;  // drawn as a black tick across the bar
+  std::string color = "#1f77b4";
+};
+
+struct BarChartOptions {
+  std::string title, x_label;
+  std::string reference_label;  // the legend's name for the reference ticks; empty: no legend entry
+  double x_min = 0.0;
+  std::optional<double> x_max;  // default: the largest value + error or reference, rounded up
+  int width_px = 720;
+  int bar_height_px = 22;
+};
+
+// Bars top to bottom in the given order, with their labels left of the axis and values at their ends.
+std::string bar_chart_svg(const std::vector<Bar>& bars, const BarChartOptions& options);
 
 }  // namespace pickahead

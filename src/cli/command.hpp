@@ -31,7 +31,8 @@ void add_predict_command(CLI::App& app, Commands& commands);
 void add_experiment_commands(CLI::App& app, Commands& commands);  // experiment grasp-rate-vs-step | planning
 void add_plan_command(CLI::App& app, Commands& commands);
 void add_report_command(CLI::App& app, Commands& commands);  // report --in DIR --out DIR
-// experiment planning, added by add_experiment_commands to its `experiment` command.
+// experiment planning and box-and-blocks, added by add_experiment_commands to its `experiment` command.
 void add_planning_experiment(CLI::App& experiment, Commands& commands);
+void add_box_and_blocks_experiment(CLI::App& experiment, Commands& commands);
 
 }  // namespace pickahead::cli

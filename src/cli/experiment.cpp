@@ -1,6 +1,7 @@
 // pickahead experiment grasp-rate-vs-step: the grasp rate and sigma_a^2 over the prediction step, the
 // fit, t* of eq. 9 and sigma_image^2 (paper IV-B, Fig. 7).
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include "command.hpp"
 #include "options.hpp"
 #include "pickahead/core/config.hpp"
+#include "pickahead/core/provenance.hpp"
 #include "pickahead/experiments/grasp_rate_vs_step.hpp"
 
 namespace pickahead::cli {
@@ -99,7 +101,7 @@ void write_plot(const PredictionStepAnalysis& analysis, const std::string& folde
 }
 
 // --records: the analysis of recorded grasps again (e.g. of several runs, or with other times).
-int reanalyse_records(const GraspRateVsStepOptions& o) {
+int reanalyse_records(const GraspRateVsStepOptions& o, const Invocation& invocation) {
   std::vector<StepRecord> records;
   for (const std::string& file : o.records) {
     const std::vector<StepRecord> more = step_records_from_json(read_json_file(file));
@@ -113,13 +115,22 @@ int reanalyse_records(const GraspRateVsStepOptions& o) {
   std::printf("%zu grasps from %zu record files (alpha %.3g for the lower bound's calibration)\n",
               result.records.size(), o.records.size(), config.alpha);
   print_analysis(result.analysis);
-  if (!o.out.empty()) write_plot(result.analysis, o.out);
-  if (o.json) std::cout << result.analysis.to_json().dump() << std::endl;
+  nlohmann::json out = result.analysis.to_json();
+  out["experiment"] = "grasp-rate-vs-step";
+  out["records"] = o.records;
+  out["command"] = invocation.command_line;
+  out["provenance"] = provenance();
+  if (!o.out.empty()) {
+    write_plot(result.analysis, o.out);
+    std::ofstream((std::filesystem::path(o.out) / "result.json").string()) << out.dump(1) << "\n";
+  }
+  if (o.json) std::cout << out.dump() << std::endl;
   return 0;
 }
 
 int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation& invocation) {
-  if (!o.records.empty()) return reanalyse_records(o);
+  if (!o.records.empty()) return reanalyse_records(o, invocation);
+  const auto start = std::chrono::steady_clock::now();
   GraspRateVsStepConfig config = o.config;
   config.seed = o.scene.seed;
   config.object_count = o.scene.count;
@@ -155,7 +166,10 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
   out["min_horizon"] = config.min_horizon;
   out["max_horizon"] = config.max_horizon;
   out["condition_on_outcome"] = true;
+  out["experiment"] = "grasp-rate-vs-step";
   out["command"] = invocation.command_line;
+  out["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out["provenance"] = provenance();
   if (!o.out.empty()) {
     write_plot(result.analysis, o.out);
     std::ofstream((std::filesystem::path(o.out) / "result.json").string()) << out.dump(1) << "\n";
@@ -202,6 +216,7 @@ void add_experiment_commands(CLI::App& app, Commands& commands) {
   add_json_flag(*cmd, o->json);
   commands.push_back({cmd, [o](const Invocation& invocation) { return grasp_rate_vs_step_command(*o, invocation); }});
   add_planning_experiment(*experiment, commands);
+  add_box_and_blocks_experiment(*experiment, commands);
 }
 
 }  // namespace pickahead::cli

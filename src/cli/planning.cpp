@@ -15,6 +15,7 @@
 #include <optional>
 
 #include "command.hpp"
+#include "pickahead/core/provenance.hpp"
 #include "options.hpp"
 #include "pickahead/agent/planning_models.hpp"
 #include "pickahead/agent/prediction_config.hpp"
@@ -294,7 +295,10 @@ int planning_experiment_command(const PlanningExperimentOptions& o, const Invoca
   out["simulator_planner"] = config.simulator_planner.to_json();
   out["prediction"] = config.prediction.to_json();
   out["predict_between_images"] = config.predict_between_images;
+  out["experiment"] = "planning";
   out["command"] = invocation.command_line;
+  out["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out["provenance"] = provenance();
   if (!o.out.empty()) {
     std::filesystem::create_directories(o.out);
     std::ofstream((std::filesystem::path(o.out) / "result.json").string()) << out.dump(1) << "\n";

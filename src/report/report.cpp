@@ -54,7 +54,6 @@ std::string gain_text(const json& gain) {
 void box_and_blocks(const ExperimentOutput& o, Page& page) {
   const json rows = o.result.value("rows", json::array());
   std::vector<std::vector<std::string>> main_rows, ablation_rows;
-  std::vector<Bar> bars;
   for (const json& row : rows) {
     const json s = row.value("summary", json::object());
     const json paper = row.value("paper", json::object());
@@ -74,11 +73,6 @@ void box_and_blocks(const ExperimentOutput& o, Page& page) {
       cells.push_back(paper_text);
     }
     (ablation ? ablation_rows : main_rows).push_back(cells);
-    if (const auto pph = number_at(s, "pph")) {
-      Bar bar{label, *pph, number_at(s, "pph_stderr").value_or(0.0), number_at(paper, "pph"),
-              ablation ? "#9ab7d8" : "#1f4e9a"};
-      bars.push_back(bar);
-    }
   }
   const std::string setting = cell_text(o.result.value("count", json())) + " " + cell_text(o.result.value("objects", json())) +
                               ", " + cell_text(o.result.value("duration_s", json())) + " s of robot time, " +
@@ -92,12 +86,9 @@ void box_and_blocks(const ExperimentOutput& o, Page& page) {
   main_header.push_back("paper (rate / PPH)");
   page.table(main_header, main_rows, "Table I (simulation)");
   if (!ablation_rows.empty()) page.table(header, ablation_rows, "Ablations (gain against the row each names)");
-  if (!bars.empty()) {
-    BarChartOptions options;
-    options.title = "Picks per hour (± standard error)";
-    options.x_label = "picks per hour";
-    options.reference_label = "the paper (real robot)";
-    page.figure(report::data_uri_of_svg(bar_chart_svg(bars, options)), "PPH of every row; black ticks: the paper's figure",
+  const bool has_bars = std::any_of(o.pictures.begin(), o.pictures.end(), [](const auto& p) { return p.filename() == "pph.svg"; });
+  if (!has_bars && !rows.empty()) {
+    page.figure(report::data_uri_of_svg(box_and_blocks_pph_svg(o.result)), "PPH of every row; black ticks: the paper's figure",
                 "PPH bars");
   }
   pictures(o, page);
@@ -373,6 +364,23 @@ window.addEventListener('load', function () {
 )";
 
 }  // namespace
+
+std::string box_and_blocks_pph_svg(const nlohmann::json& result) {
+  std::vector<Bar> bars;
+  for (const json& row : result.value("rows", json::array())) {
+    const json s = row.value("summary", json::object());
+    const auto pph = number_at(s, "pph");
+    if (!pph) continue;
+    const bool ablation = row.value("group", std::string("table")) == "ablation";
+    bars.push_back({row.value("label", row.value("name", std::string("?"))), *pph, number_at(s, "pph_stderr").value_or(0.0),
+                    number_at(row.value("paper", json::object()), "pph"), ablation ? "#9ab7d8" : "#1f4e9a"});
+  }
+  BarChartOptions options;
+  options.title = "Picks per hour (± standard error)";
+  options.x_label = "picks per hour";
+  options.reference_label = "the paper (real robot)";
+  return bar_chart_svg(bars, options);
+}
 
 std::vector<ExperimentOutput> read_experiment_outputs(const std::filesystem::path& dir) {
   if (!std::filesystem::is_directory(dir)) throw std::runtime_error("report: " + dir.string() + " is not a folder");

@@ -36,6 +36,10 @@ struct ReportContext {
 // data-images="LOADED/TOTAL" once the page has loaded (the browser test reads it).
 std::string render_report_html(const std::vector<ExperimentOutput>& outputs, const ReportContext& context);
 
+// The PPH bars of a box-and-blocks result (rows with their standard errors, the paper's figures as ticks).
+// The experiment writes them as pph.svg; the report draws them itself for a folder without that file.
+std::string box_and_blocks_pph_svg(const nlohmann::json& result);
+
 // Writes `out`/index.html (creating `out`) and returns its path.
 std::filesystem::path write_report(const std::vector<ExperimentOutput>& outputs, const ReportContext& context,
                                    const std::filesystem::path& out);

@@ -1,0 +1,323 @@
+// pickahead experiment box-and-blocks: Table I of the paper with the ablations of picking without
+// looking. Every row is one `pickahead run ... --json` in a child process (two at a time on 2 cores); its
+// JSON line is kept in OUT/rows/ROW.json, so a stopped run resumes with the rows that are missing.
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <regex>
+#include <sstream>
+
+#include "command.hpp"
+#include "options.hpp"
+#include "pickahead/core/provenance.hpp"
+#include "pickahead/experiments/box_and_blocks.hpp"
+#include "pickahead/report/report.hpp"
+#include "subprocess.hpp"
+
+namespace pickahead::cli {
+
+namespace {
+
+// The paper's Table I (real robot): grasp rate and PPH with their standard errors where it gives them.
+struct PaperFigure {
+  double grasp_rate, grasp_rate_stderr, pph, pph_stderr;
+};
+
+struct TableRow {
+  const char* name;
+  const char* label;
+  bool ablation;
+  const char* against;  // the row its paired gain is measured against; "" for none
+  // `run` arguments; {m}: the single-object M, {mm}: the M of `multiple`, {t}: T.
+  const char* arguments;
+  std::optional<PaperFigure> paper;
+};
+
+const std::vector<TableRow>& table_rows() {
+  static const std::vector<TableRow> rows = {
+      {"random", "Random", false, "", "--policy random", PaperFigure{0.13, 0.04, 66, 20}},
+      {"heuristic", "Heuristic", false, "", "--policy heuristic", PaperFigure{0.80, 0, 324, 0}},
+      {"single", "Single", false, "", "--policy single --model {m}", PaperFigure{0.97, 0.02, 384, 10}},
+      {"single-prediction", "Single, Prediction", false, "single", "--policy single --model {m} --transition {t}",
+       PaperFigure{0.94, 0.02, 492, 14}},
+      {"multiple", "Multiple", false, "", "--policy multiple --model {mm}", PaperFigure{0.96, 0.02, 612, 29}},
+      {"multiple-prediction", "Multiple, Prediction", false, "multiple", "--policy multiple --model {mm} --transition {t}",
+       PaperFigure{0.94, 0.02, 702, 14}},
+      {"single-prediction-alpha0", "α = 0", true, "single", "--policy single --model {m} --transition {t} --alpha 0", {}},
+      {"single-prediction-alpha16", "α = 16", true, "single", "--policy single --model {m} --transition {t} --alpha 16", {}},
+      {"single-prediction-no-reimage", "no new image after a failed blind grasp", true, "single",
+       "--policy single --model {m} --transition {t} --image-after-failed-blind-grasp false", {}},
+      {"single-prediction-K2", "fixed horizon K = 2 (no σ_image²)", true, "single",
+       "--policy single --model {m} --transition {t} --horizon 2", {}},
+      {"single-prediction-K3", "K = 3", true, "single", "--policy single --model {m} --transition {t} --horizon 3", {}},
+      {"single-prediction-K5", "K = 5", true, "single", "--policy single --model {m} --transition {t} --horizon 5", {}},
+      {"single-pix2pix-K3", "Pix2Pix as T, K = 3", true, "single",
+       "--policy single --model {m} --transition {pix2pix} --horizon 3", {}},
+      {"single-vae-K3", "VAE as T, K = 3", true, "single", "--policy single --model {m} --transition {vae} --horizon 3", {}},
+      {"single-removed-K3", "\"object removed\", K = 3", true, "single",
+       "--policy single --model {m} --transition removed --horizon 3", {}},
+      {"single-nothing-K3", "\"nothing changes\", K = 3", true, "single",
+       "--policy single --model {m} --transition nothing --horizon 3", {}},
+  };
+  return rows;
+}
+
+struct BoxAndBlocksOptions {
+  std::string out = "runs/box-and-blocks";
+  std::string manipulation = "models/manipulation.pt", multiple_manipulation = "models/manipulation-multiple.pt";
+  std::string transition = "models/transition-bicycle.pt", pix2pix = "models/transition-pix2pix.pt",
+              vae = "models/transition-vae.pt";
+  std::string rows_regex;  // only the rows whose name matches
+  std::string objects = "blocks";
+  int count = 40;
+  double duration_s = 120.0;
+  std::uint64_t seed = 1000;
+  int episodes = 10;
+  int jobs = 2;
+  bool json = false;
+};
+
+std::vector<std::string> row_arguments(const TableRow& row, const BoxAndBlocksOptions& o) {
+  const std::map<std::string, std::string> values = {{"{m}", o.manipulation}, {"{mm}", o.multiple_manipulation},
+                                                     {"{t}", o.transition},   {"{pix2pix}", o.pix2pix},
+                                                     {"{vae}", o.vae}};
+  std::vector<std::string> arguments = {"run"};
+  std::istringstream words(row.arguments);
+  for (std::string word; words >> word;) {
+    const auto it = values.find(word);
+    arguments.push_back(it == values.end() ? word : it->second);
+  }
+  std::ostringstream duration;
+  duration << o.duration_s;  // 120, not 120.000000
+  for (const std::string& a : {std::string("--objects"), o.objects, std::string("--count"), std::to_string(o.count),
+                               std::string("--duration"), duration.str(), std::string("--seed"),
+                               std::to_string(o.seed), std::string("--repeat"), std::to_string(o.episodes),
+                               std::string("--json")}) {
+    arguments.push_back(a);
+  }
+  return arguments;
+}
+
+std::string joined(const std::vector<std::string>& words) {
+  std::string out = "pickahead";
+  for (const std::string& w : words) out += " " + w;
+  return out;
+}
+
+// The last line of a finished row's stdout, as JSON; nothing when the row has not finished.
+std::optional<nlohmann::json> finished_row(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) return std::nullopt;
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = line;
+  }
+  if (last.empty()) return std::nullopt;
+  return nlohmann::json::parse(last);
+}
+
+std::vector<double> pph_by_seed(const nlohmann::json& row, std::vector<std::uint64_t>& seeds) {
+  std::vector<double> pph;
+  for (const auto& run : row.at("runs")) {
+    seeds.push_back(run.at("seed").get<std::uint64_t>());
+    pph.push_back(run.at("pph").get<double>());
+  }
+  return pph;
+}
+
+// The rows' summaries, gains and paper figures as the result of the experiment.
+nlohmann::json table_json(const std::vector<const TableRow*>& rows, const std::map<std::string, nlohmann::json>& done,
+                          const BoxAndBlocksOptions& o) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const TableRow* row : rows) {
+    const auto it = done.find(row->name);
+    if (it == done.end()) continue;
+    nlohmann::json summary = it->second;
+    nlohmann::json j = {{"name", row->name},
+                        {"label", row->label},
+                        {"group", row->ablation ? "ablation" : "table"},
+                        {"command", joined(row_arguments(*row, o))}};
+    const auto against = done.find(row->against);
+    if (*row->against && against != done.end()) {
+      std::vector<std::uint64_t> seeds, against_seeds;
+      const std::vector<double> pph = pph_by_seed(summary, seeds), base = pph_by_seed(against->second, against_seeds);
+      if (seeds != against_seeds) {
+        throw std::runtime_error(std::string("box-and-blocks: rows ") + row->name + " and " + row->against +
+                                 " ran on different seeds (remove one of their rows/*.json to run it again)");
+      }
+      nlohmann::json gain = paired_difference(base, pph).to_json();
+      gain["against"] = row->against;
+      j["gain"] = gain;
+    }
+    if (row->paper) {
+      const PaperFigure& p = *row->paper;
+      j["paper"] = {{"grasp_rate", p.grasp_rate}, {"pph", p.pph}};
+      if (p.grasp_rate_stderr > 0) j["paper"]["grasp_rate_stderr"] = p.grasp_rate_stderr;
+      if (p.pph_stderr > 0) j["paper"]["pph_stderr"] = p.pph_stderr;
+    }
+    j["summary"] = std::move(summary);
+    out.push_back(std::move(j));
+  }
+  return out;
+}
+
+void print_table(const nlohmann::json& rows) {
+  std::printf("| row | grasp rate %% | picks | images | blind grasps | PPH | lost | paired PPH gain (95 %% CI) | paper |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  for (const auto& row : rows) {
+    const auto& s = row.at("summary");
+    std::string gain, paper;
+    if (row.contains("gain")) {
+      const auto& g = row["gain"];
+      char buffer[96];
+      std::snprintf(buffer, sizeof buffer, "%+.0f ± %.0f [%+.0f, %+.0f] vs %s", g["mean"].get<double>(),
+                    g["stderr"].get<double>(), g["ci95"][0].get<double>(), g["ci95"][1].get<double>(),
+                    g["against"].get<std::string>().c_str());
+      gain = buffer;
+    }
+    if (row.contains("paper")) {
+      paper = std::to_string(static_cast<int>(100 * row["paper"]["grasp_rate"].get<double>() + 0.5)) + " % / " +
+              std::to_string(static_cast<int>(row["paper"]["pph"].get<double>()));
+    }
+    std::printf("| %s | %.1f ± %.1f | %.1f ± %.1f | %.1f | %.1f | %.0f ± %.0f | %d | %s | %s |\n",
+                row["label"].get<std::string>().c_str(), 100 * s.value("grasp_rate", 0.0),
+                100 * s.value("grasp_rate_stderr", 0.0), s.value("picks", 0.0), s.value("picks_stderr", 0.0),
+                s.value("images", 0.0), s.value("blind_grasps", 0.0), s.value("pph", 0.0), s.value("pph_stderr", 0.0),
+                s.value("objects_lost", 0), gain.c_str(), paper.c_str());
+  }
+}
+
+int box_and_blocks_command(const BoxAndBlocksOptions& o, const Invocation& invocation) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<const TableRow*> rows;
+  const std::regex only(o.rows_regex.empty() ? ".*" : o.rows_regex);
+  for (const TableRow& row : table_rows()) {
+    if (std::regex_search(row.name, only)) rows.push_back(&row);
+  }
+  if (rows.empty()) throw CLI::ValidationError("--rows", "no row matches '" + o.rows_regex + "'");
+  const std::filesystem::path out(o.out), row_folder = out / "rows";
+  std::filesystem::create_directories(row_folder);
+
+  std::map<std::string, nlohmann::json> done;
+  std::vector<const TableRow*> to_run;
+  for (const TableRow* row : rows) {
+    const auto file = row_folder / (std::string(row->name) + ".json");
+    if (auto j = finished_row(file)) {
+      nlohmann::json expected = nlohmann::json::array();
+      for (int e = 0; e < o.episodes; ++e) expected.push_back(o.seed + static_cast<std::uint64_t>(e));
+      if (j->value("seeds", nlohmann::json()) != expected || j->value("objects", std::string()) != o.objects) {
+        throw std::runtime_error("box-and-blocks: " + file.string() + " holds another setting (seeds or objects) than "
+                                 "this run asks for: give another --out, or remove the file to run the row again");
+      }
+      done[row->name] = std::move(*j);
+    } else {
+      to_run.push_back(row);
+    }
+  }
+  std::fprintf(stderr, "box-and-blocks: %zu rows (%zu done before), %d episodes each from seed %llu, %d at a time; "
+                       "logs in %s\n",
+               rows.size(), rows.size() - to_run.size(), o.episodes, static_cast<unsigned long long>(o.seed), o.jobs,
+               row_folder.string().c_str());
+  // One LibTorch thread per child when several share the cores.
+  const std::vector<std::pair<std::string, std::string>> environment =
+      o.jobs > 1 ? std::vector<std::pair<std::string, std::string>>{{"PICKAHEAD_TORCH_THREADS", "1"}}
+                 : std::vector<std::pair<std::string, std::string>>{};
+  std::map<pid_t, const TableRow*> running;
+  std::size_t next = 0, finished = 0;
+  std::vector<std::string> failures;
+  const bool tty = stderr_is_terminal();
+  while (next < to_run.size() || !running.empty()) {
+    while (next < to_run.size() && static_cast<int>(running.size()) < o.jobs) {
+      const TableRow* row = to_run[next++];
+      const auto base = row_folder / row->name;
+      running[start_child(own_executable(), row_arguments(*row, o), base.string() + ".json.partial",
+                          base.string() + ".log", environment)] = row;
+    }
+    const auto [pid, code] = wait_for_child();
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    const TableRow* row = it->second;
+    running.erase(it);
+    ++finished;
+    const auto base = row_folder / row->name;
+    std::string line;
+    std::optional<nlohmann::json> result;
+    if (code == 0) result = finished_row(base.string() + ".json.partial");
+    if (result) {
+      std::ofstream(base.string() + ".json") << result->dump() << "\n";
+      std::filesystem::remove(base.string() + ".json.partial");
+      done[row->name] = *result;
+      char buffer[128];
+      std::snprintf(buffer, sizeof buffer, "%s: %.0f ± %.0f PPH, %.1f %%", row->name, result->value("pph", 0.0),
+                    result->value("pph_stderr", 0.0), 100 * result->value("grasp_rate", 0.0));
+      line = buffer;
+    } else {
+      failures.push_back(std::string(row->name) + " (exit " + std::to_string(code) + ", see " + base.string() + ".log)");
+      line = std::string(row->name) + " FAILED";
+    }
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double eta = elapsed / static_cast<double>(finished) * static_cast<double>(to_run.size() - finished);
+    std::fprintf(stderr, "%s%s %zu/%zu rows, ETA %s: %s%s", tty ? "\r\033[K" : "",
+                 progress_bar(static_cast<long long>(finished), static_cast<long long>(to_run.size())).c_str(), finished,
+                 to_run.size(), format_duration(eta).c_str(), line.c_str(), tty && finished < to_run.size() ? "" : "\n");
+  }
+
+  const nlohmann::json table = table_json(rows, done, o);
+  print_table(table);
+  const double wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  nlohmann::json result = {{"experiment", "box-and-blocks"},
+                           {"objects", o.objects},
+                           {"count", o.count},
+                           {"duration_s", o.duration_s},
+                           {"seed", o.seed},
+                           {"episodes", o.episodes},
+                           {"models", {{"single", o.manipulation}, {"multiple", o.multiple_manipulation}, {"transition", o.transition}}},
+                           {"rows", table},
+                           {"command", invocation.command_line},
+                           {"wall_time_s", wall_time_s},
+                           {"provenance", provenance()}};
+  std::ofstream(out / "result.json") << result.dump(1) << "\n";
+  std::ofstream(out / "pph.svg") << box_and_blocks_pph_svg(result);
+  std::printf("wrote %s (result.json, pph.svg; the rows' JSON lines and logs in rows/)\n", out.string().c_str());
+  if (!failures.empty()) {
+    std::string list;
+    for (const std::string& f : failures) list += "\n  " + f;
+    throw std::runtime_error("box-and-blocks: " + std::to_string(failures.size()) + " rows failed:" + list);
+  }
+  if (o.json) {
+    for (auto& row : result["rows"]) row["summary"].erase("runs");  // the per-episode runs stay in rows/
+    std::cout << result.dump() << std::endl;
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_box_and_blocks_experiment(CLI::App& experiment, Commands& commands) {
+  auto o = std::make_shared<BoxAndBlocksOptions>();
+  auto* cmd = experiment.add_subcommand(
+      "box-and-blocks", "Table I: Box and Blocks with and without prediction, and the ablations (resumable)");
+  cmd->add_option("--out", o->out, "folder for result.json, pph.svg and rows/ (resumes from rows/)")->capture_default_str();
+  cmd->add_option("--model", o->manipulation, "M of `single` and the ablations")->check(CLI::ExistingFile)->capture_default_str();
+  cmd->add_option("--multiple-model", o->multiple_manipulation, "M of `multiple`")->check(CLI::ExistingFile)->capture_default_str();
+  cmd->add_option("--transition", o->transition, "T of the prediction rows")->check(CLI::ExistingFile)->capture_default_str();
+  cmd->add_option("--pix2pix", o->pix2pix, "T of the Pix2Pix ablation")->check(CLI::ExistingFile)->capture_default_str();
+  cmd->add_option("--vae", o->vae, "T of the VAE ablation")->check(CLI::ExistingFile)->capture_default_str();
+  cmd->add_option("--rows", o->rows_regex, "only the rows whose name matches this regular expression");
+  cmd->add_option("--objects", o->objects, "object set")->capture_default_str();
+  cmd->add_option("--count", o->count, "objects in the first bin")->check(CLI::Range(1, 200))->capture_default_str();
+  cmd->add_option("--duration", o->duration_s, "robot time per episode (s)")->check(CLI::Range(1.0, 1e6))->capture_default_str();
+  cmd->add_option("--seed", o->seed, "first seed (fresh seeds: 1000 and up)")->capture_default_str();
+  cmd->add_option("--episodes", o->episodes, "episodes per row (seeds seed, seed+1, ...)")->check(CLI::Range(1, 100000))->capture_default_str();
+  cmd->add_option("--jobs", o->jobs, "rows at a time (child processes)")->check(CLI::Range(1, 64))->capture_default_str();
+  add_json_flag(*cmd, o->json);
+  commands.push_back({cmd, [o](const Invocation& invocation) { return box_and_blocks_command(*o, invocation); }});
+}
+
+}  // namespace pickahead::cli

@@ -1,5 +1,6 @@
 // pickahead eval grasp-rate | transition: a policy's grasp rate, and transition models on held-out pairs.
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,7 @@
 
 #include "command.hpp"
 #include "options.hpp"
+#include "pickahead/core/provenance.hpp"
 #include "pickahead/experiments/failure_log.hpp"
 #include "pickahead/experiments/grasp_rate.hpp"
 #include "pickahead/experiments/transition_eval.hpp"
@@ -91,6 +93,7 @@ int eval_type_calibration(const TypeCalibrationOptions& o) {
 struct TransitionEvalOptions {
   std::vector<std::string> dbs, models;
   std::string out;
+  bool experiment = false;  // `experiment transition`: result.json in --out for the report
   TransitionEvalConfig config;
   double change_threshold_mm = 1000.0 * TransitionPatchConfig{}.change_threshold_m;
   bool all_pairs = false;
@@ -115,7 +118,8 @@ void print_transition_table(const char* title, const TransitionEvalResult& resul
   }
 }
 
-int eval_transition(const TransitionEvalOptions& o) {
+int eval_transition(const TransitionEvalOptions& o, const Invocation& invocation) {
+  const auto start = std::chrono::steady_clock::now();
   std::vector<NamedTransitionModel> models;
   for (const std::string& file : o.models) {
     TransitionModelHandle model = TransitionModelHandle::load(file);
@@ -157,14 +161,21 @@ int eval_transition(const TransitionEvalOptions& o) {
     std::printf("wrote %s (columns: %s; sigma blue 0 to red %.1f mm) and transition-eval.json\n", grid.c_str(),
                 labels.c_str(), 1000 * result.grid_sigma_max_m);
   }
-  if (o.json) {
-    nlohmann::json out = result.to_json();
-    out["all_pairs"] = o.all_pairs;
-    out["databases"] = o.dbs;
-    out["change_threshold_mm"] = o.change_threshold_mm;
-    out["zero_variance_where_unchanged"] = config.patch.zero_variance_where_unchanged;
-    std::cout << out.dump() << std::endl;
+  nlohmann::json out = result.to_json();
+  out["all_pairs"] = o.all_pairs;
+  out["databases"] = o.dbs;
+  out["change_threshold_mm"] = o.change_threshold_mm;
+  out["zero_variance_where_unchanged"] = config.patch.zero_variance_where_unchanged;
+  if (o.experiment && !o.out.empty()) {
+    out["experiment"] = "transition";
+    out["seed"] = config.seed;
+    out["command"] = invocation.command_line;
+    out["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    out["provenance"] = provenance();
+    out["pictures"] = {{"transition-grid.png", "held-out examples (Fig. 5): columns as printed above; σ blue (0) to red"}};
+    std::ofstream(std::filesystem::path(o.out) / "result.json") << out.dump(1) << "\n";
   }
+  if (o.json) std::cout << out.dump() << std::endl;
   return 0;
 }
 
@@ -194,8 +205,15 @@ void add_eval_commands(CLI::App& app, Commands& commands) {
   add_json_flag(*tc_cmd, tc->json);
   commands.push_back({tc_cmd, [tc](const Invocation&) { return eval_type_calibration(*tc); }});
 
+  add_transition_evaluation(*eval, commands, false);
+}
+
+void add_transition_evaluation(CLI::App& parent, Commands& commands, bool experiment) {
   auto t = std::make_shared<TransitionEvalOptions>();
-  auto* t_cmd = eval->add_subcommand("transition", "transition models vs baselines on held-out pairs");
+  t->experiment = experiment;
+  auto* t_cmd = parent.add_subcommand("transition", experiment ? "the held-out transition table and the Fig. 5 grid, "
+                                                                 "result.json in --out (= eval transition)"
+                                                               : "transition models vs baselines on held-out pairs");
   t_cmd->add_option("--db", t->dbs, "SQLite datasets: the models' training data (their validation episodes), or with --all "
                                     "databases they never saw")
       ->required()->check(CLI::ExistingFile);
@@ -213,7 +231,7 @@ void add_eval_commands(CLI::App& app, Commands& commands) {
   t_cmd->add_option("--grid-rows", t->config.grid_examples, "examples in the picture grid")->check(CLI::Range(0, 64))->capture_default_str();
   t_cmd->add_option("--seed", t->config.seed, "seed of the latent samples")->capture_default_str();
   add_json_flag(*t_cmd, t->json);
-  commands.push_back({t_cmd, [t](const Invocation&) { return eval_transition(*t); }});
+  commands.push_back({t_cmd, [t](const Invocation& invocation) { return eval_transition(*t, invocation); }});
 }
 
 }  // namespace pickahead::cli

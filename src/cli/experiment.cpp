@@ -217,6 +217,8 @@ void add_experiment_commands(CLI::App& app, Commands& commands) {
   commands.push_back({cmd, [o](const Invocation& invocation) { return grasp_rate_vs_step_command(*o, invocation); }});
   add_planning_experiment(*experiment, commands);
   add_box_and_blocks_experiment(*experiment, commands);
+  add_transition_evaluation(*experiment, commands, true);
+  add_generalisation_experiment(*experiment, commands);
 }
 
 }  // namespace pickahead::cli

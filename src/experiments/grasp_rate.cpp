@@ -83,6 +83,7 @@ GraspRateResult run_grasp_rate(const RobotFactory& robots, Policy& policy, const
     episode.picks = loop.picks;
     episode.physics_resets = loop.physics_resets;
     result.episodes.push_back(episode);
+    if (config.on_episode) config.on_episode(result.episodes.back());
   }
   return result;
 }

@@ -217,9 +217,16 @@ void calibration(const ExperimentOutput& o, Page& page) {
 
 bool is_scalar(const json& v) { return v.is_number() || v.is_string() || v.is_boolean(); }
 
-const std::vector<std::string> bookkeeping = {"experiment", "command", "provenance", "pictures", "runs", "records"};
+const std::vector<std::string> bookkeeping = {"experiment", "command", "provenance", "pictures", "runs", "records",
+                                              "sequences", "episodes_detail"};
 bool is_bookkeeping(const std::string& key) {
   return std::find(bookkeeping.begin(), bookkeeping.end(), key) != bookkeeping.end();
+}
+
+// A field as a cell: a real number with its standard error where there is one, anything else as it is.
+std::string number_cell(const json& object, const std::string& key) {
+  const json value = object.value(key, json());
+  return value.is_number_float() ? with_error(object, key, 1.0, 3) : escape(cell_text(value));
 }
 
 // Any result: its numbers (one level of nesting flattened), its lists of objects as tables, its pictures.
@@ -229,11 +236,11 @@ void generic(const ExperimentOutput& o, Page& page) {
   for (const auto& [key, value] : o.result.items()) {
     if (is_bookkeeping(key) || key.ends_with("_stderr")) continue;
     if (is_scalar(value)) {
-      numbers.push_back({escape(key), value.is_number() ? with_error(o.result, key, 1.0, 3) : escape(cell_text(value))});
+      numbers.push_back({escape(key), number_cell(o.result, key)});
     } else if (value.is_object()) {
       for (const auto& [inner, v] : value.items()) {
         if (is_scalar(v) && !inner.ends_with("_stderr")) {
-          numbers.push_back({escape(key + "." + inner), v.is_number() ? with_error(value, inner, 1.0, 3) : escape(cell_text(v))});
+          numbers.push_back({escape(key + "." + inner), number_cell(value, inner)});
         }
       }
     } else if (value.is_array() && !value.empty() && value.front().is_object()) {
@@ -250,8 +257,7 @@ void generic(const ExperimentOutput& o, Page& page) {
     for (const json& row : rows_json) {
       std::vector<std::string> cells;
       for (const std::string& field : header) {
-        cells.push_back(row.contains(field) && row[field].is_number() ? with_error(row, field, 1.0, 3)
-                                                                       : escape(cell_text(row.value(field, json()))));
+        cells.push_back(number_cell(row, field));
       }
       rows.push_back(cells);
     }
@@ -274,7 +280,13 @@ const std::vector<SectionKind>& section_kinds() {
        "Predicted against true windows after an action, for the learned models and the baselines.", transition},
       {"planning", "Planning ahead: three cubes in a row",
        "Actions to empty a bin of three touching cubes, greedy against planning with T (and with the simulator).", planning},
-      {"generalisation", "Objects never seen (Fig. 8)", "Grasping and predicting on the novel object set.", generic},
+      {"predictions", "Several actions ahead from one image (Fig. 1 and 6)",
+       "The robot acts on predicted images without a new one; each picture row is one step: the true image, the "
+       "predicted one, their difference and the predicted uncertainty σ (blue low, red high).",
+       generic},
+      {"generalisation", "Objects never seen (Fig. 8)",
+       "The single-object policy's grasp rate on the novel object set (never collected on), and prediction sequences on it.",
+       generic},
       {"calibration", "Calibration of the estimated reward and σ",
        "Reliability of ψ and of ψ − α σ_a at each prediction step.", calibration},
       {"timing", "Speed", "Wall time of the main computations on this machine.", generic},

@@ -29,12 +29,15 @@ struct GraspAttempt {
   std::optional<double> estimated_reward;  // the policy's, when it has one
 };
 
+struct GraspRateEpisode;
+
 struct GraspRateConfig {
   int grasps = 15;        // objects to take out per episode
   int max_actions = 40;   // executed per episode, so that a policy that never succeeds ends
   int episodes = 20;
   std::uint64_t seed = 0; // episode e uses a robot made for scene seed + e
   std::function<void(const GraspAttempt&)> on_grasp;  // optional: called after every executed grasp
+  std::function<void(const GraspRateEpisode&)> on_episode;  // optional: after every episode (progress)
 };
 
 struct GraspRateEpisode {

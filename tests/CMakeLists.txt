@@ -21,3 +21,9 @@ add_subdirectory(learning)
 add_subdirectory(experiments)
 add_subdirectory(report)
 add_subdirectory(cli)
+
+# `make reproduce QUICK=1`: the whole pipeline at toy sizes, then resuming it (about 2 minutes).
+add_test(NAME reproduce_quick
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_reproduce_quick.sh $<TARGET_FILE:pickahead>
+                 ${CMAKE_BINARY_DIR}/reproduce-quick)
+set_tests_properties(reproduce_quick PROPERTIES TIMEOUT 900 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)

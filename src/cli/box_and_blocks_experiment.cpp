@@ -73,6 +73,8 @@ struct BoxAndBlocksOptions {
   std::string manipulation = "models/manipulation.pt", multiple_manipulation = "models/manipulation-multiple.pt";
   std::string transition = "models/transition-bicycle.pt", pix2pix = "models/transition-pix2pix.pt",
               vae = "models/transition-vae.pt";
+  std::string prediction_config = "models/prediction.json";  // of every row that predicts
+  std::string policy_config;  // of every learned row (optional)
   std::string rows_regex;  // only the rows whose name matches
   std::string objects = "blocks";
   int count = 40;
@@ -92,6 +94,8 @@ std::vector<std::string> row_arguments(const TableRow& row, const BoxAndBlocksOp
   for (std::string word; words >> word;) {
     const auto it = values.find(word);
     arguments.push_back(it == values.end() ? word : it->second);
+    if (word == "--transition") arguments.insert(arguments.end() - 1, {"--prediction-config", o.prediction_config});
+    if (word == "--model" && !o.policy_config.empty()) arguments.insert(arguments.end() - 1, {"--policy-config", o.policy_config});
   }
   std::ostringstream duration;
   duration << o.duration_s;  // 120, not 120.000000
@@ -122,9 +126,14 @@ std::optional<nlohmann::json> finished_row(const std::filesystem::path& file) {
   return nlohmann::json::parse(last);
 }
 
+// A row's episodes: `run --json` prints one episode's fields, or their aggregates with the episodes in "runs".
+nlohmann::json episodes_of(const nlohmann::json& row) {
+  return row.contains("runs") ? row["runs"] : nlohmann::json::array({row});
+}
+
 std::vector<double> pph_by_seed(const nlohmann::json& row, std::vector<std::uint64_t>& seeds) {
   std::vector<double> pph;
-  for (const auto& run : row.at("runs")) {
+  for (const auto& run : episodes_of(row)) {
     seeds.push_back(run.at("seed").get<std::uint64_t>());
     pph.push_back(run.at("pph").get<double>());
   }
@@ -153,6 +162,7 @@ nlohmann::json table_json(const std::vector<const TableRow*>& rows, const std::m
       }
       nlohmann::json gain = paired_difference(base, pph).to_json();
       gain["against"] = row->against;
+      gain["images_saved"] = against->second.value("images", 0.0) - summary.value("images", 0.0);  // per episode
       j["gain"] = gain;
     }
     if (row->paper) {
@@ -168,11 +178,12 @@ nlohmann::json table_json(const std::vector<const TableRow*>& rows, const std::m
 }
 
 void print_table(const nlohmann::json& rows) {
-  std::printf("| row | grasp rate %% | picks | images | blind grasps | PPH | lost | paired PPH gain (95 %% CI) | paper |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| row | grasp rate %% | picks | images | blind grasps | PPH | lost | paired PPH gain (95 %% CI) | images saved "
+              "| paper |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& row : rows) {
     const auto& s = row.at("summary");
-    std::string gain, paper;
+    std::string gain, saved, paper;
     if (row.contains("gain")) {
       const auto& g = row["gain"];
       char buffer[96];
@@ -180,16 +191,18 @@ void print_table(const nlohmann::json& rows) {
                     g["stderr"].get<double>(), g["ci95"][0].get<double>(), g["ci95"][1].get<double>(),
                     g["against"].get<std::string>().c_str());
       gain = buffer;
+      std::snprintf(buffer, sizeof buffer, "%.1f", g.value("images_saved", 0.0));
+      saved = buffer;
     }
     if (row.contains("paper")) {
       paper = std::to_string(static_cast<int>(100 * row["paper"]["grasp_rate"].get<double>() + 0.5)) + " % / " +
               std::to_string(static_cast<int>(row["paper"]["pph"].get<double>()));
     }
-    std::printf("| %s | %.1f ± %.1f | %.1f ± %.1f | %.1f | %.1f | %.0f ± %.0f | %d | %s | %s |\n",
+    std::printf("| %s | %.1f ± %.1f | %.1f ± %.1f | %.1f | %.1f | %.0f ± %.0f | %d | %s | %s | %s |\n",
                 row["label"].get<std::string>().c_str(), 100 * s.value("grasp_rate", 0.0),
                 100 * s.value("grasp_rate_stderr", 0.0), s.value("picks", 0.0), s.value("picks_stderr", 0.0),
                 s.value("images", 0.0), s.value("blind_grasps", 0.0), s.value("pph", 0.0), s.value("pph_stderr", 0.0),
-                s.value("objects_lost", 0), gain.c_str(), paper.c_str());
+                s.value("objects_lost", 0), gain.c_str(), saved.c_str(), paper.c_str());
   }
 }
 
@@ -209,9 +222,10 @@ int box_and_blocks_command(const BoxAndBlocksOptions& o, const Invocation& invoc
   for (const TableRow* row : rows) {
     const auto file = row_folder / (std::string(row->name) + ".json");
     if (auto j = finished_row(file)) {
-      nlohmann::json expected = nlohmann::json::array();
+      std::vector<std::uint64_t> seeds, expected;
+      pph_by_seed(*j, seeds);
       for (int e = 0; e < o.episodes; ++e) expected.push_back(o.seed + static_cast<std::uint64_t>(e));
-      if (j->value("seeds", nlohmann::json()) != expected || j->value("objects", std::string()) != o.objects) {
+      if (seeds != expected || j->value("objects", std::string()) != o.objects) {
         throw std::runtime_error("box-and-blocks: " + file.string() + " holds another setting (seeds or objects) than "
                                  "this run asks for: give another --out, or remove the file to run the row again");
       }
@@ -309,6 +323,10 @@ void add_box_and_blocks_experiment(CLI::App& experiment, Commands& commands) {
   cmd->add_option("--transition", o->transition, "T of the prediction rows")->check(CLI::ExistingFile)->capture_default_str();
   cmd->add_option("--pix2pix", o->pix2pix, "T of the Pix2Pix ablation")->check(CLI::ExistingFile)->capture_default_str();
   cmd->add_option("--vae", o->vae, "T of the VAE ablation")->check(CLI::ExistingFile)->capture_default_str();
+  cmd->add_option("--prediction-config", o->prediction_config, "prediction settings of the rows that predict (docs/config.md)")
+      ->capture_default_str();
+  cmd->add_option("--policy-config", o->policy_config, "learned-policy settings of the rows with M (docs/config.md)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--rows", o->rows_regex, "only the rows whose name matches this regular expression");
   cmd->add_option("--objects", o->objects, "object set")->capture_default_str();
   cmd->add_option("--count", o->count, "objects in the first bin")->check(CLI::Range(1, 200))->capture_default_str();

@@ -1,12 +1,14 @@
 // pickahead dataset info | curve | export: look into a dataset.
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
 
 #include "command.hpp"
 #include "options.hpp"
+#include "pickahead/core/provenance.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/data/export.hpp"
 #include "pickahead/experiments/learning_curve.hpp"
@@ -45,12 +47,12 @@ int dataset_info(const InfoOptions& o) {
 }
 
 struct CurveOptions {
-  std::string db, out;
+  std::string db, out, out_dir;
   int block = 500;
   bool json = false;
 };
 
-int dataset_curve(const CurveOptions& o) {
+int dataset_curve(const CurveOptions& o, const Invocation& invocation) {
   const auto curve = learning_curve(Dataset::open(o.db, OpenMode::read_only), o.block);
   std::printf("%9s %7s %10s %13s %17s %8s\n", "actions", "grasps", "grasp rate", "greedy grasps", "greedy grasp rate",
               "epsilon");
@@ -59,11 +61,25 @@ int dataset_curve(const CurveOptions& o) {
                 p.grasps ? 100.0 * p.successes / p.grasps : 0.0, p.greedy_grasps,
                 p.greedy_grasps ? 100.0 * p.greedy_successes / p.greedy_grasps : 0.0, p.mean_epsilon);
   }
+  const std::string svg = learning_curve_svg(curve, "Self-supervised collection: " + o.db);
   if (!o.out.empty()) {
-    std::ofstream(o.out) << learning_curve_svg(curve, "Self-supervised collection: " + o.db);
+    std::ofstream(o.out) << svg;
     std::printf("wrote %s\n", o.out.c_str());
   }
-  if (o.json) std::cout << nlohmann::json{{"points", learning_curve_json(curve)}}.dump() << std::endl;
+  nlohmann::json result = {{"points", learning_curve_json(curve)}};
+  if (!o.out_dir.empty()) {  // for the report: the experiment "learning-curve"
+    std::filesystem::create_directories(o.out_dir);
+    std::ofstream(std::filesystem::path(o.out_dir) / "learning-curve.svg") << svg;
+    nlohmann::json j = result;
+    j["experiment"] = "learning-curve";
+    j["db"] = o.db;
+    j["block_actions"] = o.block;
+    j["command"] = invocation.command_line;
+    j["provenance"] = provenance();
+    std::ofstream(std::filesystem::path(o.out_dir) / "result.json") << j.dump(1) << "\n";
+    std::printf("wrote learning-curve.svg and result.json in %s\n", o.out_dir.c_str());
+  }
+  if (o.json) std::cout << result.dump() << std::endl;
   return 0;
 }
 
@@ -94,9 +110,10 @@ void add_dataset_commands(CLI::App& app, Commands& commands) {
   auto* curve_cmd = dataset->add_subcommand("curve", "learning curve of a collection: grasp rate per block (SVG)");
   curve_cmd->add_option("db", curve->db, "SQLite dataset")->required()->check(CLI::ExistingFile);
   curve_cmd->add_option("--out", curve->out, "SVG file to write");
+  curve_cmd->add_option("--out-dir", curve->out_dir, "folder for learning-curve.svg and result.json (for the report)");
   curve_cmd->add_option("--block", curve->block, "actions per point")->check(CLI::Range(1, 10000000))->capture_default_str();
   add_json_flag(*curve_cmd, curve->json);
-  commands.push_back({curve_cmd, [curve](const Invocation&) { return dataset_curve(*curve); }});
+  commands.push_back({curve_cmd, [curve](const Invocation& invocation) { return dataset_curve(*curve, invocation); }});
 
   auto out = std::make_shared<ExportOptions>();
   auto* export_cmd = dataset->add_subcommand("export", "images as 16-bit PNG and an index.csv");

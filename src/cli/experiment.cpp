@@ -10,6 +10,7 @@
 
 #include "command.hpp"
 #include "options.hpp"
+#include "pickahead/agent/prediction_config.hpp"
 #include "pickahead/core/config.hpp"
 #include "pickahead/core/provenance.hpp"
 #include "pickahead/experiments/grasp_rate_vs_step.hpp"
@@ -23,6 +24,7 @@ struct GraspRateVsStepOptions {
   std::string manipulation = "models/manipulation.pt", transition = "models/transition-bicycle.pt", out;
   std::string policy_config;
   std::vector<std::string> records;  // --records: analyse these instead of running
+  std::string write_prediction_config;  // the derived sigma_image^2 and alpha with T into this prediction config
   GraspRateVsStepConfig config;
   bool no_sigma_forms = false;
   bool json = false;
@@ -100,6 +102,22 @@ void write_plot(const PredictionStepAnalysis& analysis, const std::string& folde
   std::printf("wrote %s\n", svg.c_str());
 }
 
+// The loop's prediction settings from this run: T, alpha and the derived sigma_image^2, the other fields
+// of the file (when it exists) kept. T's path is written relative to the file's folder when it lies in it.
+void write_derived_prediction_config(const PredictionStepAnalysis& analysis, const GraspRateVsStepOptions& o) {
+  const std::filesystem::path file(o.write_prediction_config);
+  PredictionConfig config = read_prediction_config_if_present(file.string());
+  const auto folder = std::filesystem::absolute(file).parent_path();
+  const auto transition = std::filesystem::absolute(o.transition);
+  config.transition = transition.parent_path() == folder ? transition.filename().string() : transition.string();
+  config.sigma_image2 = analysis.sigma_image2;
+  config.lcb_alpha = o.config.policy.lcb_alpha;
+  if (!folder.empty()) std::filesystem::create_directories(folder);
+  std::ofstream(file) << config.to_json().dump(2) << "\n";
+  std::printf("wrote %s: sigma_image^2 %.4g, alpha %g, transition %s\n", file.string().c_str(), analysis.sigma_image2,
+              config.lcb_alpha, config.transition.c_str());
+}
+
 // --records: the analysis of recorded grasps again (e.g. of several runs, or with other times).
 int reanalyse_records(const GraspRateVsStepOptions& o, const Invocation& invocation) {
   std::vector<StepRecord> records;
@@ -170,6 +188,7 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
   out["command"] = invocation.command_line;
   out["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   out["provenance"] = provenance();
+  if (!o.write_prediction_config.empty()) write_derived_prediction_config(result.analysis, o);
   if (!o.out.empty()) {
     write_plot(result.analysis, o.out);
     std::ofstream((std::filesystem::path(o.out) / "result.json").string()) << out.dump(1) << "\n";
@@ -213,6 +232,8 @@ void add_experiment_commands(CLI::App& app, Commands& commands) {
                   "analyse these records.json files of earlier runs (with --alpha of those runs) instead of running")
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "folder for grasp-rate-vs-step.svg, result.json and records.json");
+  cmd->add_option("--write-prediction-config", o->write_prediction_config,
+                  "write T, alpha and the derived sigma_image^2 into this prediction config (e.g. models/prediction.json)");
   add_json_flag(*cmd, o->json);
   commands.push_back({cmd, [o](const Invocation& invocation) { return grasp_rate_vs_step_command(*o, invocation); }});
   add_planning_experiment(*experiment, commands);

@@ -10,6 +10,7 @@
 
 #include "command.hpp"
 #include "options.hpp"
+#include "pickahead/core/config.hpp"
 #include "pickahead/core/provenance.hpp"
 #include "pickahead/experiments/grasp_rate.hpp"
 #include "pickahead/experiments/prediction_sequence.hpp"
@@ -21,6 +22,7 @@ namespace {
 
 struct SequenceOptions {
   std::string manipulation = "models/manipulation.pt", transition = "models/transition-bicycle.pt";
+  std::string policy_config;  // LearnedPolicyConfig JSON, read over the defaults below
   PredictionSequenceConfig config;
   int sequences = 3;  // --out-dir: scenes seed, seed + 1, ...
 
@@ -32,6 +34,20 @@ struct SequenceOptions {
     cmd.add_option("--samples", config.samples, "N latent samples")->check(CLI::Range(2, 1000))->capture_default_str();
     cmd.add_option("--alpha", config.policy.lcb_alpha, "lower confidence bound psi - alpha sigma_a (eq. 8)")
         ->check(CLI::Range(0.0, 1000.0))->capture_default_str();
+    cmd.add_option("--policy-config", policy_config, "JSON file with learned-policy settings (docs/config.md)")
+        ->check(CLI::ExistingFile);
+  }
+  // The policy of the sequences: the file's settings over the defaults, --alpha kept.
+  LearnedPolicyConfig policy() const {
+    LearnedPolicyConfig policy = config.policy;
+    if (!policy_config.empty()) {
+      const nlohmann::json json = read_json_file(policy_config);  // the reader keeps a reference
+      ConfigReader reader(json, policy_config);
+      policy.read(reader);
+      reader.reject_unknown_fields();
+      policy.lcb_alpha = config.policy.lcb_alpha;
+    }
+    return policy;
   }
 };
 
@@ -65,6 +81,7 @@ nlohmann::json prediction_sequences(const SceneOptions& scene, const SequenceOpt
     const std::uint64_t seed = scene.seed + static_cast<std::uint64_t>(k);
     const auto robot = robots.make(seed);
     PredictionSequenceConfig config = o.config;
+    config.policy = o.policy();
     config.seed = seed;
     const PredictionSequence sequence = predict_sequence(*robot, manipulation, transition, config);
     std::printf("scene %s x %d, seed %llu:\n", scene.objects.c_str(), scene.count, static_cast<unsigned long long>(seed));
@@ -133,6 +150,7 @@ int predict_command(const PredictOptions& o, const Invocation& invocation) {
   }
   const auto robot = o.scene.robot_factory().make(o.scene.seed);
   PredictionSequenceConfig config = o.sequence.config;
+  config.policy = o.sequence.policy();
   config.seed = o.scene.seed;
   const PredictionSequence sequence = predict_sequence(*robot, ManipulationModelHandle::load(o.sequence.manipulation),
                                                        TransitionModelHandle::load(o.sequence.transition), config);
@@ -157,7 +175,7 @@ int generalisation_command(const GeneralisationOptions& o, const Invocation& inv
   const auto start = std::chrono::steady_clock::now();
   GraspRateConfig config = o.grasp_rate;
   config.seed = o.scene.seed;
-  const auto policy = make_policy("single", PolicySpec{o.sequence.manipulation, "", std::nullopt});
+  const auto policy = make_policy("single", PolicySpec{o.sequence.manipulation, o.sequence.policy_config, std::nullopt});
   int done = 0;
   const bool tty = stderr_is_terminal();
   config.on_episode = [&](const GraspRateEpisode& e) {

@@ -40,11 +40,15 @@ void pictures(const ExperimentOutput& o, Page& page) {
   }
 }
 
+// The number at `key`, or 0 where there is none (a missing field, or null for a non-finite value).
+double num(const json& object, const std::string& key) { return number_at(object, key).value_or(0.0); }
+
 std::string gain_text(const json& gain) {
   if (!gain.is_object()) return "";
-  std::string text = (gain.value("mean", 0.0) >= 0 ? "+" : "") + fixed(gain.value("mean", 0.0), 0) + " ± " +
-                     fixed(gain.value("stderr", 0.0), 0);
-  if (gain.contains("ci95") && gain["ci95"].is_array() && gain["ci95"].size() == 2) {
+  std::string text = (num(gain, "mean") >= 0 ? "+" : "") + fixed(num(gain, "mean"), 0) + " ± " +
+                     fixed(num(gain, "stderr"), 0);
+  if (gain.contains("ci95") && gain["ci95"].is_array() && gain["ci95"].size() == 2 && gain["ci95"][0].is_number() &&
+      gain["ci95"][1].is_number()) {
     text += " [" + fixed(gain["ci95"][0].get<double>(), 0) + ", " + fixed(gain["ci95"][1].get<double>(), 0) + "]";
   }
   return escape(text);
@@ -65,7 +69,10 @@ void box_and_blocks(const ExperimentOutput& o, Page& page) {
                                       with_error(s, "blind_grasps", 1.0, 1),
                                       "<b>" + with_error(s, "pph", 1.0, 0) + "</b>",
                                       s.contains("objects_lost") ? cell_text(s["objects_lost"]) : "–",
-                                      gain_text(row.value("gain", json()))};
+                                      gain_text(row.value("gain", json())),
+                                      number_at(row.value("gain", json::object()), "images_saved")
+                                          ? fixed(num(row["gain"], "images_saved"), 1)
+                                          : ""};
     const bool ablation = row.value("group", std::string("table")) == "ablation";
     if (!ablation) {
       std::string paper_text = "–";
@@ -81,7 +88,7 @@ void box_and_blocks(const ExperimentOutput& o, Page& page) {
   page.paragraph("Setting: " + setting + ". Mean ± standard error over the episodes; gains are paired, same-seed "
                  "differences with their 95 % confidence interval (Student's t).");
   const std::vector<std::string> header = {"row", "grasp rate %", "picks", "images", "blind grasps", "PPH",
-                                           "objects lost", "paired PPH gain [95 % CI]"};
+                                           "objects lost", "paired PPH gain [95 % CI]", "images saved"};
   std::vector<std::string> main_header = header;
   main_header.push_back("paper (rate / PPH)");
   page.table(main_header, main_rows, "Table I (simulation)");
@@ -103,12 +110,12 @@ std::string reliability_svg(const json& table, const std::string& title) {
   ErrorBarSeries points{"success rate per bin", {}, {}, {}, "#c0392b"};
   points.line = true;
   for (const json& bin : table.value("bins", json::array())) {
-    if (bin.value("count", 0) == 0) continue;
-    points.x.push_back(bin.value("mean_estimate", 0.0));
-    points.y.push_back(bin.value("success_rate", 0.0));
+    if (static_cast<int>(num(bin, "count")) == 0) continue;
+    points.x.push_back(num(bin, "mean_estimate"));
+    points.y.push_back(num(bin, "success_rate"));
   }
   DualAxisPlotOptions options;
-  options.title = title + " (ECE " + fixed(table.value("ece", 0.0), 3) + ", " + cell_text(table.value("count", json())) +
+  options.title = title + " (ECE " + fixed(num(table, "ece"), 3) + ", " + cell_text(table.value("count", json())) +
                   " grasps)";
   options.x_label = "estimated reward";
   options.y_label = "grasp success rate";
@@ -133,10 +140,10 @@ void reliability_figures(const json& calibration, const std::vector<std::pair<st
 void grasp_rate_vs_step(const ExperimentOutput& o, Page& page) {
   const json& r = o.result;
   const json analysis = r.contains("analysis") && r["analysis"].is_object() ? r["analysis"] : r;
-  page.paragraph_html("t* = <b>" + fixed(analysis.value("t_star", 0.0), 2) + "</b> (eq. 9), σ<sub>image</sub>² = <b>" +
+  page.paragraph_html("t* = <b>" + fixed(num(analysis, "t_star"), 2) + "</b> (eq. 9), σ<sub>image</sub>² = <b>" +
                       escape(cell_text(analysis.value("sigma_image2", json()))) + "</b>, " +
                       escape(cell_text(analysis.value("attempts", json()))) + " grasp attempts, grasp rate " +
-                      fixed(100 * analysis.value("grasp_rate", 0.0), 1) + " %.");
+                      fixed(100 * num(analysis, "grasp_rate"), 1) + " %.");
   std::vector<std::vector<std::string>> rows;
   for (const json& s : analysis.value("steps", json::array())) {
     rows.push_back({cell_text(s.value("step", json())), cell_text(s.value("attempts", json())),
@@ -178,7 +185,7 @@ void planning(const ExperimentOutput& o, Page& page) {
     if (!o.result.contains(method) || !o.result[method].is_object()) continue;
     const json& m = o.result[method];
     rows.push_back({method, cell_text(m.value("episodes", json())), with_error(m, "success_rate", 100.0, 0),
-                    with_error(m, "mean_actions", 1.0, 2), fixed(m.value("plan_time_s", 0.0), 2)});
+                    with_error(m, "mean_actions", 1.0, 2), fixed(num(m, "plan_time_s"), 2)});
     const json counts = m.value("action_counts", json::object());
     for (const auto& [count, n] : counts.items()) {
       bars.push_back({std::string(method) + ": " + count + " actions", n.get<double>(), 0.0, std::nullopt, colors.at(method)});

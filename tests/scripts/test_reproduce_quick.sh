@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# `make reproduce QUICK=1` end to end at toy sizes: every stage, every experiment's result.json, the
+# report, and resuming (a finished stage is skipped; a stage whose marker is gone runs again).
+#   tests/scripts/test_reproduce_quick.sh PICKAHEAD_BINARY OUT_DIR
+set -euo pipefail
+binary=$1 out=$2
+root="$(cd "$(dirname "$0")/../.." && pwd)"
+rm -rf "$out"
+run() { QUICK=1 OUT="$out" PICKAHEAD="$binary" "$root/scripts/reproduce" > "$out.log" 2>&1 || { tail -n 30 "$out.log"; exit 1; }; }
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+run
+for experiment in box-and-blocks grasp-rate-vs-step transition planning generalisation learning-curve reproduce; do
+  [ -s "$out/results/$experiment/result.json" ] || fail "no result.json for $experiment"
+  grep -q "\"experiment\": *\"$experiment\"" "$out/results/$experiment/result.json" || fail "$experiment: wrong experiment name"
+done
+for model in manipulation.pt manipulation-multiple.pt transition-bicycle.pt transition-pix2pix.pt transition-vae.pt prediction.json; do
+  [ -s "$out/models/$model" ] || fail "no model $model"
+done
+page="$out/report/index.html"
+for title in "Table I (simulation)" "Grasp rate over the prediction step" "held-out pairs" "three cubes in a row" \
+             "Objects never seen" "Learning by itself" "Reproducibility"; do
+  grep -q "$title" "$page" || fail "the report has no '$title'"
+done
+grep -q '"stage":"exp-box-and-blocks"' "$out/results/reproduce/result.json" || fail "no stage times"
+
+# Resume: everything is done, so nothing runs; without its marker one stage runs again, alone.
+rm "$out/stages/exp-planning.done"
+run
+grep -q "== collect-m: done before" "$out.log" || fail "collect-m ran again"
+grep -q "== exp-planning (" "$out.log" || fail "exp-planning did not run again"
+[ "$(grep -c '^== .*): ' "$out.log")" = 1 ] || fail "more than one stage ran again: $(grep '^== ' "$out.log" | grep -v 'done before')"
+echo "reproduce QUICK=1: all stages, experiments and the report; resume runs only the missing stage"

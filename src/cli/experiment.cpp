@@ -25,6 +25,7 @@ struct GraspRateVsStepOptions {
   std::string policy_config;
   std::vector<std::string> records;  // --records: analyse these instead of running
   std::string write_prediction_config;  // the derived sigma_image^2 and alpha with T into this prediction config
+  bool calibration = false;  // `experiment calibration`: psi on the true state too, the calibration tables
   GraspRateVsStepConfig config;
   bool no_sigma_forms = false;
   bool json = false;
@@ -77,6 +78,24 @@ void print_analysis(const PredictionStepAnalysis& a) {
                 c.count, c.pearson, c.spearman, c.ratio);
   }
   std::printf("scale on eq. 6 sigma_a that meets the MC reference on average: %.3g\n", a.sigma_scale_mc);
+}
+
+void print_sigma_calibration(const SigmaCalibration& c) {
+  if (c.count == 0) return;
+  std::printf("\nsigma_a against the error of psi on the true state (e = psi predicted - psi true), %d grasps on "
+              "predicted states; calibrated: RMS e = RMS sigma_a, 68 %% within 1 sigma, 95 %% within 2\n", c.count);
+  std::printf("%-14s %6s %12s %10s %10s %9s %9s\n", "group", "count", "RMS sigma_a", "RMS e", "mean |e|", "<=1sig", "<=2sig");
+  const auto row = [](const std::string& name, const SigmaCalibrationGroup& g) {
+    std::printf("%-14s %6d %12.4f %10.4f %10.4f %9.3f %9.3f\n", name.c_str(), g.count, g.rms_sigma_a, g.rms_error,
+                g.mean_abs_error, g.within_1sigma, g.within_2sigma);
+  };
+  row("all", c.all);
+  for (const auto& g : c.by_step) row("t = " + std::to_string(g.step), g);
+  for (const auto& g : c.bins) {
+    char name[48];
+    std::snprintf(name, sizeof name, "sigma %.3f-%.3f", g.sigma_lower, g.sigma_upper);
+    row(name, g);
+  }
 }
 
 void print_result(const GraspRateVsStepResult& result, const GraspRateVsStepOptions& o) {
@@ -133,8 +152,11 @@ int reanalyse_records(const GraspRateVsStepOptions& o, const Invocation& invocat
   std::printf("%zu grasps from %zu record files (alpha %.3g for the lower bound's calibration)\n",
               result.records.size(), o.records.size(), config.alpha);
   print_analysis(result.analysis);
+  const SigmaCalibration sigma = sigma_calibration(result.records);
+  print_sigma_calibration(sigma);
   nlohmann::json out = result.analysis.to_json();
-  out["experiment"] = "grasp-rate-vs-step";
+  out["sigma_calibration"] = sigma.to_json();
+  out["experiment"] = o.calibration ? "calibration" : "grasp-rate-vs-step";
   out["records"] = o.records;
   out["command"] = invocation.command_line;
   out["provenance"] = provenance();
@@ -153,6 +175,7 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
   config.seed = o.scene.seed;
   config.object_count = o.scene.count;
   config.sigma_forms = !o.no_sigma_forms;
+  config.record_truth = o.calibration;
   if (!o.policy_config.empty()) {
     const double alpha = config.policy.lcb_alpha;
     const nlohmann::json json = read_json_file(o.policy_config);
@@ -174,7 +197,10 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
                              TransitionModelHandle::load(o.transition), config, progress);
   if (tty) std::fprintf(stderr, "\n");
   print_result(result, o);
+  const SigmaCalibration sigma = sigma_calibration(result.records);
+  print_sigma_calibration(sigma);
   nlohmann::json out = result.to_json();
+  out["sigma_calibration"] = sigma.to_json();
   out["objects"] = o.scene.objects;
   out["count"] = o.scene.count;
   out["seed"] = o.scene.seed;
@@ -184,7 +210,7 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
   out["min_horizon"] = config.min_horizon;
   out["max_horizon"] = config.max_horizon;
   out["condition_on_outcome"] = true;
-  out["experiment"] = "grasp-rate-vs-step";
+  out["experiment"] = o.calibration ? "calibration" : "grasp-rate-vs-step";
   out["command"] = invocation.command_line;
   out["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   out["provenance"] = provenance();
@@ -200,15 +226,16 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
   return 0;
 }
 
-}  // namespace
-
-void add_experiment_commands(CLI::App& app, Commands& commands) {
-  auto* experiment = app.add_subcommand("experiment", "the paper's experiments");
-  experiment->require_subcommand(1);
-
+// experiment grasp-rate-vs-step (Fig. 7), and with `calibration` experiment calibration: the same
+// episodes with psi on the true state too, for the reliability of psi and of sigma_a at each step.
+void add_grasp_rate_vs_step(CLI::App& experiment, Commands& commands, bool calibration) {
   auto o = std::make_shared<GraspRateVsStepOptions>();
-  auto* cmd = experiment->add_subcommand(
-      "grasp-rate-vs-step", "grasp rate and sigma_a^2 over the prediction step, t* (eq. 9) and sigma_image^2 (Fig. 7)");
+  o->calibration = calibration;
+  auto* cmd = calibration
+                  ? experiment.add_subcommand("calibration", "reliability of the estimated reward psi and of sigma_a "
+                                                             "at each prediction step (ECE; sigma_a against psi on the truth)")
+                  : experiment.add_subcommand("grasp-rate-vs-step", "grasp rate and sigma_a^2 over the prediction step, "
+                                                                    "t* (eq. 9) and sigma_image^2 (Fig. 7)");
   o->scene.add_to(*cmd, "mixed", 25);
   cmd->add_option("--model", o->manipulation, "manipulation model M")->check(CLI::ExistingFile)->capture_default_str();
   cmd->add_option("--transition", o->transition, "transition model T")->check(CLI::ExistingFile)->capture_default_str();
@@ -236,6 +263,17 @@ void add_experiment_commands(CLI::App& app, Commands& commands) {
                   "write T, alpha and the derived sigma_image^2 into this prediction config (e.g. models/prediction.json)");
   add_json_flag(*cmd, o->json);
   commands.push_back({cmd, [o](const Invocation& invocation) { return grasp_rate_vs_step_command(*o, invocation); }});
+}
+
+}  // namespace
+
+void add_experiment_commands(CLI::App& app, Commands& commands) {
+  auto* experiment = app.add_subcommand("experiment", "the paper's experiments");
+  experiment->require_subcommand(1);
+
+  add_grasp_rate_vs_step(*experiment, commands, false);
+  add_grasp_rate_vs_step(*experiment, commands, true);
+
   add_planning_experiment(*experiment, commands);
   add_box_and_blocks_experiment(*experiment, commands);
   add_transition_evaluation(*experiment, commands, true);

@@ -1,5 +1,6 @@
 #include "pickahead/experiments/grasp_rate_vs_step.hpp"
 
+#include <array>
 #include <chrono>
 #include <stdexcept>
 #include <string>
@@ -21,10 +22,11 @@ constexpr std::size_t transition_window_values = static_cast<std::size_t>(transi
 // reference, from particle images it keeps beside the loop's most probable state.
 class StepRecorder final : public LoopObserver {
  public:
-  StepRecorder(const LearnedPolicy& policy, const ManipulationModelHandle& model,
+  StepRecorder(Robot& robot, const LearnedPolicy& policy, const ManipulationModelHandle& model,
                const TransitionStatePredictor& predictor, const GraspRateVsStepConfig& config, std::uint64_t seed,
                std::vector<StepRecord>& records)
-      : policy_(policy), model_(model), predictor_(predictor), config_(config), seed_(seed), records_(records) {}
+      : robot_(robot), policy_(policy), model_(model), predictor_(predictor), config_(config), seed_(seed),
+        records_(records) {}
 
   void on_step(const Step& step) override {
     const Observation& before = *step.before;
@@ -37,13 +39,49 @@ class StepRecorder final : public LoopObserver {
       r.success = step.outcome.reward > 0.5;
       r.objects_left = config_.object_count - moved_;
       if (config_.sigma_forms && before.is_predicted()) measure_sigma_forms(before, r);
+      if (config_.record_truth) {
+        // The truth of the state the grasp was chosen on: of its image, or kept when it was predicted.
+        const OrthographicImage* truth = predicted_truth_ ? &*predicted_truth_ : nullptr;
+        if (before.is_measured()) {
+          truth = nullptr;
+          for (const auto& [number, image] : image_truths_) {
+            if (number == before.image_number && image) truth = &*image;
+          }
+        }
+        if (truth) r.psi_truth = psi_on(*truth);
+      }
       records_.push_back(r);
     }
     moved_ += step.outcome.objects_moved_to_other_bin;
     if (config_.sigma_forms) advance_particles(step);
+    // A predicted next state: the truth it stands for (the loop tells of an image before the step).
+    predicted_truth_.reset();
+    if (config_.record_truth && step.after && step.after->is_predicted()) {
+      predicted_truth_ = robot_.ground_truth_image(step.after->bin);
+    }
+  }
+
+  // An image (also the one after a step, which the loop reports before the step): its truth without
+  // the sensor model, for a grasp chosen on it.
+  void on_image(const Observation& measured) override {
+    if (!config_.record_truth) return;
+    image_truths_[0] = std::move(image_truths_[1]);
+    image_truths_[1] = {measured.image_number, robot_.ground_truth_image(measured.bin)};
   }
 
  private:
+  // M's reward of the chosen cell's primitive on the true state, from the window M saw for that cell.
+  double psi_on(const OrthographicImage& truth) const {
+    const auto& decision = policy_.last_decision();
+    if (!decision) throw std::logic_error("grasp-rate-vs-step: a grasp without the policy's decision");
+    const MapIndex cell = decision->index;
+    const RewardMapGeometry& g = policy_.last_maps().geometry;
+    std::vector<float> window = crop_window(truth, g.window_pose(cell.rotation, cell.v, cell.u), g.window_side_m,
+                                            manipulation_window_px, static_cast<float>(config_.policy.maps.outside_depth_m));
+    normalize_depths(window, model_.config());
+    return model_.predict_windows(window).reward(0, cell.primitive);
+  }
+
   void measure_sigma_forms(const Observation& before, StepRecord& r) const {
     const auto& decision = policy_.last_decision();
     if (!decision) throw std::logic_error("grasp-rate-vs-step: a grasp without the policy's decision");
@@ -105,6 +143,7 @@ class StepRecorder final : public LoopObserver {
     }
   }
 
+  Robot& robot_;
   const LearnedPolicy& policy_;
   const ManipulationModelHandle& model_;
   const TransitionStatePredictor& predictor_;
@@ -113,6 +152,9 @@ class StepRecorder final : public LoopObserver {
   std::vector<StepRecord>& records_;
   int moved_ = 0;  // objects taken to the other bin so far
   std::vector<OrthographicImage> particles_;
+  // The last two images' truths by image_number (the one a grasp was chosen on, and the image after it).
+  std::array<std::pair<int, std::optional<OrthographicImage>>, 2> image_truths_{{{-1, std::nullopt}, {-1, std::nullopt}}};
+  std::optional<OrthographicImage> predicted_truth_;  // of the predicted state after the last step
 };
 
 }  // namespace
@@ -142,7 +184,7 @@ GraspRateVsStepResult run_grasp_rate_vs_step(const RobotFactory& robots, const M
     // T is conditioned on the grasp outcome the gripper measured; the horizon decides when to look.
     TransitionStatePredictor state_predictor(transition_predictor, {PredictionRule{}.max_predicted_steps, true});
     RandomHorizonPredictor horizon(state_predictor, config.min_horizon, config.max_horizon, seed ^ horizon_rng_salt);
-    StepRecorder recorder(policy, manipulation, state_predictor, config, seed, result.records);
+    StepRecorder recorder(*robot, policy, manipulation, state_predictor, config, seed, result.records);
     std::mt19937_64 rng(seed ^ loop_rng_salt);
     const LoopResult loop = run_acting_loop(*robot, policy, settings, rng, &recorder, &horizon);
     ++result.episodes;

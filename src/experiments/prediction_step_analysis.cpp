@@ -225,7 +225,7 @@ nlohmann::json step_records_to_json(const std::vector<StepRecord>& records) {
     out.push_back({{"seed", r.episode_seed}, {"step", r.step}, {"estimated_reward", r.estimated_reward},
                    {"sigma_a", r.sigma_a}, {"success", r.success}, {"objects_left", r.objects_left},
                    {"sigma2_literal", optional(r.sigma2_literal)}, {"sigma2_shortcut", optional(r.sigma2_shortcut)},
-                   {"sigma2_mc", optional(r.sigma2_mc)}});
+                   {"sigma2_mc", optional(r.sigma2_mc)}, {"psi_truth", optional(r.psi_truth)}});
   }
   return out;
 }
@@ -244,9 +244,86 @@ std::vector<StepRecord> step_records_from_json(const nlohmann::json& json) {
     r.sigma2_literal = optional(j.at("sigma2_literal"));
     r.sigma2_shortcut = optional(j.at("sigma2_shortcut"));
     r.sigma2_mc = optional(j.at("sigma2_mc"));
+    if (j.contains("psi_truth")) r.psi_truth = optional(j["psi_truth"]);  // absent in records of older runs
     records.push_back(r);
   }
   return records;
+}
+
+namespace {
+
+SigmaCalibrationGroup sigma_group(const std::vector<const StepRecord*>& records) {
+  SigmaCalibrationGroup g;
+  g.count = static_cast<int>(records.size());
+  if (records.empty()) return g;
+  double sigma2 = 0.0, error2 = 0.0, abs_error = 0.0;
+  int within1 = 0, within2 = 0;
+  g.sigma_lower = records.front()->sigma_a;
+  g.sigma_upper = records.front()->sigma_a;
+  for (const StepRecord* r : records) {
+    const double e = std::abs(r->estimated_reward - *r->psi_truth);
+    sigma2 += r->sigma_a * r->sigma_a;
+    error2 += e * e;
+    abs_error += e;
+    within1 += e <= r->sigma_a;
+    within2 += e <= 2 * r->sigma_a;
+    g.sigma_lower = std::min(g.sigma_lower, r->sigma_a);
+    g.sigma_upper = std::max(g.sigma_upper, r->sigma_a);
+  }
+  const double n = g.count;
+  g.rms_sigma_a = std::sqrt(sigma2 / n);
+  g.rms_error = std::sqrt(error2 / n);
+  g.mean_abs_error = abs_error / n;
+  g.within_1sigma = within1 / n;
+  g.within_2sigma = within2 / n;
+  return g;
+}
+
+nlohmann::json to_json(const SigmaCalibrationGroup& g) {
+  return {{"step", g.step},         {"sigma_lower", g.sigma_lower},       {"sigma_upper", g.sigma_upper},
+          {"count", g.count},       {"rms_sigma_a", g.rms_sigma_a},       {"rms_error", g.rms_error},
+          {"mean_abs_error", g.mean_abs_error}, {"within_1sigma", g.within_1sigma}, {"within_2sigma", g.within_2sigma}};
+}
+
+}  // namespace
+
+nlohmann::json SigmaCalibration::to_json() const {
+  nlohmann::json steps = nlohmann::json::array(), table = nlohmann::json::array();
+  for (const auto& g : by_step) steps.push_back(pickahead::to_json(g));
+  for (const auto& g : bins) table.push_back(pickahead::to_json(g));
+  return {{"count", count}, {"all", pickahead::to_json(all)}, {"by_step", steps}, {"bins", table}};
+}
+
+SigmaCalibration sigma_calibration(const std::vector<StepRecord>& records, int bins) {
+  std::vector<const StepRecord*> with_truth, measured;
+  for (const StepRecord& r : records) {
+    if (r.psi_truth) (r.step > 0 ? with_truth : measured).push_back(&r);
+  }
+  SigmaCalibration out;
+  out.count = static_cast<int>(with_truth.size());
+  out.all = sigma_group(with_truth);
+  if (!measured.empty()) out.by_step.push_back(sigma_group(measured));
+  int largest = 0;
+  for (const StepRecord* r : with_truth) largest = std::max(largest, r->step);
+  for (int t = 1; t <= largest; ++t) {
+    std::vector<const StepRecord*> at;
+    for (const StepRecord* r : with_truth) {
+      if (r->step == t) at.push_back(r);
+    }
+    if (at.empty()) continue;
+    SigmaCalibrationGroup g = sigma_group(at);
+    g.step = t;
+    out.by_step.push_back(g);
+  }
+  std::stable_sort(with_truth.begin(), with_truth.end(),
+                   [](const StepRecord* a, const StepRecord* b) { return a->sigma_a < b->sigma_a; });
+  const std::size_t n = with_truth.size(), k = std::min<std::size_t>(static_cast<std::size_t>(std::max(bins, 1)), n);
+  for (std::size_t b = 0; b < k; ++b) {
+    const std::vector<const StepRecord*> part(with_truth.begin() + static_cast<std::ptrdiff_t>(b * n / k),
+                                              with_truth.begin() + static_cast<std::ptrdiff_t>((b + 1) * n / k));
+    out.bins.push_back(sigma_group(part));
+  }
+  return out;
 }
 
 PredictionStepAnalysis analyse_prediction_steps(const std::vector<StepRecord>& records, const StepAnalysisConfig& config) {

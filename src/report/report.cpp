@@ -202,23 +202,64 @@ void planning(const ExperimentOutput& o, Page& page) {
   pictures(o, page);
 }
 
-// Reliability of M's estimates per prediction step.
+// sigma_a against the RMS error of psi (predicted against true state), per bin of sigma_a.
+std::string sigma_reliability_svg(const json& sigma) {
+  ErrorBarSeries diagonal{"calibrated (RMS error = RMS σ_a)", {}, {}, {}, "#999999"};
+  diagonal.markers = false;
+  diagonal.line = true;
+  diagonal.dashed = true;
+  ErrorBarSeries points{"RMS error of ψ per bin of σ_a", {}, {}, {}, "#1f4e9a"};
+  points.line = true;
+  double high = 1e-3;
+  for (const json& bin : sigma.value("bins", json::array())) {
+    points.x.push_back(num(bin, "rms_sigma_a"));
+    points.y.push_back(num(bin, "rms_error"));
+    high = std::max({high, points.x.back(), points.y.back()});
+  }
+  diagonal.x = {0.0, 1.1 * high};
+  diagonal.y = {0.0, 1.1 * high};
+  DualAxisPlotOptions options;
+  options.title = "σ_a against the error of ψ (" + cell_text(sigma.value("count", json())) + " grasps on predicted states)";
+  options.x_label = "RMS σ_a of the bin";
+  options.y_label = "RMS (ψ predicted − ψ true)";
+  options.x_max = options.y_max = options.y2_max = 1.1 * high;
+  options.legend_x_fraction = 0.05;
+  options.width_px = 560;
+  options.height_px = 400;
+  return dual_axis_plot_svg({diagonal, points}, options);
+}
+
+// Reliability of psi (ECE) and of sigma_a (against psi on the true state) at each prediction step.
 void calibration(const ExperimentOutput& o, Page& page) {
+  const json psi = o.result.value("calibration", json::object());
   std::vector<std::vector<std::string>> rows;
-  for (const json& s : o.result.value("by_step", json::array())) {
+  for (const json& s : psi.value("by_step", json::array())) {
     rows.push_back({cell_text(s.value("step", json())), cell_text(s.value("attempts", json())),
-                    with_error(s, "grasp_rate", 100.0, 1), cell_text(s.value("estimated_reward_mean", json())),
-                    cell_text(s.value("lower_bound_mean", json())), cell_text(s.value("ece_psi", json())),
-                    cell_text(s.value("ece_lower_bound", json()))});
+                    fixed(100 * num(s, "grasp_rate"), 1), fixed(num(s, "estimated_reward_mean"), 3),
+                    fixed(num(s, "lower_bound_mean"), 3), fixed(num(s, "ece_psi"), 3), fixed(num(s, "ece_lower_bound"), 3)});
   }
   if (!rows.empty()) {
     page.table({"step t", "attempts", "grasp rate %", "mean ψ", "mean ψ − α σ_a", "ECE ψ", "ECE ψ − α σ_a"}, rows,
-               "Calibration by prediction step");
+               "Calibration of the estimated reward by prediction step");
   }
-  reliability_figures(o.result,
-                      {{"psi", "ψ, all grasps"}, {"lower_bound", "ψ − α σ_a, all grasps"},
-                       {"psi_predicted", "ψ on predicted states"}, {"lower_bound_predicted", "ψ − α σ_a on predicted states"}},
+  reliability_figures(psi,
+                      {{"psi", "ψ, all grasps"}, {"psi_predicted", "ψ on predicted states"},
+                       {"lower_bound_predicted", "ψ − α σ_a on predicted states"}},
                       page);
+  const json sigma = o.result.value("sigma_calibration", json::object());
+  if (num(sigma, "count") > 0) {
+    std::vector<std::vector<std::string>> sigma_rows;
+    const auto add = [&](const std::string& name, const json& g) {
+      sigma_rows.push_back({escape(name), cell_text(g.value("count", json())), fixed(num(g, "rms_sigma_a"), 4),
+                            fixed(num(g, "rms_error"), 4), fixed(num(g, "mean_abs_error"), 4),
+                            fixed(num(g, "within_1sigma"), 3), fixed(num(g, "within_2sigma"), 3)});
+    };
+    add("all", sigma.value("all", json::object()));
+    for (const json& g : sigma.value("by_step", json::array())) add("t = " + cell_text(g.value("step", json())), g);
+    page.table({"grasps", "count", "RMS σ_a", "RMS error of ψ", "mean |error|", "≤ 1 σ_a (0.68)", "≤ 2 σ_a (0.95)"},
+               sigma_rows, "σ_a against the error of ψ, ψ predicted − ψ on the true state (simulation)");
+    page.figure(report::data_uri_of_svg(sigma_reliability_svg(sigma)), "reliability of σ_a", "sigma reliability");
+  }
   pictures(o, page);
 }
 

@@ -48,6 +48,7 @@ TEST(Cli, HelpOnEverySubcommand) {
   for (const char* sub : {"", "render ", "run ", "collect ", "train manipulation ", "train transition ", "dataset info ",
                           "dataset curve ", "dataset export ", "eval grasp-rate ", "eval transition ", "predict ",
                           "experiment grasp-rate-vs-step ", "experiment planning ", "experiment box-and-blocks ", "experiment transition ", "experiment generalisation ",
+                          "experiment calibration ",
                           "plan ", "report "}) {
     const Result r = run(std::string(sub) + "--help");
     EXPECT_EQ(r.exit_code, 0) << sub << r.output;
@@ -401,6 +402,36 @@ TEST(Cli, GeneralisationWritesGraspRateAndSequences) {
   EXPECT_GT(j["by_step"][0]["l1_mm_predicted"].get<double>(), 0.0);
   EXPECT_TRUE(std::filesystem::exists(dir / "sequence-5.png"));
   EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir / "result.json"))["experiment"], "generalisation");
+  std::filesystem::remove_all(dir);
+}
+
+// The calibration of psi and sigma_a from saved records that carry psi on the true state.
+TEST(Cli, CalibrationAnalysesRecordsWithTheTruth) {
+  const auto dir = temp_dir() / "calibration";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  nlohmann::json records = nlohmann::json::array();
+  for (int t = 0; t <= 3; ++t) {
+    for (int k = 0; k < 8; ++k) {
+      // The error of psi grows with t, sigma_a as well but ten times smaller.
+      records.push_back({{"seed", 1}, {"step", t}, {"estimated_reward", 0.9}, {"sigma_a", 0.01 * t},
+                         {"success", k >= t}, {"objects_left", 20}, {"sigma2_literal", nullptr},
+                         {"sigma2_shortcut", nullptr}, {"sigma2_mc", nullptr},
+                         {"psi_truth", 0.9 - (k % 2 ? 0.1 : -0.1) * t}});
+    }
+  }
+  std::ofstream(dir / "records.json") << records.dump();
+  const Result r = run("experiment calibration --records " + (dir / "records.json").string() + " --json --out " + dir.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(last_line(r.output));
+  EXPECT_EQ(j["experiment"], "calibration");
+  const auto& sigma = j.at("sigma_calibration");
+  EXPECT_EQ(sigma["count"], 24);
+  EXPECT_NEAR(sigma["all"]["within_1sigma"].get<double>(), 0.0, 1e-12);
+  EXPECT_EQ(sigma["by_step"].size(), 4u);
+  EXPECT_NEAR(sigma["by_step"][2]["rms_error"].get<double>(), 0.2, 1e-9);
+  EXPECT_NE(r.output.find("sigma_a against the error of psi"), std::string::npos) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir / "result.json"))["experiment"], "calibration");
   std::filesystem::remove_all(dir);
 }
 

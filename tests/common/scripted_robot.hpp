@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstddef>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "pickahead/core/types.hpp"
@@ -68,6 +69,15 @@ class ScriptedRobot final : public Robot {
   OrthographicImage take_image(int index) override {
     ledger_.image_bins.push_back(index);
     time_s_ += time_costs.image_s;
+    return image_of(index);
+  }
+  // With show_truth: the image take_image would return, without robot time or a ledger entry.
+  std::optional<OrthographicImage> ground_truth_image(int index) override {
+    if (!show_truth) return std::nullopt;
+    return image_of(index);
+  }
+  bool show_truth = false;
+  OrthographicImage image_of(int index) const {
     const BinGeometry b = bin(index);
     OrthographicImage image(camera.width_px, camera.height_px, camera.pixels_per_m, 0.22, 0.41,
                             {b.center_x_m, b.center_y_m, camera.camera_height_m, 0.0});

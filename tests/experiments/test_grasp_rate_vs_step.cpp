@@ -10,15 +10,20 @@
 namespace pickahead {
 namespace {
 
-TEST(GraspRateVsStep, TinyModelsOnTheScriptedRobot) {
+RobotFactory scripted_robots(bool show_truth = false) {
   RobotFactory robots;
-  robots.make = [](std::uint64_t seed) -> std::unique_ptr<Robot> {
+  robots.make = [show_truth](std::uint64_t seed) -> std::unique_ptr<Robot> {
     auto robot = std::make_unique<test::ScriptedRobot>();
+    robot->show_truth = show_truth;
     robot->objects = {12, 0};
     // Every third grasp fails, so that both outcomes occur.
     robot->fail = [count = static_cast<int>(seed % 3)](const Action&) mutable { return ++count % 3 == 0; };
     return robot;
   };
+  return robots;
+}
+
+GraspRateVsStepConfig tiny_config() {
   GraspRateVsStepConfig config;
   config.grasps = 4;
   config.max_actions = 10;
@@ -32,6 +37,12 @@ TEST(GraspRateVsStep, TinyModelsOnTheScriptedRobot) {
   config.policy.empty_below_reward = 0.0;  // the untrained M's rewards are arbitrary
   config.policy.maps.rotations = 2;
   config.policy.maps.region_side_m = 0.06;  // 10 x 10 cells: the lower bound's search over flat rewards stays small
+  return config;
+}
+
+TEST(GraspRateVsStep, TinyModelsOnTheScriptedRobot) {
+  const RobotFactory robots = scripted_robots();
+  const GraspRateVsStepConfig config = tiny_config();
   const auto manipulation = ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 1);
   const auto transition = TransitionModelHandle::create(TransitionModelConfig::tiny(TransitionArchitecture::bicycle), 2);
   int progress_calls = 0;
@@ -80,6 +91,44 @@ TEST(GraspRateVsStep, TinyModelsOnTheScriptedRobot) {
     EXPECT_EQ(again.records[k].step, result.records[k].step);
     EXPECT_EQ(again.records[k].sigma_a, result.records[k].sigma_a);
     EXPECT_EQ(again.records[k].sigma2_mc, result.records[k].sigma2_mc);
+  }
+}
+
+// psi on the truth for every grasp, without changing the run: on a measured image (the scripted robot's
+// truth is that image) it is the estimate itself. (The tiny untrained M rates every window nearly alike,
+// so this cannot tell the truth before a grasp from the one after; the simulation run in the README did.)
+TEST(GraspRateVsStep, RecordsPsiOnTheTrueStateWithoutChangingTheRun) {
+  const auto manipulation = ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 1);
+  const auto transition = TransitionModelHandle::create(TransitionModelConfig::tiny(TransitionArchitecture::bicycle), 2);
+  // H = 0: an image after every grasp (the loop reports it before the step); H in 2..4: predicted states.
+  for (const auto& [min_horizon, max_horizon] : {std::pair{0, 0}, std::pair{2, 4}}) {
+    GraspRateVsStepConfig config = tiny_config();
+    config.sigma_forms = false;
+    config.min_horizon = min_horizon;
+    config.max_horizon = max_horizon;
+    const GraspRateVsStepResult plain = run_grasp_rate_vs_step(scripted_robots(true), manipulation, transition, config);
+    config.record_truth = true;
+    const GraspRateVsStepResult with_truth = run_grasp_rate_vs_step(scripted_robots(true), manipulation, transition, config);
+    ASSERT_EQ(with_truth.records.size(), plain.records.size());
+    int predicted = 0;
+    for (std::size_t k = 0; k < plain.records.size(); ++k) {
+      const StepRecord& r = with_truth.records[k];
+      EXPECT_EQ(r.step, plain.records[k].step);
+      EXPECT_EQ(r.estimated_reward, plain.records[k].estimated_reward);
+      EXPECT_FALSE(plain.records[k].psi_truth.has_value());
+      ASSERT_TRUE(r.psi_truth.has_value()) << "grasp " << k;
+      if (r.step == 0) {
+        EXPECT_NEAR(*r.psi_truth, r.estimated_reward, 1e-6) << "H " << max_horizon << ", grasp " << k;
+      } else {
+        ++predicted;
+        EXPECT_GE(*r.psi_truth, 0.0);
+        EXPECT_LE(*r.psi_truth, 1.0);
+      }
+    }
+    EXPECT_EQ(predicted > 0, max_horizon > 0);
+    // A robot that cannot show the truth (a real one) leaves psi_truth out.
+    const GraspRateVsStepResult blind = run_grasp_rate_vs_step(scripted_robots(false), manipulation, transition, config);
+    for (const StepRecord& r : blind.records) EXPECT_FALSE(r.psi_truth.has_value());
   }
 }
 

@@ -231,6 +231,12 @@ TEST(PredictionStepAnalysis, RecordsRoundTripThroughJson) {
   }
   EXPECT_FALSE(back[5].sigma2_mc.has_value());  // step 0: not measured, null in the JSON
   EXPECT_TRUE(back[1000].sigma2_mc.has_value());
+  // psi on the truth: kept when recorded, absent in the records of older runs.
+  records[7].psi_truth = 0.25;
+  nlohmann::json with_truth = step_records_to_json(records);
+  EXPECT_EQ(step_records_from_json(with_truth)[7].psi_truth, 0.25);
+  with_truth[7].erase("psi_truth");
+  EXPECT_FALSE(step_records_from_json(with_truth)[7].psi_truth.has_value());
   EXPECT_THROW(step_records_from_json(nlohmann::json::parse(R"([{"step": 1}])")), nlohmann::json::exception);
 }
 
@@ -272,6 +278,50 @@ std::vector<int> horizons(RandomHorizonPredictor& predictor, int images) {
     out.push_back(predicted);
   }
   return out;
+}
+
+// sigma_a against the error of psi on the truth, on records whose errors are known.
+TEST(SigmaCalibration, SharesWithinOneAndTwoSigmaAndRmsByStepAndBin) {
+  const auto record = [](int step, double sigma, double estimate, std::optional<double> truth) {
+    StepRecord r;
+    r.step = step;
+    r.sigma_a = sigma;
+    r.estimated_reward = estimate;
+    r.psi_truth = truth;
+    return r;
+  };
+  const std::vector<StepRecord> records = {
+      record(0, 0.0, 0.90, 0.90),   // a measured image: the sensor model's share, t = 0 only
+      record(1, 0.1, 0.80, 0.75),   // |e| 0.05: within 1 sigma
+      record(1, 0.1, 0.80, 0.85),   // 0.05
+      record(1, 0.1, 0.80, 0.65),   // 0.15: within 2 sigma only
+      record(2, 0.2, 0.50, 0.95),   // 0.45: outside 2 sigma
+      record(2, 0.2, 0.50, std::nullopt),  // no truth: left out
+  };
+  const SigmaCalibration c = sigma_calibration(records, 2);
+  EXPECT_EQ(c.count, 4);
+  EXPECT_NEAR(c.all.within_1sigma, 0.5, 1e-12);
+  EXPECT_NEAR(c.all.within_2sigma, 0.75, 1e-12);
+  EXPECT_NEAR(c.all.rms_error, std::sqrt((0.0025 + 0.0025 + 0.0225 + 0.2025) / 4), 1e-9);
+  EXPECT_NEAR(c.all.rms_sigma_a, std::sqrt((3 * 0.01 + 0.04) / 4), 1e-12);
+  EXPECT_NEAR(c.all.mean_abs_error, (0.05 + 0.05 + 0.15 + 0.45) / 4, 1e-12);
+  ASSERT_EQ(c.by_step.size(), 3u);
+  EXPECT_EQ(c.by_step[0].step, 0);
+  EXPECT_EQ(c.by_step[0].count, 1);
+  EXPECT_NEAR(c.by_step[0].rms_error, 0.0, 1e-12);
+  EXPECT_EQ(c.by_step[1].step, 1);
+  EXPECT_EQ(c.by_step[1].count, 3);
+  EXPECT_NEAR(c.by_step[1].within_1sigma, 2.0 / 3, 1e-12);
+  EXPECT_EQ(c.by_step[2].step, 2);
+  EXPECT_EQ(c.by_step[2].count, 1);
+  // Two bins of equal counts by sigma_a: the two smallest sigmas, then the rest.
+  ASSERT_EQ(c.bins.size(), 2u);
+  EXPECT_EQ(c.bins[0].count, 2);
+  EXPECT_EQ(c.bins[1].count, 2);
+  EXPECT_DOUBLE_EQ(c.bins[0].sigma_upper, 0.1);
+  EXPECT_DOUBLE_EQ(c.bins[1].sigma_upper, 0.2);
+  EXPECT_EQ(c.to_json().at("by_step").size(), 3u);
+  EXPECT_EQ(sigma_calibration({record(1, 0.1, 0.5, std::nullopt)}).count, 0);
 }
 
 TEST(RandomHorizon, PredictsHActionsAfterEachImageWithHUniform) {

@@ -44,6 +44,10 @@ struct GraspRateVsStepConfig {
   int max_horizon = 11;
   int samples = 20;        // N of eq. 5, also the Monte-Carlo particles
   bool sigma_forms = true; // measure the other sigma_a forms and the Monte-Carlo reference
+  // psi of every grasp on the true state too (Robot::ground_truth_image: the simulation's depth image
+  // without the sensor model, no robot time, the scene untouched), for the calibration of sigma_a
+  // (sigma_calibration); on measured states it shows what the sensor model alone changes.
+  bool record_truth = false;
   LearnedPolicyConfig policy;  // `single`, greedy, lower confidence bound with policy.lcb_alpha
   StepAnalysisConfig analysis; // its alpha is set from policy.lcb_alpha
 };

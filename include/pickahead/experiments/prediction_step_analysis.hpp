@@ -67,6 +67,9 @@ struct StepRecord {
   std::optional<double> sigma2_literal;   // eq. 8 as written, (sum |g| Sigma)^2
   std::optional<double> sigma2_shortcut;  // the original implementation's shortcut
   std::optional<double> sigma2_mc;        // Monte-Carlo reference (grasp_rate_vs_step.hpp)
+  // psi of the same grasp (same map cell) on the true state, which a simulation can show: on predicted
+  // states the error of estimated_reward that sigma_a stands for (when recorded).
+  std::optional<double> psi_truth;
 };
 
 // Records as a JSON array of objects (the optional forms null when not measured), and back; the
@@ -143,6 +146,36 @@ struct PredictionStepAnalysis {
   // ...}], "fit", "t_star", "sigma_image2", "calibration", "sigma_forms", ...}
   nlohmann::json to_json() const;
 };
+
+// ---- calibration of sigma_a against the truth ----
+
+// Grasps on predicted states with psi on the true state: how well sigma_a describes the error
+// e = psi (predicted) - psi (true). Calibrated, |e| <= sigma_a for 68 % and <= 2 sigma_a for 95 % of them
+// (were e Gaussian), and RMS(e) equals the RMS of sigma_a.
+struct SigmaCalibrationGroup {
+  int step = 0;  // t (by_step; 0 elsewhere)
+  double sigma_lower = 0.0, sigma_upper = 0.0;  // the group's sigma_a range
+  int count = 0;
+  double rms_sigma_a = 0.0;
+  double rms_error = 0.0;
+  double mean_abs_error = 0.0;
+  double within_1sigma = 0.0, within_2sigma = 0.0;  // shares
+};
+
+struct SigmaCalibration {
+  int count = 0;                                // grasps on predicted states with a truth
+  SigmaCalibrationGroup all;                    // of those
+  // t = 0, 1, 2, ... (steps with a grasp); t = 0 (sigma_a = 0, a measured image against the truth without
+  // the sensor model) is the error that comes from the sensor model, not from the prediction.
+  std::vector<SigmaCalibrationGroup> by_step;
+  std::vector<SigmaCalibrationGroup> bins;      // by sigma_a, equal counts (the reliability diagram of sigma)
+  // {"count", "all", "by_step", "bins"}, each group {"step", "sigma_lower", "sigma_upper", "count", "rms_sigma_a",
+  // "rms_error", "mean_abs_error", "within_1sigma", "within_2sigma"}
+  nlohmann::json to_json() const;
+};
+
+// Over the records with psi_truth (none: count 0); `bins` bins of about equal counts by sigma_a (t >= 1).
+SigmaCalibration sigma_calibration(const std::vector<StepRecord>& records, int bins = 8);
 
 // Throws std::invalid_argument without records or with a negative step.
 PredictionStepAnalysis analyse_prediction_steps(const std::vector<StepRecord>& records,

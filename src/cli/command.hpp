@@ -35,6 +35,7 @@ void add_report_command(CLI::App& app, Commands& commands);  // report --in DIR 
 void add_planning_experiment(CLI::App& experiment, Commands& commands);
 void add_box_and_blocks_experiment(CLI::App& experiment, Commands& commands);
 void add_generalisation_experiment(CLI::App& experiment, Commands& commands);
+void add_timing_experiment(CLI::App& experiment, Commands& commands);
 // `eval transition`, and as `experiment transition` (experiment = true) the same with result.json in --out.
 void add_transition_evaluation(CLI::App& parent, Commands& commands, bool experiment);
 

@@ -187,14 +187,65 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
   config.policy.objective = GraspObjective::single;
   const bool tty = stderr_is_terminal();
   const auto progress = [&](const GraspRateVsStepProgress& p) {
-    const double eta = p.elapsed_s / p.episode * (p.episodes - p.episode);
+    const double eta = p.elapsed_s / std::max(1, p.episode - config.first_episode) * (p.episodes - p.episode);
     std::fprintf(stderr, "%s%s %d/%d episodes  %d grasp attempts  %s  ETA %s%s", tty ? "\r\033[K" : "",
                  progress_bar(p.episode, p.episodes).c_str(), p.episode, p.episodes, p.attempts,
                  format_duration(p.elapsed_s).c_str(), format_duration(eta).c_str(), tty ? "" : "\n");
   };
-  const GraspRateVsStepResult result =
-      run_grasp_rate_vs_step(o.scene.robot_factory(), ManipulationModelHandle::load(o.manipulation),
-                             TransitionModelHandle::load(o.transition), config, progress);
+  // Resume: the episodes of an interrupted run with the same settings are kept in OUT/partial.json.
+  const nlohmann::json key = {{"seed", config.seed}, {"episodes", config.episodes}, {"grasps", config.grasps},
+                              {"max_actions", config.max_actions}, {"objects", o.scene.objects}, {"count", o.scene.count},
+                              {"model", o.manipulation}, {"transition", o.transition},
+                              {"alpha", config.policy.lcb_alpha}, {"samples", config.samples},
+                              {"horizons", {config.min_horizon, config.max_horizon}}, {"sigma_forms", config.sigma_forms},
+                              {"truth", config.record_truth}, {"policy_config", o.policy_config}};
+  const std::filesystem::path partial = o.out.empty() ? std::filesystem::path() : std::filesystem::path(o.out) / "partial.json";
+  GraspRateVsStepResult saved;
+  if (!partial.empty() && std::filesystem::exists(partial)) {
+    const nlohmann::json j = read_json_file(partial.string());
+    if (j.value("key", nlohmann::json()) == key) {
+      saved.records = step_records_from_json(j.at("records"));
+      saved.episodes = j.at("episodes").get<int>();
+      saved.actions = j.at("actions").get<int>();
+      saved.images = j.at("images").get<int>();
+      saved.shifts = j.at("shifts").get<int>();
+      saved.physics_resets = j.at("physics_resets").get<int>();
+      config.first_episode = saved.episodes;
+      std::fprintf(stderr, "resuming after %d of %d episodes (%s)\n", saved.episodes, config.episodes, partial.string().c_str());
+    } else {
+      std::fprintf(stderr, "%s holds a run of other settings: starting over\n", partial.string().c_str());
+    }
+  }
+  const auto merged = [&saved](const GraspRateVsStepResult& more) {
+    GraspRateVsStepResult all = saved;
+    all.records.insert(all.records.end(), more.records.begin(), more.records.end());
+    all.episodes += more.episodes;
+    all.actions += more.actions;
+    all.images += more.images;
+    all.shifts += more.shifts;
+    all.physics_resets += more.physics_resets;
+    return all;
+  };
+  const auto checkpoint = [&](const GraspRateVsStepProgress& p) {
+    progress(p);
+    if (partial.empty() || !p.so_far) return;
+    const GraspRateVsStepResult all = merged(*p.so_far);
+    std::filesystem::create_directories(partial.parent_path());
+    const auto tmp = partial.string() + ".tmp";
+    std::ofstream(tmp) << nlohmann::json{{"key", key}, {"episodes", all.episodes}, {"actions", all.actions},
+                                         {"images", all.images}, {"shifts", all.shifts},
+                                         {"physics_resets", all.physics_resets},
+                                         {"records", step_records_to_json(all.records)}}.dump() << "\n";
+    std::filesystem::rename(tmp, partial);
+  };
+  GraspRateVsStepResult result = saved;
+  if (config.first_episode < config.episodes) {
+    result = merged(run_grasp_rate_vs_step(o.scene.robot_factory(), ManipulationModelHandle::load(o.manipulation),
+                                           TransitionModelHandle::load(o.transition), config, checkpoint));
+  }
+  StepAnalysisConfig analysis = config.analysis;
+  analysis.alpha = config.policy.lcb_alpha;
+  result.analysis = analyse_prediction_steps(result.records, analysis);
   if (tty) std::fprintf(stderr, "\n");
   print_result(result, o);
   const SigmaCalibration sigma = sigma_calibration(result.records);
@@ -221,6 +272,7 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
     std::ofstream((std::filesystem::path(o.out) / "records.json").string())
         << step_records_to_json(result.records).dump() << "\n";
     std::printf("wrote result.json and records.json (every grasp) in %s\n", o.out.c_str());
+    std::filesystem::remove(partial);
   }
   if (o.json) std::cout << out.dump() << std::endl;
   return 0;
@@ -278,6 +330,7 @@ void add_experiment_commands(CLI::App& app, Commands& commands) {
   add_box_and_blocks_experiment(*experiment, commands);
   add_transition_evaluation(*experiment, commands, true);
   add_generalisation_experiment(*experiment, commands);
+  add_timing_experiment(*experiment, commands);
 }
 
 }  // namespace pickahead::cli

@@ -1,5 +1,6 @@
 #include "pickahead/experiments/grasp_rate_vs_step.hpp"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <stdexcept>
@@ -177,7 +178,7 @@ GraspRateVsStepResult run_grasp_rate_vs_step(const RobotFactory& robots, const M
   GraspRateVsStepResult result;
   LearnedPolicy policy(manipulation, config.policy);
   const LoopSettings settings = grasp_rate_loop_settings(config.grasps, config.max_actions);
-  for (int e = 0; e < config.episodes; ++e) {
+  for (int e = std::max(0, config.first_episode); e < config.episodes; ++e) {
     const std::uint64_t seed = config.seed + static_cast<std::uint64_t>(e);
     const std::unique_ptr<Robot> robot = robots.make(seed);
     TransitionPredictor transition_predictor(transition, config.samples, seed);
@@ -194,7 +195,7 @@ GraspRateVsStepResult run_grasp_rate_vs_step(const RobotFactory& robots, const M
     result.physics_resets += loop.physics_resets;
     if (on_episode) {
       on_episode({e + 1, config.episodes, static_cast<int>(result.records.size()),
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), &result});
     }
   }
   StepAnalysisConfig analysis = config.analysis;

@@ -48,7 +48,7 @@ TEST(Cli, HelpOnEverySubcommand) {
   for (const char* sub : {"", "render ", "run ", "collect ", "train manipulation ", "train transition ", "dataset info ",
                           "dataset curve ", "dataset export ", "eval grasp-rate ", "eval transition ", "predict ",
                           "experiment grasp-rate-vs-step ", "experiment planning ", "experiment box-and-blocks ", "experiment transition ", "experiment generalisation ",
-                          "experiment calibration ",
+                          "experiment calibration ", "experiment timing ",
                           "plan ", "report "}) {
     const Result r = run(std::string(sub) + "--help");
     EXPECT_EQ(r.exit_code, 0) << sub << r.output;
@@ -432,6 +432,44 @@ TEST(Cli, CalibrationAnalysesRecordsWithTheTruth) {
   EXPECT_NEAR(sigma["by_step"][2]["rms_error"].get<double>(), 0.2, 1e-9);
   EXPECT_NE(r.output.find("sigma_a against the error of psi"), std::string::npos) << r.output;
   EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir / "result.json"))["experiment"], "calibration");
+  std::filesystem::remove_all(dir);
+}
+
+// Fig. 7's command resumes from OUT/partial.json: the episodes kept there are not run again, and the
+// records come out as those of an uninterrupted run.
+TEST(Cli, GraspRateVsStepResumesFromItsPartialFile) {
+  const auto dir = temp_dir() / "fig7-resume";
+  std::filesystem::remove_all(dir);
+  const std::string models = PICKAHEAD_MODELS_DIR;
+  const std::string command = "experiment grasp-rate-vs-step --model " + models + "/manipulation.pt --transition " + models +
+                              "/transition-bicycle.pt --count 8 --episodes 2 --grasps 2 --max-horizon 2 --samples 4 "
+                              "--no-sigma-forms --seed 7 --out ";
+  const Result whole = run(command + (dir / "whole").string());
+  ASSERT_EQ(whole.exit_code, 0) << whole.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "whole" / "partial.json"));  // gone once finished
+  const auto records = nlohmann::json::parse(std::ifstream(dir / "whole" / "records.json"));
+  // As if stopped after the first episode: its records, and a marker value to see they were kept.
+  nlohmann::json first = nlohmann::json::array();
+  for (const auto& r : records) {
+    if (r["seed"] == 7) first.push_back(r);
+  }
+  ASSERT_FALSE(first.empty());
+  ASSERT_LT(first.size(), records.size());
+  first[0]["estimated_reward"] = 0.123;  // kept, not run again
+  nlohmann::json expected = records;
+  expected[0]["estimated_reward"] = 0.123;
+  std::filesystem::create_directories(dir / "resumed");
+  const nlohmann::json key = {{"seed", 7}, {"episodes", 2}, {"grasps", 2}, {"max_actions", 60}, {"objects", "mixed"},
+                              {"count", 8}, {"model", models + "/manipulation.pt"},
+                              {"transition", models + "/transition-bicycle.pt"}, {"alpha", 1.0}, {"samples", 4},
+                              {"horizons", {1, 2}}, {"sigma_forms", false}, {"truth", false}, {"policy_config", ""}};
+  std::ofstream(dir / "resumed" / "partial.json")
+      << nlohmann::json{{"key", key}, {"episodes", 1}, {"actions", 0}, {"images", 0}, {"shifts", 0},
+                        {"physics_resets", 0}, {"records", first}}.dump();
+  const Result resumed = run(command + (dir / "resumed").string());
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resuming after 1 of 2 episodes"), std::string::npos) << resumed.output;
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(dir / "resumed" / "records.json")), expected);
   std::filesystem::remove_all(dir);
 }
 

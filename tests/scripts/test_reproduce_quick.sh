@@ -10,7 +10,7 @@ run() { QUICK=1 OUT="$out" PICKAHEAD="$binary" "$root/scripts/reproduce" > "$out
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 run
-for experiment in box-and-blocks grasp-rate-vs-step transition planning calibration generalisation learning-curve reproduce; do
+for experiment in box-and-blocks grasp-rate-vs-step transition planning calibration generalisation timing learning-curve reproduce; do
   [ -s "$out/results/$experiment/result.json" ] || fail "no result.json for $experiment"
   grep -q "\"experiment\": *\"$experiment\"" "$out/results/$experiment/result.json" || fail "$experiment: wrong experiment name"
 done
@@ -19,7 +19,7 @@ for model in manipulation.pt manipulation-multiple.pt transition-bicycle.pt tran
 done
 page="$out/report/index.html"
 for title in "Table I (simulation)" "Grasp rate over the prediction step" "held-out pairs" "three cubes in a row" \
-             "Calibration of the estimated reward" "Objects never seen" "Learning by itself" "Reproducibility"; do
+             "Calibration of the estimated reward" "Objects never seen" "Speed" "Learning by itself" "Reproducibility"; do
   grep -q "$title" "$page" || fail "the report has no '$title'"
 done
 grep -q '"stage":"exp-box-and-blocks"' "$out/results/reproduce/result.json" || fail "no stage times"

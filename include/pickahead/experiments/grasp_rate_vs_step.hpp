@@ -39,6 +39,9 @@ struct GraspRateVsStepConfig {
   int max_actions = 60;    // executed per episode, so that an episode that never succeeds ends
   int episodes = 20;
   std::uint64_t seed = 0;  // episode e uses scene seed + e
+  // Resume: episodes before this one are not run (each episode depends on its seed alone, so the rest
+  // gives the records an uninterrupted run would have).
+  int first_episode = 0;
   int object_count = 25;   // objects in bin 0 at the start, for the objects left per step
   int min_horizon = 1;     // H uniform in [min_horizon, max_horizon] (the 1 - 11)
   int max_horizon = 11;
@@ -52,11 +55,14 @@ struct GraspRateVsStepConfig {
   StepAnalysisConfig analysis; // its alpha is set from policy.lcb_alpha
 };
 
+struct GraspRateVsStepResult;
+
 struct GraspRateVsStepProgress {
-  int episode = 0;  // done
+  int episode = 0;  // done (counting those before first_episode)
   int episodes = 0;
-  int attempts = 0;  // grasp attempts so far
+  int attempts = 0;  // grasp attempts so far (this run)
   double elapsed_s = 0.0;
+  const GraspRateVsStepResult* so_far = nullptr;  // the records and counts of this run so far (no analysis yet)
 };
 
 struct GraspRateVsStepResult {

@@ -283,11 +283,46 @@ int planning_experiment_command(const PlanningExperimentOptions& o, const Invoca
                  nlohmann::json(e.sequence).dump().c_str(), e.decisions ? e.plan_time_s / e.decisions : 0.0,
                  tty && done < total ? "" : "\n");
   };
-  const PlanningExperimentResult result = run_planning_experiment(robots, manipulation, config, progress);
+  // Resume: finished episodes of an interrupted run with the same settings are kept in OUT/partial.json.
+  // The key: the settings as result.json has them.
+  const nlohmann::json key = {{"objects", o.scene.objects}, {"count", o.scene.count}, {"seed", config.seed},
+                              {"model", o.models.manipulation}, {"max_actions", config.max_actions},
+                              {"planner", config.planner.to_json()}, {"simulator_planner", config.simulator_planner.to_json()},
+                              {"prediction", config.prediction.to_json()},
+                              {"predict_between_images", config.predict_between_images}};
+  const std::filesystem::path partial = o.out.empty() ? std::filesystem::path() : std::filesystem::path(o.out) / "partial.json";
+  nlohmann::json kept = nlohmann::json::object();  // variant -> seed -> episode
+  if (!partial.empty() && std::filesystem::exists(partial)) {
+    const nlohmann::json j = read_json_file(partial.string());
+    if (j.value("key", nlohmann::json()) == key) {
+      kept = j.at("episodes");
+      int n = 0;
+      for (const auto& [variant, episodes] : kept.items()) n += static_cast<int>(episodes.size());
+      std::fprintf(stderr, "resuming with %d finished episodes (%s)\n", n, partial.string().c_str());
+    } else {
+      std::fprintf(stderr, "%s holds a run of other settings: starting over\n", partial.string().c_str());
+    }
+  }
+  config.finished = [&kept](PlanningVariant variant, std::uint64_t seed) -> std::optional<PlanningEpisode> {
+    const std::string v = to_string(variant), s = std::to_string(seed);
+    if (!kept.contains(v) || !kept[v].contains(s)) return std::nullopt;
+    return PlanningEpisode::from_json(kept[v][s]);
+  };
+  const auto checkpoint = [&](PlanningVariant variant, int episode, int episodes, const PlanningEpisode& e) {
+    progress(variant, episode, episodes, e);
+    if (partial.empty()) return;
+    kept[to_string(variant)][std::to_string(e.seed)] = e.to_json();
+    std::filesystem::create_directories(partial.parent_path());
+    const auto tmp = partial.string() + ".tmp";
+    std::ofstream(tmp) << nlohmann::json{{"key", key}, {"episodes", kept}}.dump() << "\n";
+    std::filesystem::rename(tmp, partial);
+  };
+  const PlanningExperimentResult result = run_planning_experiment(robots, manipulation, config, checkpoint);
   std::printf("planning on %s, seeds %llu.., at most %d actions; planner %s\n%s", o.scene.objects.c_str(),
               static_cast<unsigned long long>(config.seed), config.max_actions, config.planner.to_json().dump().c_str(),
               result.table().c_str());
   nlohmann::json out = result.to_json();
+  for (const auto& [field, value] : key.items()) out[field] = value;
   out["objects"] = o.scene.objects;
   out["seed"] = config.seed;
   out["max_actions"] = config.max_actions;
@@ -315,6 +350,7 @@ int planning_experiment_command(const PlanningExperimentOptions& o, const Invoca
     write_rgb_png(png, sequence.picture());
     std::ofstream((std::filesystem::path(o.out) / "plan.json").string()) << sequence.to_json().dump(1) << "\n";
     std::printf("wrote result.json, plan.png and plan.json in %s\n", o.out.c_str());
+    std::filesystem::remove(partial);
   }
   if (o.json) std::cout << out.dump() << std::endl;
   return 0;

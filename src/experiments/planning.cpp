@@ -187,6 +187,20 @@ nlohmann::json PlanningEpisode::to_json() const {
           {"decisions", decisions}, {"plan_time_s", plan_time_s}, {"sequence", sequence}};
 }
 
+PlanningEpisode PlanningEpisode::from_json(const nlohmann::json& j) {
+  PlanningEpisode e;
+  e.seed = j.at("seed").get<std::uint64_t>();
+  e.actions = j.at("actions").get<int>();
+  e.grasps = j.at("grasps").get<int>();
+  e.shifts = j.at("shifts").get<int>();
+  e.images = j.at("images").get<int>();
+  e.emptied = j.at("emptied").get<bool>();
+  e.decisions = j.at("decisions").get<int>();
+  e.plan_time_s = j.at("plan_time_s").get<double>();
+  e.sequence = j.at("sequence").get<std::vector<std::string>>();
+  return e;
+}
+
 MeanStderr PlanningVariantResult::emptied_actions() const {
   std::vector<double> actions;
   for (const auto& e : episodes) {
@@ -308,7 +322,9 @@ PlanningExperimentResult run_planning_experiment(const RobotFactory& robots, con
     PlanningVariantResult v;
     v.variant = variant;
     for (int k = 0; k < episodes; ++k) {
-      v.episodes.push_back(run_planning_episode(robots, config.seed + static_cast<std::uint64_t>(k), variant, manipulation, config));
+      const std::uint64_t seed = config.seed + static_cast<std::uint64_t>(k);
+      std::optional<PlanningEpisode> kept = config.finished ? config.finished(variant, seed) : std::nullopt;
+      v.episodes.push_back(kept ? *kept : run_planning_episode(robots, seed, variant, manipulation, config));
       if (progress) progress(variant, k + 1, episodes, v.episodes.back());
     }
     result.variants.push_back(std::move(v));

@@ -473,4 +473,40 @@ TEST(Cli, GraspRateVsStepResumesFromItsPartialFile) {
   std::filesystem::remove_all(dir);
 }
 
+// The planning experiment resumes from OUT/partial.json: a finished episode kept there is not run again.
+TEST(Cli, PlanningExperimentResumesFromItsPartialFile) {
+  const auto dir = temp_dir() / "planning-resume";
+  std::filesystem::remove_all(dir);
+  const std::string models = PICKAHEAD_MODELS_DIR;
+  const std::string command = "experiment planning --scene row3 --seed 5 --episodes 2 --variants greedy --max-actions 4 "
+                              "--model " + models + "/manipulation.pt --prediction-config " + models +
+                              "/prediction.json --json --out " + dir.string();
+  const Result whole = run(command);
+  ASSERT_EQ(whole.exit_code, 0) << whole.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "partial.json"));  // gone once finished
+  const auto result = nlohmann::json::parse(last_line(whole.output));
+  // A checkpoint as if stopped after the first episode (the key: the settings as result.json has them),
+  // with a marker in the episode to see that it is kept.
+  nlohmann::json key;
+  for (const char* field : {"objects", "count", "seed", "model", "max_actions", "planner", "simulator_planner",
+                            "prediction", "predict_between_images"}) {
+    key[field] = result.at(field);
+  }
+  nlohmann::json episode = result["greedy"]["runs"][0];
+  ASSERT_EQ(episode["seed"], 5);
+  episode["decisions"] = 1234;
+  std::ofstream(dir / "partial.json") << nlohmann::json{{"key", key}, {"episodes", {{"greedy", {{"5", episode}}}}}}.dump();
+  const Result resumed = run(command);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resuming with 1 finished episodes"), std::string::npos) << resumed.output;
+  const auto again = nlohmann::json::parse(last_line(resumed.output));
+  EXPECT_EQ(again["greedy"]["runs"][0]["decisions"], 1234);
+  // The other episode ran as before (but for its wall time).
+  nlohmann::json second = again["greedy"]["runs"][1], before = result["greedy"]["runs"][1];
+  second.erase("plan_time_s");
+  before.erase("plan_time_s");
+  EXPECT_EQ(second, before);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace

@@ -55,6 +55,8 @@ struct PlanningEpisode {
   double plan_time_s = 0.0;  // total over the decisions
   std::vector<std::string> sequence;  // "shift" / "grasp+" / "grasp-" per action
   nlohmann::json to_json() const;
+  // Throws nlohmann::json exceptions naming a missing or mistyped field.
+  static PlanningEpisode from_json(const nlohmann::json& json);
 };
 
 struct PlanningVariantResult {
@@ -87,6 +89,8 @@ struct PlanningExperimentConfig {
   // after each action as in "Picking without looking" (prediction config) instead of taking an image.
   PredictionConfig prediction;
   bool predict_between_images = false;
+  // Resume: an episode this returns (of an interrupted run's checkpoint) is taken as it is, not run again.
+  std::function<std::optional<PlanningEpisode>(PlanningVariant, std::uint64_t seed)> finished;
 };
 
 struct PlanningExperimentResult {

@@ -408,7 +408,7 @@ void reproducibility(const std::vector<ExperimentOutput>& outputs, const ReportC
 
 constexpr const char* style = R"(body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
 table{border-collapse:collapse;margin:1em 0;font-size:14px}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}
-td:first-child,th:first-child{text-align:left}caption{text-align:left;font-weight:bold;padding:4px 0}
+td{white-space:nowrap}td:first-child,th:first-child{text-align:left;white-space:normal}caption{text-align:left;font-weight:bold;padding:4px 0}
 figure{display:inline-block;margin:0.5em 1em 0.5em 0;vertical-align:top}figure img{max-width:100%;border:1px solid #eee}
 figcaption{font-size:13px;color:#555}code{font-size:12px;word-break:break-all}.row{display:flex;flex-wrap:wrap}
 nav a{margin-right:1em}.what{color:#444})";

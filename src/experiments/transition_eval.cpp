@@ -87,7 +87,10 @@ TransitionEvalResult evaluate_transition_models(const TransitionPairs& held_out,
       accumulators[k].add(before, after, outputs[k].prediction_m, outputs[k].variance_m2, primitive, reward);
     }
   };
-  for (const std::size_t i : indices) evaluate(i, nullptr);
+  for (std::size_t done = 0; done < indices.size(); ++done) {
+    evaluate(indices[done], nullptr);
+    if (config.on_pair) config.on_pair(done + 1, indices.size());
+  }
   for (const std::size_t i : rows) {
     TransitionGridExample example;
     evaluate(i, &example);

@@ -6,6 +6,7 @@
 // run through TransitionPredictor).
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,8 @@ struct TransitionEvalConfig {
   // Each model is scored twice: its raw most probable window and variance, and what the acting loop
   // patches into the state (TransitionPrediction::patched, patched_variance_m2) under this rule.
   TransitionPatchConfig patch;
+  // Optional: after each evaluated pair (done, of total), for a progress line.
+  std::function<void(std::size_t, std::size_t)> on_pair;
 };
 
 struct NamedTransitionModel {

@@ -195,6 +195,24 @@ std::string dual_axis_plot_svg(const std::vector<ErrorBarSeries>& series, const 
   return svg.str();
 }
 
+namespace {
+
+// At most `limit` characters (UTF-8 code points), the last one an ellipsis when cut.
+std::string shortened(const std::string& text, std::size_t limit) {
+  std::size_t characters = 0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if ((static_cast<unsigned char>(text[i]) & 0xC0) == 0x80) continue;  // a continuation byte
+    if (++characters == limit) {
+      std::size_t end = i + 1;
+      while (end < text.size() && (static_cast<unsigned char>(text[end]) & 0xC0) == 0x80) ++end;
+      return end < text.size() ? text.substr(0, i) + "\u2026" : text;
+    }
+  }
+  return text;
+}
+
+}  // namespace
+
 std::string bar_chart_svg(const std::vector<Bar>& bars, const BarChartOptions& o) {
   double high = 0.0;
   for (const Bar& b : bars) {
@@ -223,7 +241,7 @@ std::string bar_chart_svg(const std::vector<Bar>& bars, const BarChartOptions& o
     std::snprintf(buffer, sizeof buffer,
                   "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\" dominant-baseline=\"middle\">%s</text>\n"
                   "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%d\" fill=\"%s\"/>\n",
-                  a.left - 6, mid, escape(b.label).c_str(), px(o.x_min), y, px(b.value) - px(o.x_min), o.bar_height_px,
+                  a.left - 6, mid, escape(shortened(b.label, 34)).c_str(), px(o.x_min), y, px(b.value) - px(o.x_min), o.bar_height_px,
                   b.color.c_str());
     svg << buffer;
     if (b.error > 0) {

@@ -37,5 +37,13 @@ TEST(BarChart, LongestBarEndsInsideTheAxis) {
   EXPECT_NE(svg.find(">100</text>"), std::string::npos);
 }
 
+TEST(BarChart, LongLabelsAreShortenedToFitBesideTheAxis) {
+  const std::string svg = bar_chart_svg({{"no new image after a failed blind grasp, α = 0", 10, 0, std::nullopt},
+                                         {"α = 16", 5, 0, std::nullopt}},
+                                        {});
+  EXPECT_NE(svg.find("no new image after a failed blind\u2026"), std::string::npos) << svg;
+  EXPECT_NE(svg.find(">α = 16<"), std::string::npos);  // short ones (multi-byte too) as they are
+}
+
 }  // namespace
 }  // namespace pickahead

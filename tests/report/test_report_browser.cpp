@@ -37,8 +37,9 @@ TEST_F(ReportFolders, RendersInHeadlessChromiumWithEveryPictureLoaded) {
   const std::string browser = chromium();
   if (browser.empty()) GTEST_SKIP() << "no Chromium (scripts/install-deps --report installs it)";
   const auto page = write_report(read_experiment_outputs(in), ReportContext{}, root / "out");
-  // A profile of its own, so that the test neither needs nor touches a user's.
-  const std::string flags = " --headless --no-sandbox --disable-gpu --hide-scrollbars --user-data-dir=" +
+  // A profile of its own, so that the test neither needs nor touches a user's; /tmp instead of a small
+  // /dev/shm (containers).
+  const std::string flags = " --headless --no-sandbox --disable-gpu --disable-dev-shm-usage --hide-scrollbars --user-data-dir=" +
                             (root / "profile").string() + " --window-size=1200,1600 ";
   const std::string url = "file://" + std::filesystem::absolute(page).string();
   const auto dom = root / "dom.html", shot = root / "shot.png";

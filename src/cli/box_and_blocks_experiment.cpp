@@ -15,7 +15,6 @@
 
 #include "command.hpp"
 #include "options.hpp"
-#include "pickahead/core/provenance.hpp"
 #include "pickahead/experiments/box_and_blocks.hpp"
 #include "pickahead/report/report.hpp"
 #include "subprocess.hpp"
@@ -284,19 +283,15 @@ int box_and_blocks_command(const BoxAndBlocksOptions& o, const Invocation& invoc
 
   const nlohmann::json table = table_json(rows, done, o);
   print_table(table);
-  const double wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  nlohmann::json result = {{"experiment", "box-and-blocks"},
-                           {"objects", o.objects},
+  nlohmann::json result = {{"objects", o.objects},
                            {"count", o.count},
                            {"duration_s", o.duration_s},
                            {"seed", o.seed},
                            {"episodes", o.episodes},
                            {"models", {{"single", o.manipulation}, {"multiple", o.multiple_manipulation}, {"transition", o.transition}}},
-                           {"rows", table},
-                           {"command", invocation.command_line},
-                           {"wall_time_s", wall_time_s},
-                           {"provenance", provenance()}};
-  std::ofstream(out / "result.json") << result.dump(1) << "\n";
+                           {"rows", table}};
+  stamp_experiment(result, "box-and-blocks", invocation.command_line, start);
+  write_result_json(out, result);
   std::ofstream(out / "pph.svg") << box_and_blocks_pph_svg(result);
   std::printf("wrote %s (result.json, pph.svg; the rows' JSON lines and logs in rows/)\n", out.string().c_str());
   if (!failures.empty()) {

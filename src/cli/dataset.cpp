@@ -8,7 +8,6 @@
 
 #include "command.hpp"
 #include "options.hpp"
-#include "pickahead/core/provenance.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/data/export.hpp"
 #include "pickahead/experiments/learning_curve.hpp"
@@ -71,12 +70,10 @@ int dataset_curve(const CurveOptions& o, const Invocation& invocation) {
     std::filesystem::create_directories(o.out_dir);
     std::ofstream(std::filesystem::path(o.out_dir) / "learning-curve.svg") << svg;
     nlohmann::json j = result;
-    j["experiment"] = "learning-curve";
     j["db"] = o.db;
     j["block_actions"] = o.block;
-    j["command"] = invocation.command_line;
-    j["provenance"] = provenance();
-    std::ofstream(std::filesystem::path(o.out_dir) / "result.json") << j.dump(1) << "\n";
+    stamp_experiment(j, "learning-curve", invocation.command_line, std::nullopt);
+    write_result_json(o.out_dir, j);
     std::printf("wrote learning-curve.svg and result.json in %s\n", o.out_dir.c_str());
   }
   if (o.json) std::cout << result.dump() << std::endl;

@@ -11,7 +11,6 @@
 
 #include "command.hpp"
 #include "options.hpp"
-#include "pickahead/core/provenance.hpp"
 #include "pickahead/experiments/failure_log.hpp"
 #include "pickahead/experiments/grasp_rate.hpp"
 #include "pickahead/experiments/transition_eval.hpp"
@@ -177,13 +176,10 @@ int eval_transition(const TransitionEvalOptions& o, const Invocation& invocation
   out["change_threshold_mm"] = o.change_threshold_mm;
   out["zero_variance_where_unchanged"] = config.patch.zero_variance_where_unchanged;
   if (o.experiment && !o.out.empty()) {
-    out["experiment"] = "transition";
     out["seed"] = config.seed;
-    out["command"] = invocation.command_line;
-    out["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    out["provenance"] = provenance();
     out["pictures"] = {{"transition-grid.png", "held-out examples (Fig. 5): columns as printed above; σ blue (0) to red"}};
-    std::ofstream(std::filesystem::path(o.out) / "result.json") << out.dump(1) << "\n";
+    stamp_experiment(out, "transition", invocation.command_line, start);
+    write_result_json(o.out, out);
   }
   if (o.json) std::cout << out.dump() << std::endl;
   return 0;

@@ -12,7 +12,6 @@
 #include "options.hpp"
 #include "pickahead/agent/prediction_config.hpp"
 #include "pickahead/core/config.hpp"
-#include "pickahead/core/provenance.hpp"
 #include "pickahead/experiments/grasp_rate_vs_step.hpp"
 
 namespace pickahead::cli {
@@ -156,13 +155,11 @@ int reanalyse_records(const GraspRateVsStepOptions& o, const Invocation& invocat
   print_sigma_calibration(sigma);
   nlohmann::json out = result.analysis.to_json();
   out["sigma_calibration"] = sigma.to_json();
-  out["experiment"] = o.calibration ? "calibration" : "grasp-rate-vs-step";
   out["records"] = o.records;
-  out["command"] = invocation.command_line;
-  out["provenance"] = provenance();
+  stamp_experiment(out, o.calibration ? "calibration" : "grasp-rate-vs-step", invocation.command_line, std::nullopt);
   if (!o.out.empty()) {
     write_plot(result.analysis, o.out);
-    std::ofstream((std::filesystem::path(o.out) / "result.json").string()) << out.dump(1) << "\n";
+    write_result_json(o.out, out);
   }
   if (o.json) std::cout << out.dump() << std::endl;
   return 0;
@@ -261,14 +258,11 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
   out["min_horizon"] = config.min_horizon;
   out["max_horizon"] = config.max_horizon;
   out["condition_on_outcome"] = true;
-  out["experiment"] = o.calibration ? "calibration" : "grasp-rate-vs-step";
-  out["command"] = invocation.command_line;
-  out["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  out["provenance"] = provenance();
+  stamp_experiment(out, o.calibration ? "calibration" : "grasp-rate-vs-step", invocation.command_line, start);
   if (!o.write_prediction_config.empty()) write_derived_prediction_config(result.analysis, o);
   if (!o.out.empty()) {
     write_plot(result.analysis, o.out);
-    std::ofstream((std::filesystem::path(o.out) / "result.json").string()) << out.dump(1) << "\n";
+    write_result_json(o.out, out);
     std::ofstream((std::filesystem::path(o.out) / "records.json").string())
         << step_records_to_json(result.records).dump() << "\n";
     std::printf("wrote result.json and records.json (every grasp) in %s\n", o.out.c_str());

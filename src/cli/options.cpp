@@ -1,4 +1,7 @@
 #include "options.hpp"
+#include "pickahead/core/provenance.hpp"
+
+#include <fstream>
 
 #include <unistd.h>
 
@@ -84,5 +87,18 @@ std::string progress_bar(long long done, long long total, int width) {
 }
 
 bool stderr_is_terminal() { return isatty(fileno(stderr)) != 0; }
+
+void stamp_experiment(nlohmann::json& result, const std::string& experiment, const std::string& command_line,
+                      std::optional<std::chrono::steady_clock::time_point> start) {
+  result["experiment"] = experiment;
+  result["command"] = command_line;
+  if (start) result["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - *start).count();
+  result["provenance"] = provenance();
+}
+
+void write_result_json(const std::filesystem::path& folder, const nlohmann::json& result) {
+  std::filesystem::create_directories(folder);
+  std::ofstream(folder / "result.json") << result.dump(1) << "\n";
+}
 
 }  // namespace pickahead::cli

@@ -3,8 +3,13 @@
 
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <cstdint>
+#include <filesystem>
+#include <optional>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "pickahead/agent/policy_registry.hpp"
 #include "pickahead/core/config_schema.hpp"
@@ -45,6 +50,13 @@ template <typename Config>
 CLI::Validator field_range(const ConfigSchema<Config>& schema, std::string_view name) {
   return field_range(schema.fields(), name);
 }
+
+// The fields every experiment's result.json carries (docs/report.md): "experiment", "command",
+// "wall_time_s" (since `start`, when given) and "provenance".
+void stamp_experiment(nlohmann::json& result, const std::string& experiment, const std::string& command_line,
+                      std::optional<std::chrono::steady_clock::time_point> start);
+// `result` into FOLDER/result.json (the folder created when missing).
+void write_result_json(const std::filesystem::path& folder, const nlohmann::json& result);
 
 // --json: the result as one JSON object on the last line of stdout.
 void add_json_flag(CLI::App& app, bool& json);

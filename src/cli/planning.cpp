@@ -15,7 +15,6 @@
 #include <optional>
 
 #include "command.hpp"
-#include "pickahead/core/provenance.hpp"
 #include "options.hpp"
 #include "pickahead/agent/planning_models.hpp"
 #include "pickahead/agent/prediction_config.hpp"
@@ -330,13 +329,9 @@ int planning_experiment_command(const PlanningExperimentOptions& o, const Invoca
   out["simulator_planner"] = config.simulator_planner.to_json();
   out["prediction"] = config.prediction.to_json();
   out["predict_between_images"] = config.predict_between_images;
-  out["experiment"] = "planning";
-  out["command"] = invocation.command_line;
-  out["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  out["provenance"] = provenance();
+  stamp_experiment(out, "planning", invocation.command_line, start);
   if (!o.out.empty()) {
-    std::filesystem::create_directories(o.out);
-    std::ofstream((std::filesystem::path(o.out) / "result.json").string()) << out.dump(1) << "\n";
+    write_result_json(o.out, out);
     // The picture: one plan with T on the first seed, predicted against true images.
     const std::unique_ptr<Robot> robot = robots.make(config.seed);
     PlanningSetup setup(manipulation, config.policy,

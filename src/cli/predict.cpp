@@ -11,7 +11,6 @@
 #include "command.hpp"
 #include "options.hpp"
 #include "pickahead/core/config.hpp"
-#include "pickahead/core/provenance.hpp"
 #include "pickahead/experiments/grasp_rate.hpp"
 #include "pickahead/experiments/prediction_sequence.hpp"
 #include "pickahead/image/png_io.hpp"
@@ -41,10 +40,7 @@ struct SequenceOptions {
   LearnedPolicyConfig policy() const {
     LearnedPolicyConfig policy = config.policy;
     if (!policy_config.empty()) {
-      const nlohmann::json json = read_json_file(policy_config);  // the reader keeps a reference
-      ConfigReader reader(json, policy_config);
-      policy.read(reader);
-      reader.reject_unknown_fields();
+      policy = read_config(read_json_file(policy_config), policy_config, policy);
       policy.lcb_alpha = config.policy.lcb_alpha;
     }
     return policy;
@@ -121,14 +117,6 @@ nlohmann::json prediction_sequences(const SceneOptions& scene, const SequenceOpt
   return {{"sequences", sequences}, {"by_step", by_step}, {"pictures", pictures}};
 }
 
-void write_result(const std::filesystem::path& folder, nlohmann::json& result, const Invocation& invocation,
-                  std::chrono::steady_clock::time_point start) {
-  result["command"] = invocation.command_line;
-  result["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  result["provenance"] = provenance();
-  std::ofstream(folder / "result.json") << result.dump(1) << "\n";
-}
-
 struct PredictOptions {
   SceneOptions scene;
   SequenceOptions sequence;
@@ -140,11 +128,11 @@ int predict_command(const PredictOptions& o, const Invocation& invocation) {
   const auto start = std::chrono::steady_clock::now();
   if (!o.out_dir.empty()) {
     nlohmann::json result = prediction_sequences(o.scene, o.sequence, o.out_dir);
-    result["experiment"] = "predictions";
     result["objects"] = o.scene.objects;
     result["count"] = o.scene.count;
     result["seed"] = o.scene.seed;
-    write_result(o.out_dir, result, invocation, start);
+    stamp_experiment(result, "predictions", invocation.command_line, start);
+    write_result_json(o.out_dir, result);
     if (o.json) std::cout << result.dump() << std::endl;
     return 0;
   }
@@ -194,14 +182,14 @@ int generalisation_command(const GeneralisationOptions& o, const Invocation& inv
               static_cast<unsigned long long>(config.seed), 100 * rate.grasp_rate(), rate.successes(), rate.attempts());
   const nlohmann::json sequences = prediction_sequences(o.scene, o.sequence, o.out);
   for (const auto& [key, value] : sequences.items()) result[key] = value;
-  result["experiment"] = "generalisation";
   result["objects"] = o.scene.objects;
   result["count"] = o.scene.count;
   result["grasps"] = config.grasps;
   result["seed"] = o.scene.seed;
   result["model"] = o.sequence.manipulation;
   result["transition"] = o.sequence.transition;
-  write_result(o.out, result, invocation, start);
+  stamp_experiment(result, "generalisation", invocation.command_line, start);
+  write_result_json(o.out, result);
   if (o.json) std::cout << result.dump() << std::endl;
   return 0;
 }

@@ -20,7 +20,6 @@
 #include "pickahead/agent/planning_models.hpp"
 #include "pickahead/agent/reward_maps.hpp"
 #include "pickahead/agent/transition_predictor.hpp"
-#include "pickahead/core/provenance.hpp"
 #include "pickahead/models/torch_runtime.hpp"
 
 namespace pickahead::cli {
@@ -134,20 +133,16 @@ int timing_command(const TimingOptions& o, const Invocation& invocation) {
                 j["max_ms"].get<double>(), j["repeats"].get<int>());
     table.push_back(j);
   }
-  nlohmann::json result = {{"experiment", "timing"},
-                           {"objects", o.scene.objects},
+  nlohmann::json result = {{"objects", o.scene.objects},
                            {"count", o.scene.count},
                            {"seed", o.scene.seed},
                            {"model", o.manipulation},
                            {"transition", o.transition},
                            {"torch_threads", torch_threads()},
-                           {"rows", table},
-                           {"command", invocation.command_line},
-                           {"wall_time_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()},
-                           {"provenance", provenance()}};
+                           {"rows", table}};
+  stamp_experiment(result, "timing", invocation.command_line, start);
   if (!o.out.empty()) {
-    std::filesystem::create_directories(o.out);
-    std::ofstream(std::filesystem::path(o.out) / "result.json") << result.dump(1) << "\n";
+    write_result_json(o.out, result);
     std::printf("wrote %s/result.json\n", o.out.c_str());
   }
   if (o.json) std::cout << result.dump() << std::endl;

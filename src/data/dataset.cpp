@@ -1,12 +1,16 @@
 #include "pickahead/data/dataset.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
-#include <filesystem>
+#include <ctime>
 #include <set>
 #include <stdexcept>
 #include <string_view>
 
 #include "pickahead/image/png_codec.hpp"
+#include "postgres.hpp"
+#include "sql.hpp"
 #include "sqlite.hpp"
 
 #ifndef PICKAHEAD_VERSION
@@ -17,84 +21,125 @@ namespace pickahead {
 
 namespace {
 
-namespace fs = std::filesystem;
-using sqlite::ResetGuard;
-using sqlite::Statement;
-using sqlite::Transaction;
-
-// 'PiKa' in the file header (PRAGMA application_id), so that tools such as file(1) can tell a pickahead
-// dataset from other SQLite files without reading tables.
-constexpr std::int32_t application_id = 0x50694b61;
-
-// Writers wait this long for another process's write lock before failing with "database is locked".
-constexpr int busy_timeout_ms = 10000;
+using sql::Parameter;
+using sql::Rows;
+using sql::Transaction;
 
 constexpr std::string_view tables_needed[] = {"meta", "episodes", "images", "actions"};
 
-// The schema of version 1 (docs/dataset.md describes every column). Timestamps are ISO 8601 UTC with
-// milliseconds, filled in by SQLite so that all rows use the same clock and format.
-constexpr const char* schema_sql = R"sql(
+// The schema (docs/dataset.md describes every column), written once for both engines: the placeholders
+// are the types and defaults that differ (engine_types). Timestamps are ISO 8601 UTC with milliseconds,
+// filled in by the database so that all rows of one dataset use the same clock and format.
+constexpr const char* schema_version_1_sql = R"sql(
 CREATE TABLE meta (
   key   TEXT PRIMARY KEY NOT NULL,
   value TEXT NOT NULL
 );
 CREATE TABLE episodes (
-  id           INTEGER PRIMARY KEY,
+  id           {ID},
   object_set   TEXT NOT NULL,
-  object_count INTEGER NOT NULL CHECK (object_count >= 0),
-  seed         INTEGER NOT NULL,
+  object_count {INT} NOT NULL CHECK (object_count >= 0),
+  seed         {INT} NOT NULL,
   policy       TEXT NOT NULL,
-  started_at   TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
+  started_at   TEXT NOT NULL DEFAULT ({NOW})
 );
 CREATE TABLE images (
-  id                     INTEGER PRIMARY KEY,
-  width                  INTEGER NOT NULL CHECK (width > 0),
-  height                 INTEGER NOT NULL CHECK (height > 0),
-  pixel_density_px_per_m REAL NOT NULL,
-  depth_min_m            REAL NOT NULL,
-  depth_max_m            REAL NOT NULL,
-  camera_x               REAL NOT NULL,
-  camera_y               REAL NOT NULL,
-  camera_z               REAL NOT NULL,
-  camera_a               REAL NOT NULL,
-  data                   BLOB NOT NULL
+  id                     {ID},
+  width                  {INT} NOT NULL CHECK (width > 0),
+  height                 {INT} NOT NULL CHECK (height > 0),
+  pixel_density_px_per_m {REAL} NOT NULL,
+  depth_min_m            {REAL} NOT NULL,
+  depth_max_m            {REAL} NOT NULL,
+  camera_x               {REAL} NOT NULL,
+  camera_y               {REAL} NOT NULL,
+  camera_z               {REAL} NOT NULL,
+  camera_a               {REAL} NOT NULL,
+  data                   {BLOB} NOT NULL
 );
 CREATE TABLE actions (
-  id                INTEGER PRIMARY KEY,
-  episode_id        INTEGER NOT NULL REFERENCES episodes (id),
-  step              INTEGER NOT NULL CHECK (step >= 0),
-  bin               INTEGER NOT NULL,
-  x                 REAL NOT NULL,
-  y                 REAL NOT NULL,
-  z                 REAL NOT NULL,
-  a                 REAL NOT NULL,
-  primitive         INTEGER NOT NULL CHECK (primitive BETWEEN 0 AND 5),
-  reward            REAL NOT NULL,
-  estimated_reward  REAL,
-  estimated_sigma   REAL,
-  final_opening_m   REAL NOT NULL,
-  refused_collision INTEGER NOT NULL CHECK (refused_collision IN (0, 1)),
-  objects_moved     INTEGER NOT NULL,
-  objects_lost      INTEGER NOT NULL,
-  physics_reset     INTEGER NOT NULL CHECK (physics_reset IN (0, 1)),
-  action_time_s     REAL NOT NULL,
-  robot_time_s      REAL NOT NULL,
+  id                {ID},
+  episode_id        {INT} NOT NULL REFERENCES episodes (id),
+  step              {INT} NOT NULL CHECK (step >= 0),
+  bin               {INT} NOT NULL,
+  x                 {REAL} NOT NULL,
+  y                 {REAL} NOT NULL,
+  z                 {REAL} NOT NULL,
+  a                 {REAL} NOT NULL,
+  primitive         {INT} NOT NULL CHECK (primitive BETWEEN 0 AND 5),
+  reward            {REAL} NOT NULL,
+  estimated_reward  {REAL},
+  estimated_sigma   {REAL},
+  final_opening_m   {REAL} NOT NULL,
+  refused_collision {INT} NOT NULL CHECK (refused_collision IN (0, 1)),
+  objects_moved     {INT} NOT NULL,
+  objects_lost      {INT} NOT NULL,
+  physics_reset     {INT} NOT NULL CHECK (physics_reset IN (0, 1)),
+  action_time_s     {REAL} NOT NULL,
+  robot_time_s      {REAL} NOT NULL,
   policy            TEXT NOT NULL,
-  epsilon           REAL,
-  image_before_id   INTEGER NOT NULL REFERENCES images (id),
-  image_after_id    INTEGER NOT NULL REFERENCES images (id),
-  created_at        TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))
+  epsilon           {REAL},
+  image_before_id   {INT} NOT NULL REFERENCES images (id),
+  image_after_id    {INT} NOT NULL REFERENCES images (id),
+  created_at        TEXT NOT NULL DEFAULT ({NOW})
 );
 -- Serves lookups by episode (its first column) and keeps steps unique within an episode.
 CREATE UNIQUE INDEX actions_episode_step ON actions (episode_id, step);
 CREATE INDEX actions_primitive ON actions (primitive);
 )sql";
 
+// Version 2 adds the models that trainers publish for collectors (migration from version 1).
+constexpr const char* schema_version_2_sql = R"sql(
+CREATE TABLE models (
+  id                 {ID},
+  name               TEXT NOT NULL,
+  trained_on_actions {INT} NOT NULL CHECK (trained_on_actions >= 0),
+  metadata           TEXT NOT NULL,
+  data               {BLOB} NOT NULL,
+  created_at         TEXT NOT NULL DEFAULT ({NOW})
+);
+CREATE INDEX models_name ON models (name, id);
+)sql";
+
+// The DDL of `sql` for an engine. SQLite's types are those of the files written before PostgreSQL was
+// added, so that old and new files have the same schema.
+std::string engine_ddl(std::string sql, sql::Engine engine) {
+  const bool sqlite = engine == sql::Engine::sqlite;
+  const std::pair<std::string_view, std::string_view> types[] = {
+      {"{ID}", sqlite ? "INTEGER PRIMARY KEY" : "BIGINT GENERATED BY DEFAULT AS IDENTITY PRIMARY KEY"},
+      {"{INT}", sqlite ? "INTEGER" : "BIGINT"},
+      {"{REAL}", sqlite ? "REAL" : "DOUBLE PRECISION"},
+      {"{BLOB}", sqlite ? "BLOB" : "BYTEA"},
+      {"{NOW}", sqlite ? "strftime('%Y-%m-%dT%H:%M:%fZ', 'now')"
+                       : R"(to_char(clock_timestamp() AT TIME ZONE 'UTC', 'YYYY-MM-DD"T"HH24:MI:SS.MS"Z"'))"},
+  };
+  for (const auto& [placeholder, type] : types) {
+    for (std::size_t at = sql.find(placeholder); at != std::string::npos; at = sql.find(placeholder, at)) {
+      sql.replace(at, placeholder.size(), type);
+      at += type.size();
+    }
+  }
+  return sql;
+}
+
 // The action columns in the order read_action expects them.
 constexpr const char* action_columns =
     "id, episode_id, step, bin, x, y, z, a, primitive, reward, estimated_reward, estimated_sigma, "
     "final_opening_m, refused_collision, objects_moved, objects_lost, physics_reset, action_time_s, robot_time_s, "
     "policy, epsilon, image_before_id, image_after_id, created_at";
+
+std::string utc_now_iso8601() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t seconds = std::chrono::system_clock::to_time_t(now);
+  const auto milliseconds =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%S", &utc);
+  char result[40];
+  std::snprintf(result, sizeof result, "%s.%03dZ", text, static_cast<int>(milliseconds));
+  return result;
+}
 
 // An image ready to insert: PNG encoding is done before the transaction starts, so the write lock is
 // held only for the inserts.
@@ -151,236 +196,245 @@ void validate(const ActionRecord& record) {
   }
 }
 
-std::uint64_t file_size_or_zero(const std::string& path) {
-  std::error_code error;
-  const auto size = fs::file_size(path, error);
-  return error ? 0 : static_cast<std::uint64_t>(size);
+bool starts_with(const std::string& text, std::string_view prefix) { return text.rfind(prefix, 0) == 0; }
+
+ActionRecord read_action(const Rows& rows, std::size_t r) {
+  ActionRecord a;
+  a.id = rows.int64(r, 0);
+  a.episode_id = rows.int64(r, 1);
+  a.step = rows.integer(r, 2);
+  a.action.bin = rows.integer(r, 3);
+  a.action.pose = {rows.real(r, 4), rows.real(r, 5), rows.real(r, 6), rows.real(r, 7)};
+  a.action.primitive = primitive_from_index(rows.integer(r, 8));
+  a.outcome.reward = rows.real(r, 9);
+  a.estimated_reward = rows.optional_real(r, 10);
+  a.estimated_sigma = rows.optional_real(r, 11);
+  a.outcome.final_opening_m = rows.real(r, 12);
+  a.outcome.refused_collision = rows.integer(r, 13) != 0;
+  a.outcome.objects_moved_to_other_bin = rows.integer(r, 14);
+  a.outcome.objects_lost = rows.integer(r, 15);
+  a.outcome.physics_reset = rows.integer(r, 16) != 0;
+  a.outcome.robot_time_s = rows.real(r, 17);
+  a.cumulative_robot_time_s = rows.real(r, 18);
+  a.policy = rows.text(r, 19);
+  a.epsilon = rows.optional_real(r, 20);
+  a.image_before_id = rows.int64(r, 21);
+  a.image_after_id = rows.int64(r, 22);
+  a.created_at = rows.text(r, 23);
+  return a;
 }
+
+PublishedModel read_model(const Rows& rows, std::size_t r, const sql::Connection& db) {
+  PublishedModel m;
+  m.id = rows.int64(r, 0);
+  m.name = rows.text(r, 1);
+  m.trained_on_actions = rows.int64(r, 2);
+  try {
+    m.metadata = nlohmann::json::parse(rows.text(r, 3));
+  } catch (const nlohmann::json::exception& error) {
+    db.fail("model " + std::to_string(m.id) + ": metadata is not JSON (" + error.what() + ")");
+  }
+  m.created_at = rows.text(r, 4);
+  return m;
+}
+
+constexpr const char* model_columns = "id, name, trained_on_actions, metadata, created_at";
 
 }  // namespace
 
-struct Dataset::Impl {
-  Impl(const std::string& path, int flags, bool read_only_) : db(path, flags), read_only(read_only_) {}
-
-  sqlite::Connection db;
-  bool read_only;
-  // Statements reused by every call, prepared on first use. mutable: preparing is no logical change.
-  mutable std::unique_ptr<Statement> insert_image_statement;
-  mutable std::unique_ptr<Statement> insert_action_statement;
-  mutable std::unique_ptr<Statement> select_image_statement;
-  mutable std::unique_ptr<Statement> image_exists_statement;
-  mutable std::unique_ptr<Statement> episode_exists_statement;
-
-  Statement& cached(std::unique_ptr<Statement>& slot, const char* sql) const {
-    if (!slot) slot = std::make_unique<Statement>(db, sql, true);
-    return *slot;
+DatasetLocation DatasetLocation::parse(const std::string& value) {
+  if (value.empty()) throw std::invalid_argument("dataset location is empty (give a file path or postgresql://...)");
+  DatasetLocation location;
+  if (starts_with(value, "postgresql://") || starts_with(value, "postgres://")) {
+    location.engine = DatasetEngine::postgresql;
+    location.target = value;
+  } else {
+    location.target = starts_with(value, "sqlite:") ? value.substr(7) : value;
+    if (location.target.empty()) throw std::invalid_argument("dataset location '" + value + "' names no file");
   }
+  location.display = redact_dataset_location(value);
+  return location;
+}
+
+std::string redact_dataset_location(const std::string& value) {
+  if (!starts_with(value, "postgresql://") && !starts_with(value, "postgres://")) return value;
+  std::string result = value;
+  // user:password@ in the authority (before the first '/' after the scheme).
+  const std::size_t authority = result.find("://") + 3;
+  const std::size_t authority_end = std::min(result.find('/', authority), result.find('?', authority));
+  const std::size_t at = result.rfind('@', authority_end);
+  if (at != std::string::npos && at >= authority) {
+    const std::size_t colon = result.find(':', authority);
+    if (colon != std::string::npos && colon < at) result.erase(colon, at - colon);
+  }
+  // password=... among the query parameters.
+  const std::size_t query = result.find('?');
+  if (query != std::string::npos) {
+    std::string kept;
+    std::size_t begin = query + 1;
+    while (begin <= result.size()) {
+      const std::size_t end = std::min(result.find('&', begin), result.size());
+      const std::string parameter = result.substr(begin, end - begin);
+      if (!parameter.empty() && !starts_with(parameter, "password=")) kept += (kept.empty() ? "" : "&") + parameter;
+      begin = end + 1;
+    }
+    result = result.substr(0, query) + (kept.empty() ? "" : "?" + kept);
+  }
+  return result;
+}
+
+struct Dataset::Impl {
+  Impl(std::unique_ptr<sql::Connection> connection, DatasetEngine engine_, bool read_only_)
+      : db(std::move(connection)), engine(engine_), read_only(read_only_) {}
+
+  std::unique_ptr<sql::Connection> db;
+  DatasetEngine engine;
+  bool read_only;
+  int schema_version = 0;  // as found (1 may stay 1 when opened read_only)
 
   void require_writable(const char* operation) const {
-    if (read_only) db.fail_plain(std::string("opened read_only, cannot ") + operation);
+    if (read_only) db->fail(std::string("opened read_only, cannot ") + operation);
   }
 
-  // The first read of the file: this is where SQLite notices that a file is not a database at all.
-  std::set<std::string> table_names() {
-    std::set<std::string> names;
-    sqlite3_stmt* statement = nullptr;
-    int rc = sqlite3_prepare_v2(db.get(), "SELECT name FROM sqlite_master WHERE type = 'table'", -1, &statement,
-                                nullptr);
-    while (rc == SQLITE_OK || rc == SQLITE_ROW) {
-      rc = sqlite3_step(statement);
-      if (rc == SQLITE_ROW) {
-        const unsigned char* name = sqlite3_column_text(statement, 0);
-        if (name != nullptr) names.insert(reinterpret_cast<const char*>(name));
-      }
-    }
-    if (rc != SQLITE_DONE) {
-      const std::string message = sqlite3_errmsg(db.get());
-      sqlite3_finalize(statement);
-      switch (rc & 0xff) {
-        case SQLITE_NOTADB: db.fail_plain("not a SQLite database (" + message + ")");
-        case SQLITE_CORRUPT: db.fail_plain("damaged SQLite database (" + message + ")");
-        default: db.fail_plain("cannot read (" + message + ")");
-      }
-    }
-    sqlite3_finalize(statement);
-    return names;
+  bool has_table(const std::string& name) const {
+    const auto names = db->table_names();
+    return std::find(names.begin(), names.end(), name) != names.end();
+  }
+
+  std::optional<std::string> meta_value(const std::string& key) const {
+    const Rows rows = db->query("SELECT value FROM meta WHERE key = ?1", {std::string_view(key)}, "cannot read meta");
+    if (rows.empty()) return std::nullopt;
+    return rows.text(0, 0);
   }
 
   void create_schema() {
-    Transaction transaction(db, Transaction::Kind::write);
-    // Another process may have created the schema between our first look and the write lock.
-    if (!table_names().empty()) return;
-    db.exec(schema_sql, "cannot create the schema");
-    db.exec(("PRAGMA application_id = " + std::to_string(application_id)).c_str(), "cannot set application_id");
-    Statement insert(db,
-                     "INSERT INTO meta (key, value) VALUES ('schema_version', ?1), "
-                     "('created_at', strftime('%Y-%m-%dT%H:%M:%fZ', 'now')), ('pickahead_version', ?2), "
-                     "('collection_config', '{}')");
-    insert.bind(1, std::to_string(dataset_schema_version)).bind(2, std::string_view(PICKAHEAD_VERSION));
-    insert.run("cannot write meta");
+    Transaction transaction(*db, true);
+    db->lock_for_schema_change();
+    // Another process may have created the schema between our first look and the lock.
+    if (!db->table_names().empty()) return;
+    db->exec(engine_ddl(schema_version_1_sql, db->engine()), "cannot create the schema");
+    db->exec(engine_ddl(schema_version_2_sql, db->engine()), "cannot create the schema");
+    db->mark_new_database();
+    const std::string version = std::to_string(dataset_schema_version);
+    const std::string created_at = utc_now_iso8601();
+    db->query("INSERT INTO meta (key, value) VALUES ('schema_version', ?1), ('created_at', ?2), "
+              "('pickahead_version', ?3), ('collection_config', '{}')",
+              {std::string_view(version), std::string_view(created_at), std::string_view(PICKAHEAD_VERSION)},
+              "cannot write meta");
+    transaction.commit();
+  }
+
+  // Version 1 -> 2: the models table.
+  void migrate() {
+    Transaction transaction(*db, true);
+    db->lock_for_schema_change();
+    if (meta_value("schema_version") == "1") {
+      db->exec(engine_ddl(schema_version_2_sql, db->engine()), "cannot migrate the schema to version 2");
+      db->query("UPDATE meta SET value = ?1 WHERE key = 'schema_version'",
+                {std::string_view(std::to_string(dataset_schema_version))}, "cannot migrate the schema to version 2");
+    }
     transaction.commit();
   }
 
   void validate_schema() {
-    const std::set<std::string> names = table_names();
-    if (names.empty()) db.fail_plain("not a pickahead dataset (the database has no tables)");
+    const auto list = db->table_names();
+    const std::set<std::string> names(list.begin(), list.end());
+    if (names.empty()) db->fail("not a pickahead dataset (the database has no tables)");
     for (const std::string_view table : tables_needed) {
       if (names.count(std::string(table)) == 0) {
-        db.fail_plain("not a pickahead dataset (no table '" + std::string(table) + "')");
+        db->fail("not a pickahead dataset (no table '" + std::string(table) + "')");
       }
     }
     const std::optional<std::string> version = meta_value("schema_version");
-    if (!version) db.fail_plain("not a pickahead dataset (meta has no schema_version)");
-    if (*version != std::to_string(dataset_schema_version)) {
-      db.fail_plain("schema_version " + *version + " is not supported (this build reads version " +
-                    std::to_string(dataset_schema_version) + ")");
+    if (!version) db->fail("not a pickahead dataset (meta has no schema_version)");
+    if (*version != "1" && *version != std::to_string(dataset_schema_version)) {
+      db->fail("schema_version " + *version + " is not supported (this build reads versions 1 and " +
+               std::to_string(dataset_schema_version) + ")");
     }
+    schema_version = std::stoi(*version);
   }
 
-  std::optional<std::string> meta_value(const std::string& key) const {
-    Statement select(db, "SELECT value FROM meta WHERE key = ?1");
-    select.bind(1, key);
-    if (!select.step("cannot read meta")) return std::nullopt;
-    return select.text(0);
-  }
-
-  bool has_row(std::unique_ptr<Statement>& slot, const char* sql, std::int64_t id) const {
-    Statement& select = cached(slot, sql);
-    ResetGuard reset(select);
-    select.bind(1, id);
-    return select.step("cannot look up id " + std::to_string(id));
-  }
-  bool image_exists(std::int64_t id) const {
-    return has_row(image_exists_statement, "SELECT 1 FROM images WHERE id = ?1", id);
-  }
-  bool episode_exists(std::int64_t id) const {
-    return has_row(episode_exists_statement, "SELECT 1 FROM episodes WHERE id = ?1", id);
-  }
-
-  // Inside a write transaction.
   std::int64_t insert_image(const EncodedImage& encoded) {
-    Statement& insert = cached(insert_image_statement,
-                               "INSERT INTO images (width, height, pixel_density_px_per_m, depth_min_m, depth_max_m, "
-                               "camera_x, camera_y, camera_z, camera_a, data) "
-                               "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)");
-    ResetGuard reset(insert);
     const OrthographicImage& image = *encoded.image;
     const CameraPose& camera = image.camera();
-    insert.bind(1, image.width()).bind(2, image.height()).bind(3, image.pixel_density());
-    insert.bind(4, image.depth_min_m()).bind(5, image.depth_max_m());
-    insert.bind(6, camera.x).bind(7, camera.y).bind(8, camera.z).bind(9, camera.a);
-    insert.bind_blob(10, encoded.png.data(), encoded.png.size());
-    insert.run("cannot insert image");
-    return sqlite3_last_insert_rowid(db.get());
+    const Rows rows = db->query(
+        "INSERT INTO images (width, height, pixel_density_px_per_m, depth_min_m, depth_max_m, camera_x, camera_y, "
+        "camera_z, camera_a, data) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10) RETURNING id",
+        {std::int64_t{image.width()}, std::int64_t{image.height()}, image.pixel_density(), image.depth_min_m(),
+         image.depth_max_m(), camera.x, camera.y, camera.z, camera.a, sql::Blob{encoded.png}},
+        "cannot insert image");
+    return rows.int64(0, 0);
   }
 
   // Inside a write transaction; image ids already resolved.
   std::int64_t insert_action(const ActionRecord& r, std::int64_t before_id, std::int64_t after_id) {
-    Statement& insert = cached(insert_action_statement,
-                               "INSERT INTO actions (episode_id, step, bin, x, y, z, a, primitive, reward, "
-                               "estimated_reward, estimated_sigma, final_opening_m, refused_collision, objects_moved, "
-                               "objects_lost, physics_reset, action_time_s, robot_time_s, policy, epsilon, "
-                               "image_before_id, image_after_id) "
-                               "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, "
-                               "?18, ?19, ?20, ?21, ?22)");
-    ResetGuard reset(insert);
-    insert.bind(1, r.episode_id).bind(2, r.step).bind(3, r.action.bin);
-    insert.bind(4, r.action.pose.x).bind(5, r.action.pose.y).bind(6, r.action.pose.z).bind(7, r.action.pose.a);
-    insert.bind(8, index_of(r.action.primitive)).bind(9, r.outcome.reward);
-    insert.bind(10, r.estimated_reward).bind(11, r.estimated_sigma).bind(12, r.outcome.final_opening_m);
-    insert.bind(13, r.outcome.refused_collision ? 1 : 0).bind(14, r.outcome.objects_moved_to_other_bin);
-    insert.bind(15, r.outcome.objects_lost).bind(16, r.outcome.physics_reset ? 1 : 0);
-    insert.bind(17, r.outcome.robot_time_s).bind(18, r.cumulative_robot_time_s);
-    insert.bind(19, std::string_view(r.policy)).bind(20, r.epsilon);
-    insert.bind(21, before_id).bind(22, after_id);
-    insert.run("cannot insert action (episode " + std::to_string(r.episode_id) + ", step " + std::to_string(r.step) +
-               ")");
-    return sqlite3_last_insert_rowid(db.get());
+    const Rows rows = db->query(
+        "INSERT INTO actions (episode_id, step, bin, x, y, z, a, primitive, reward, estimated_reward, "
+        "estimated_sigma, final_opening_m, refused_collision, objects_moved, objects_lost, physics_reset, "
+        "action_time_s, robot_time_s, policy, epsilon, image_before_id, image_after_id) "
+        "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20, ?21, ?22) "
+        "RETURNING id",
+        {r.episode_id, std::int64_t{r.step}, std::int64_t{r.action.bin}, r.action.pose.x, r.action.pose.y,
+         r.action.pose.z, r.action.pose.a, std::int64_t{index_of(r.action.primitive)}, r.outcome.reward,
+         sql::optional_parameter(r.estimated_reward), sql::optional_parameter(r.estimated_sigma),
+         r.outcome.final_opening_m, std::int64_t{r.outcome.refused_collision ? 1 : 0},
+         std::int64_t{r.outcome.objects_moved_to_other_bin}, std::int64_t{r.outcome.objects_lost},
+         std::int64_t{r.outcome.physics_reset ? 1 : 0}, r.outcome.robot_time_s, r.cumulative_robot_time_s,
+         std::string_view(r.policy), sql::optional_parameter(r.epsilon), before_id, after_id},
+        "cannot insert action (episode " + std::to_string(r.episode_id) + ", step " + std::to_string(r.step) + ")");
+    return rows.int64(0, 0);
+  }
+
+  bool has_row(const char* sql, std::int64_t id) const {
+    return !db->query(sql, {id}, "cannot look up id " + std::to_string(id)).empty();
   }
 
   std::int64_t scalar(const char* sql) const {
-    Statement select(db, sql);
-    if (!select.step(std::string("cannot run '") + sql + "'")) return 0;
-    return select.int64(0);
+    const Rows rows = db->query(sql, {}, std::string("cannot run '") + sql + "'");
+    return rows.empty() ? 0 : rows.int64(0, 0);
   }
+
+  bool has_models_table() const { return schema_version >= 2; }
 };
-
-namespace {
-
-ActionRecord read_action(const Statement& s) {
-  ActionRecord r;
-  r.id = s.int64(0);
-  r.episode_id = s.int64(1);
-  r.step = s.integer(2);
-  r.action.bin = s.integer(3);
-  r.action.pose = {s.real(4), s.real(5), s.real(6), s.real(7)};
-  r.action.primitive = primitive_from_index(s.integer(8));
-  r.outcome.reward = s.real(9);
-  r.estimated_reward = s.optional_real(10);
-  r.estimated_sigma = s.optional_real(11);
-  r.outcome.final_opening_m = s.real(12);
-  r.outcome.refused_collision = s.integer(13) != 0;
-  r.outcome.objects_moved_to_other_bin = s.integer(14);
-  r.outcome.objects_lost = s.integer(15);
-  r.outcome.physics_reset = s.integer(16) != 0;
-  r.outcome.robot_time_s = s.real(17);
-  r.cumulative_robot_time_s = s.real(18);
-  r.policy = s.text(19);
-  r.epsilon = s.optional_real(20);
-  r.image_before_id = s.int64(21);
-  r.image_after_id = s.int64(22);
-  r.created_at = s.text(23);
-  return r;
-}
-
-}  // namespace
 
 Dataset::Dataset(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Dataset::Dataset(Dataset&&) noexcept = default;
 Dataset& Dataset::operator=(Dataset&&) noexcept = default;
 Dataset::~Dataset() = default;
 
-Dataset Dataset::open(const std::string& path, OpenMode mode) {
+Dataset Dataset::open(const std::string& location_text, OpenMode mode) {
+  const DatasetLocation location = DatasetLocation::parse(location_text);
   const bool read_only = mode == OpenMode::read_only;
-  if (read_only) {
-    // SQLite would say "unable to open database file"; say what is actually wrong.
-    std::error_code error;
-    if (!fs::exists(path, error)) throw std::runtime_error("dataset '" + path + "': no such file (opening read_only)");
-  }
-  const int flags = read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
-  auto impl = std::make_unique<Impl>(path, flags, read_only);
-  sqlite::Connection& db = impl->db;
-  sqlite3_busy_timeout(db.get(), busy_timeout_ms);
-
-  // Look before writing anything: a file that is someone else's must be left exactly as it was.
-  if (impl->table_names().empty() && !read_only) {
-    // WAL cannot be switched on inside a transaction, so before the schema; it is stored in the file.
-    db.exec("PRAGMA journal_mode = WAL", "cannot switch to WAL mode");
+  std::unique_ptr<sql::Connection> connection =
+      location.engine == DatasetEngine::sqlite ? sqlite::open_connection(location.target, read_only)
+                                               : postgres::open_connection(location.target, location.display);
+  auto impl = std::make_unique<Impl>(std::move(connection), location.engine, read_only);
+  sql::Connection& db = *impl->db;
+  // Look before writing anything: a database that is someone else's must be left exactly as it was.
+  if (db.table_names().empty() && !read_only) {
+    db.prepare_new_database();
     impl->create_schema();
   }
   impl->validate_schema();
-  if (!read_only) {
-    // Already WAL when we created the file; this converts a copy that was switched back (e.g. by a tool).
-    Statement journal(db, "PRAGMA journal_mode = WAL");
-    const std::string journal_mode = journal.step("cannot switch to WAL mode") ? journal.text(0) : "";
-    if (journal_mode != "wal") db.fail_plain("cannot switch to WAL mode (journal_mode is '" + journal_mode + "')");
+  if (!read_only && impl->schema_version < dataset_schema_version) {
+    impl->migrate();
+    impl->validate_schema();
   }
-  // NORMAL in WAL mode: a commit survives a killed process (the WAL is in the OS cache) and the file is
-  // never corrupted; only a power loss may undo the last commits. FULL would fsync every action.
-  db.exec("PRAGMA synchronous = NORMAL", "cannot set synchronous");
-  db.exec("PRAGMA foreign_keys = ON", "cannot enable foreign keys");
+  db.finish_open(read_only);
   return Dataset(std::move(impl));
 }
 
-const std::string& Dataset::path() const { return impl_->db.path(); }
+const std::string& Dataset::path() const { return impl_->db->location(); }
+DatasetEngine Dataset::engine() const { return impl_->engine; }
 bool Dataset::read_only() const { return impl_->read_only; }
 
 void Dataset::set_collection_config(const nlohmann::json& config) {
   impl_->require_writable("set the collection config");
-  Transaction transaction(impl_->db, Transaction::Kind::write);
-  Statement upsert(impl_->db, "INSERT OR REPLACE INTO meta (key, value) VALUES ('collection_config', ?1)");
-  upsert.bind(1, config.dump());
-  upsert.run("cannot write meta collection_config");
+  Transaction transaction(*impl_->db, true);
+  const std::string text = config.dump();
+  impl_->db->query("INSERT INTO meta (key, value) VALUES ('collection_config', ?1) "
+                   "ON CONFLICT (key) DO UPDATE SET value = excluded.value",
+                   {std::string_view(text)}, "cannot write meta collection_config");
   transaction.commit();
 }
 
@@ -390,7 +444,7 @@ nlohmann::json Dataset::collection_config() const {
   try {
     return nlohmann::json::parse(*text);
   } catch (const nlohmann::json::exception& error) {
-    impl_->db.fail_plain(std::string("meta collection_config is not JSON (") + error.what() + ")");
+    impl_->db->fail(std::string("meta collection_config is not JSON (") + error.what() + ")");
   }
 }
 
@@ -401,29 +455,30 @@ std::int64_t Dataset::begin_episode(const EpisodeInfo& info) {
   if (info.object_count < 0) {
     throw std::invalid_argument("episode: object_count must be >= 0, got " + std::to_string(info.object_count));
   }
-  Transaction transaction(impl_->db, Transaction::Kind::write);
-  Statement insert(impl_->db, "INSERT INTO episodes (object_set, object_count, seed, policy) VALUES (?1, ?2, ?3, ?4)");
-  // SQLite integers are signed 64 bit; the seed keeps its bits (modular conversion, exact both ways).
-  insert.bind(1, std::string_view(info.object_set)).bind(2, info.object_count);
-  insert.bind(3, static_cast<std::int64_t>(info.seed)).bind(4, std::string_view(info.policy));
-  insert.run("cannot insert episode");
-  const std::int64_t id = sqlite3_last_insert_rowid(impl_->db.get());
+  Transaction transaction(*impl_->db, true);
+  // The databases' integers are signed 64 bit; the seed keeps its bits (modular conversion, exact both ways).
+  const Rows rows = impl_->db->query(
+      "INSERT INTO episodes (object_set, object_count, seed, policy) VALUES (?1, ?2, ?3, ?4) RETURNING id",
+      {std::string_view(info.object_set), std::int64_t{info.object_count}, static_cast<std::int64_t>(info.seed),
+       std::string_view(info.policy)},
+      "cannot insert episode");
   transaction.commit();
-  return id;
+  return rows.int64(0, 0);
 }
 
 std::vector<Episode> Dataset::episodes() const {
-  Statement select(impl_->db,
-                   "SELECT id, object_set, object_count, seed, policy, started_at FROM episodes ORDER BY id");
+  const Rows rows = impl_->db->query(
+      "SELECT id, object_set, object_count, seed, policy, started_at FROM episodes ORDER BY id", {},
+      "cannot read episodes");
   std::vector<Episode> result;
-  while (select.step("cannot read episodes")) {
+  for (std::size_t r = 0; r < rows.size(); ++r) {
     Episode episode;
-    episode.id = select.int64(0);
-    episode.info.object_set = select.text(1);
-    episode.info.object_count = select.integer(2);
-    episode.info.seed = static_cast<std::uint64_t>(select.int64(3));
-    episode.info.policy = select.text(4);
-    episode.started_at = select.text(5);
+    episode.id = rows.int64(r, 0);
+    episode.info.object_set = rows.text(r, 1);
+    episode.info.object_count = rows.integer(r, 2);
+    episode.info.seed = static_cast<std::uint64_t>(rows.int64(r, 3));
+    episode.info.policy = rows.text(r, 4);
+    episode.started_at = rows.text(r, 5);
     result.push_back(std::move(episode));
   }
   return result;
@@ -432,32 +487,30 @@ std::vector<Episode> Dataset::episodes() const {
 std::int64_t Dataset::store_image(const OrthographicImage& image) {
   impl_->require_writable("store an image");
   const EncodedImage encoded = encode_image(image);
-  Transaction transaction(impl_->db, Transaction::Kind::write);
+  Transaction transaction(*impl_->db, true);
   const std::int64_t id = impl_->insert_image(encoded);
   transaction.commit();
   return id;
 }
 
 OrthographicImage Dataset::load_image(std::int64_t id) const {
-  Statement& select = impl_->cached(impl_->select_image_statement,
-                                    "SELECT width, height, pixel_density_px_per_m, depth_min_m, depth_max_m, camera_x, "
-                                    "camera_y, camera_z, camera_a, data FROM images WHERE id = ?1");
-  ResetGuard reset(select);
-  select.bind(1, id);
   const std::string name = "image " + std::to_string(id);
-  if (!select.step("cannot read " + name)) impl_->db.fail_plain(name + " does not exist");
+  const Rows rows = impl_->db->query(
+      "SELECT width, height, pixel_density_px_per_m, depth_min_m, depth_max_m, camera_x, camera_y, camera_z, "
+      "camera_a, data FROM images WHERE id = ?1",
+      {id}, "cannot read " + name);
+  if (rows.empty()) impl_->db->fail(name + " does not exist");
   OrthographicImage image;
   try {
-    image = OrthographicImage(select.integer(0), select.integer(1), select.real(2), select.real(3), select.real(4),
-                              CameraPose{select.real(5), select.real(6), select.real(7), select.real(8)});
+    image = OrthographicImage(rows.integer(0, 0), rows.integer(0, 1), rows.real(0, 2), rows.real(0, 3),
+                              rows.real(0, 4), CameraPose{rows.real(0, 5), rows.real(0, 6), rows.real(0, 7), rows.real(0, 8)});
   } catch (const std::invalid_argument& error) {
-    impl_->db.fail_plain(name + " has bad geometry: " + error.what());
+    impl_->db->fail(name + " has bad geometry: " + error.what());
   }
-  const std::span<const std::uint8_t> png = select.blob(9);
   try {
-    image.from_u16(decode_grey16_png(png, image.width(), image.height()).values);
+    image.from_u16(decode_grey16_png(rows.blob(0, 9), image.width(), image.height()).values);
   } catch (const std::runtime_error& error) {
-    impl_->db.fail_plain(name + ": data does not decode: " + error.what());
+    impl_->db->fail(name + ": data does not decode: " + error.what());
   }
   return image;
 }
@@ -473,13 +526,13 @@ RecordedIds Dataset::record_action(const ActionRecord& record, const ImageInput&
   const bool after_is_before = !before.is_stored() && !after.is_stored() && &before.image() == &after.image();
   if (!after.is_stored() && !after_is_before) after_png = encode_image(after.image());
 
-  Transaction transaction(impl_->db, Transaction::Kind::write);
-  if (!impl_->episode_exists(record.episode_id)) {
-    impl_->db.fail_plain("cannot record action: episode " + std::to_string(record.episode_id) + " does not exist");
+  Transaction transaction(*impl_->db, true);
+  if (!impl_->has_row("SELECT 1 FROM episodes WHERE id = ?1", record.episode_id)) {
+    impl_->db->fail("cannot record action: episode " + std::to_string(record.episode_id) + " does not exist");
   }
   for (const ImageInput* input : {&before, &after}) {
-    if (input->is_stored() && !impl_->image_exists(input->stored_id())) {
-      impl_->db.fail_plain("cannot record action: image " + std::to_string(input->stored_id()) + " does not exist");
+    if (input->is_stored() && !impl_->has_row("SELECT 1 FROM images WHERE id = ?1", input->stored_id())) {
+      impl_->db->fail("cannot record action: image " + std::to_string(input->stored_id()) + " does not exist");
     }
   }
   RecordedIds ids;
@@ -497,18 +550,22 @@ std::int64_t Dataset::record_action(const ActionRecord& record) {
 }
 
 std::vector<ActionRecord> Dataset::actions(const ActionFilter& filter) const {
-  // Only the conditions in use, so that SQLite can pick the matching index.
+  // Only the conditions in use, so that the database can pick the matching index; parameters numbered
+  // from 1 without gaps, as PostgreSQL needs.
   std::string sql = std::string("SELECT ") + action_columns + " FROM actions";
-  std::vector<std::string> conditions;
-  if (filter.episode_id) conditions.emplace_back("episode_id = ?1");
-  if (filter.primitive) conditions.emplace_back("primitive = ?2");
-  for (std::size_t k = 0; k < conditions.size(); ++k) sql += (k == 0 ? " WHERE " : " AND ") + conditions[k];
+  std::vector<Parameter> parameters;
+  const auto add_condition = [&](const char* column, std::int64_t value) {
+    parameters.emplace_back(value);
+    sql += std::string(parameters.size() == 1 ? " WHERE " : " AND ") + column + " = ?" +
+           std::to_string(parameters.size());
+  };
+  if (filter.episode_id) add_condition("episode_id", *filter.episode_id);
+  if (filter.primitive) add_condition("primitive", index_of(*filter.primitive));
   sql += " ORDER BY id";
-  Statement select(impl_->db, sql);
-  if (filter.episode_id) select.bind(1, *filter.episode_id);
-  if (filter.primitive) select.bind(2, index_of(*filter.primitive));
+  const Rows rows = impl_->db->query(sql, parameters, "cannot read actions");
   std::vector<ActionRecord> result;
-  while (select.step("cannot read actions")) result.push_back(read_action(select));
+  result.reserve(rows.size());
+  for (std::size_t r = 0; r < rows.size(); ++r) result.push_back(read_action(rows, r));
   return result;
 }
 
@@ -519,49 +576,92 @@ DatasetStats Dataset::stats() const {
   {
     // One read transaction: the counts and the per-primitive numbers describe the same snapshot even
     // while another process is writing.
-    Transaction transaction(impl_->db, Transaction::Kind::read);
-    Statement counts(impl_->db,
-                     "SELECT (SELECT count(*) FROM episodes), (SELECT count(*) FROM actions), "
-                     "(SELECT count(*) FROM images)");
-    if (counts.step("cannot count rows")) {
-      stats.episodes = counts.int64(0);
-      stats.actions = counts.int64(1);
-      stats.images = counts.int64(2);
-    }
-    Statement per_primitive(impl_->db,
-                            "SELECT primitive, count(*), sum(refused_collision), avg(reward) FROM actions "
-                            "GROUP BY primitive");
-    while (per_primitive.step("cannot compute per-primitive statistics")) {
-      const int index = per_primitive.integer(0);
+    Transaction transaction(*impl_->db, false);
+    const Rows counts = impl_->db->query(
+        "SELECT (SELECT count(*) FROM episodes), (SELECT count(*) FROM actions), (SELECT count(*) FROM images)", {},
+        "cannot count rows");
+    stats.episodes = counts.int64(0, 0);
+    stats.actions = counts.int64(0, 1);
+    stats.images = counts.int64(0, 2);
+    const Rows per_primitive = impl_->db->query(
+        "SELECT primitive, count(*), CAST(sum(refused_collision) AS BIGINT), avg(reward) FROM actions "
+        "GROUP BY primitive",
+        {}, "cannot compute per-primitive statistics");
+    for (std::size_t r = 0; r < per_primitive.size(); ++r) {
+      const int index = per_primitive.integer(r, 0);
       if (index < 0 || index >= primitive_count) continue;  // the CHECK constraint rules this out
       PrimitiveStats& p = stats.per_primitive[static_cast<std::size_t>(index)];
-      p.attempts = per_primitive.int64(1);
-      p.refused = per_primitive.int64(2);
-      p.mean_reward = per_primitive.real(3);
+      p.attempts = per_primitive.int64(r, 1);
+      p.refused = per_primitive.int64(r, 2);
+      p.mean_reward = per_primitive.real(r, 3);
     }
     transaction.commit();
   }
-  // SQLite's own name of the file is absolute, so this does not depend on the working directory.
-  const char* file = sqlite3_db_filename(impl_->db.get(), "main");
-  const std::string main_file = file != nullptr && *file != '\0' ? file : impl_->db.path();
-  stats.database_file_bytes = file_size_or_zero(main_file);
-  stats.wal_file_bytes = file_size_or_zero(main_file + "-wal");
+  const auto bytes = impl_->db->storage_bytes();
+  stats.database_file_bytes = bytes.main;
+  stats.wal_file_bytes = bytes.log;
   return stats;
 }
 
-std::string Dataset::integrity_check() const {
-  std::vector<std::string> problems;
-  {
-    Statement check(impl_->db, "PRAGMA integrity_check");
-    while (check.step("cannot run integrity_check")) {
-      std::string line = check.text(0);
-      if (line != "ok") problems.push_back(std::move(line));
-    }
+std::int64_t Dataset::publish_model(const std::string& name, std::int64_t trained_on_actions,
+                                    const nlohmann::json& metadata, std::span<const std::uint8_t> bytes) {
+  impl_->require_writable("publish a model");
+  if (name.empty()) throw std::invalid_argument("publish_model: the name is empty");
+  if (trained_on_actions < 0) {
+    throw std::invalid_argument("publish_model: trained_on_actions must be >= 0, got " +
+                                std::to_string(trained_on_actions));
   }
-  Statement foreign(impl_->db, "PRAGMA foreign_key_check");
-  while (foreign.step("cannot run foreign_key_check")) {
-    problems.push_back("foreign key: " + foreign.text(0) + " row " + std::to_string(foreign.int64(1)) +
-                       " refers to a missing row of " + foreign.text(2));
+  const std::string metadata_text = metadata.dump();
+  Transaction transaction(*impl_->db, true);
+  const Rows rows = impl_->db->query(
+      "INSERT INTO models (name, trained_on_actions, metadata, data) VALUES (?1, ?2, ?3, ?4) RETURNING id",
+      {std::string_view(name), trained_on_actions, std::string_view(metadata_text), sql::Blob{bytes}},
+      "cannot publish model '" + name + "'");
+  transaction.commit();
+  return rows.int64(0, 0);
+}
+
+std::optional<PublishedModel> Dataset::latest_model(const std::string& name) const {
+  if (!impl_->has_models_table()) return std::nullopt;
+  const Rows rows = impl_->db->query(std::string("SELECT ") + model_columns +
+                                         " FROM models WHERE name = ?1 ORDER BY id DESC LIMIT 1",
+                                     {std::string_view(name)}, "cannot read models");
+  if (rows.empty()) return std::nullopt;
+  return read_model(rows, 0, *impl_->db);
+}
+
+std::vector<PublishedModel> Dataset::published_models() const {
+  std::vector<PublishedModel> result;
+  if (!impl_->has_models_table()) return result;
+  const Rows rows =
+      impl_->db->query(std::string("SELECT ") + model_columns + " FROM models ORDER BY id", {}, "cannot read models");
+  for (std::size_t r = 0; r < rows.size(); ++r) result.push_back(read_model(rows, r, *impl_->db));
+  return result;
+}
+
+std::vector<std::uint8_t> Dataset::model_bytes(std::int64_t id) const {
+  const std::string name = "model " + std::to_string(id);
+  if (!impl_->has_models_table()) impl_->db->fail(name + " does not exist (schema version 1 has no models)");
+  const Rows rows = impl_->db->query("SELECT data FROM models WHERE id = ?1", {id}, "cannot read " + name);
+  if (rows.empty()) impl_->db->fail(name + " does not exist");
+  return rows.blob(0, 0);
+}
+
+std::string Dataset::integrity_check() const {
+  std::vector<std::string> problems = impl_->db->engine_integrity_problems();
+  // What the foreign keys guarantee, checked independently of the engine.
+  const Rows orphans = impl_->db->query(
+      "SELECT a.id, CASE WHEN e.id IS NULL THEN 1 ELSE 0 END, CASE WHEN b.id IS NULL THEN 1 ELSE 0 END, "
+      "CASE WHEN f.id IS NULL THEN 1 ELSE 0 END "
+      "FROM actions a LEFT JOIN episodes e ON e.id = a.episode_id LEFT JOIN images b ON b.id = a.image_before_id "
+      "LEFT JOIN images f ON f.id = a.image_after_id WHERE e.id IS NULL OR b.id IS NULL OR f.id IS NULL "
+      "ORDER BY a.id",
+      {}, "cannot check the actions' references");
+  for (std::size_t r = 0; r < orphans.size(); ++r) {
+    const std::string action = "action " + std::to_string(orphans.int64(r, 0));
+    if (orphans.int64(r, 1) != 0) problems.push_back(action + " refers to a missing episode");
+    if (orphans.int64(r, 2) != 0) problems.push_back(action + " refers to a missing before image");
+    if (orphans.int64(r, 3) != 0) problems.push_back(action + " refers to a missing after image");
   }
   if (problems.empty()) return "ok";
   std::string text = problems.front();

@@ -1,19 +1,25 @@
 #pragma once
-// The dataset of self-supervised manipulation data: one SQLite file holding episodes, depth images and
-// the actions taken between them (schema in docs/dataset.md). SQLite stays behind a pimpl so that users
-// of this header need neither sqlite3.h nor the library's link flags.
+// The dataset of self-supervised manipulation data: episodes, depth images, the actions taken between
+// them and the models trained on them (schema in docs/dataset.md), in one of two engines behind the
+// same API:
+//   - SQLite, the embedded default: a file path (or sqlite:PATH);
+//   - PostgreSQL, for many collectors on several machines: postgresql://... or postgres://... (libpq's
+//     connection URI; what it leaves out comes from the PG* environment variables, as for psql).
+// The engines stay behind a pimpl so that users of this header need neither's headers nor link flags.
 //
-// Crash safety: the file is in WAL mode and every write is one transaction, so a killed process loses at
-// most the write in flight; record_action stores an action together with its new images, so the file
-// never holds an action whose images are missing.
+// Crash safety: every write is one transaction, so a killed process loses at most the write in flight;
+// record_action stores an action together with its new images, so the dataset never holds an action
+// whose images are missing. Readers see only committed actions.
 //
-// A Dataset is one SQLite connection: use it from one thread at a time. Several processes may open the
-// same file; writers wait for each other (busy timeout) and readers do not block writers.
+// A Dataset is one connection: use it from one thread at a time. Many processes may open the same
+// dataset and write at once (each its own episodes): SQLite writers wait for each other (busy timeout),
+// the PostgreSQL server runs them side by side.
 
 #include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -24,8 +30,26 @@
 
 namespace pickahead {
 
-// The schema this build reads and writes (meta.schema_version). Opening any other version throws.
-inline constexpr int dataset_schema_version = 1;
+// The schema this build writes (meta.schema_version). Version 1 (no models table) is migrated when opened
+// for writing and read as it is when opened read_only; any other version throws.
+inline constexpr int dataset_schema_version = 2;
+
+enum class DatasetEngine { sqlite, postgresql };
+
+// Where a dataset lives, parsed from a --db value.
+struct DatasetLocation {
+  DatasetEngine engine = DatasetEngine::sqlite;
+  std::string target;   // the file path, or the connection URI for libpq (with its password, if any)
+  std::string display;  // how messages and metadata name it: the path, or the URI without a password
+
+  // "PATH" or "sqlite:PATH" -> SQLite; "postgresql://..." or "postgres://..." -> PostgreSQL. Throws
+  // std::invalid_argument for an empty value or an empty path.
+  static DatasetLocation parse(const std::string& value);
+};
+
+// The value with any password taken out (user:password@ and password=... of a URI); paths unchanged.
+// For everything that is printed or stored, e.g. a model's metadata.
+std::string redact_dataset_location(const std::string& value);
 
 enum class OpenMode {
   create_or_open,  // create the file and schema if missing, else open it for reading and writing
@@ -100,21 +124,31 @@ struct PrimitiveStats {
   double mean_reward = 0.0;   // over all attempts; 0 when there are none
 };
 
+// A model published into the dataset (e.g. by a trainer, for collectors on other machines to act with).
+struct PublishedModel {
+  std::int64_t id = 0;                 // increasing: a larger id is a newer model
+  std::string name{};                  // which model, e.g. "manipulation"
+  std::int64_t trained_on_actions = 0; // actions in the dataset its training saw
+  nlohmann::json metadata = nlohmann::json::object();
+  std::string created_at{};            // ISO 8601 UTC
+};
+
 struct DatasetStats {
   std::int64_t episodes = 0;
   std::int64_t actions = 0;
   std::int64_t images = 0;
   std::array<PrimitiveStats, primitive_count> per_primitive{};  // indexed by index_of(Primitive)
-  std::uint64_t database_file_bytes = 0;  // the main file
-  std::uint64_t wal_file_bytes = 0;       // the write-ahead log (<path>-wal), 0 when absent
+  std::uint64_t database_file_bytes = 0;  // the main file (PostgreSQL: the dataset's tables and indexes)
+  std::uint64_t wal_file_bytes = 0;       // the write-ahead log (<path>-wal), 0 when absent or PostgreSQL
   std::uint64_t size_on_disk_bytes() const { return database_file_bytes + wal_file_bytes; }
 };
 
 class Dataset {
  public:
-  // Throws std::runtime_error naming the path and the problem: missing file (read_only), not a SQLite
-  // database, not a pickahead dataset (tables missing), or another schema_version.
-  static Dataset open(const std::string& path, OpenMode mode);
+  // `location`: a --db value (DatasetLocation::parse). Throws std::runtime_error naming the location
+  // (without password) and the problem: missing file (read_only), not a SQLite database, no connection
+  // to the server, not a pickahead dataset (tables missing), or another schema_version.
+  static Dataset open(const std::string& location, OpenMode mode);
 
   Dataset(Dataset&&) noexcept;
   Dataset& operator=(Dataset&&) noexcept;
@@ -122,7 +156,8 @@ class Dataset {
   Dataset& operator=(const Dataset&) = delete;
   ~Dataset();
 
-  const std::string& path() const;
+  const std::string& path() const;  // the file, or the URI without password
+  DatasetEngine engine() const;
   bool read_only() const;
 
   // meta table. The collection config is free-form JSON describing how the data was collected.
@@ -153,7 +188,18 @@ class Dataset {
   std::int64_t action_count() const;
   DatasetStats stats() const;
 
-  // "ok", or the problems SQLite's integrity_check and foreign_key_check report, one per line.
+  // Publishes a model's bytes (e.g. a torch::save checkpoint) under `name`; returns its id. Committed
+  // at once, so that other processes see it with their next latest_model.
+  std::int64_t publish_model(const std::string& name, std::int64_t trained_on_actions, const nlohmann::json& metadata,
+                             std::span<const std::uint8_t> bytes);
+  // The newest model published under `name` (without its bytes), if any.
+  std::optional<PublishedModel> latest_model(const std::string& name) const;
+  std::vector<PublishedModel> published_models() const;  // all of them, oldest first, without bytes
+  // Throws std::runtime_error naming the id when there is no such model.
+  std::vector<std::uint8_t> model_bytes(std::int64_t id) const;
+
+  // "ok", or the problems found, one per line: actions whose episode or images are missing, and what
+  // the engine's own checks report (SQLite's integrity_check and foreign_key_check).
   std::string integrity_check() const;
 
  private:

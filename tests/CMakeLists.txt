@@ -6,6 +6,22 @@ function(pickahead_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# A throwaway PostgreSQL server (scripts/throwaway-postgres) for the tests of the PostgreSQL dataset:
+# CTest starts it before the first test that needs it (fixture `postgres`) and stops it after the last.
+set(PICKAHEAD_TEST_POSTGRES_STATE ${CMAKE_BINARY_DIR}/postgres-test)
+add_test(NAME postgres_start COMMAND ${PROJECT_SOURCE_DIR}/scripts/throwaway-postgres start ${PICKAHEAD_TEST_POSTGRES_STATE})
+add_test(NAME postgres_stop COMMAND ${PROJECT_SOURCE_DIR}/scripts/throwaway-postgres stop ${PICKAHEAD_TEST_POSTGRES_STATE})
+set_tests_properties(postgres_start PROPERTIES FIXTURES_SETUP postgres)
+set_tests_properties(postgres_stop PROPERTIES FIXTURES_CLEANUP postgres)
+# Like pickahead_test, for tests that use the server (tests/common/postgres_test_server.hpp).
+function(pickahead_test_with_postgres name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main pickahead_warnings pickahead_test_common PostgreSQL::PostgreSQL)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED postgres
+                       ENVIRONMENT PICKAHEAD_TEST_POSTGRES_STATE=${PICKAHEAD_TEST_POSTGRES_STATE})
+endfunction()
+find_package(PostgreSQL REQUIRED)
+
 # Fakes shared by the test folders (tests/common), e.g. the scripted robot of the loop tests.
 add_library(pickahead_test_common INTERFACE)
 target_include_directories(pickahead_test_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)

@@ -45,37 +45,42 @@ using Result = std::unique_ptr<PGresult, ResultDeleter>;
 
 // A parameter in libpq's binary wire format (big-endian numbers).
 struct WireParameter {
-  Oid type = 0;  // 0: the server infers it (NULL)
-  std::string bytes;
-  const char* data = nullptr;  // nullptr: NULL
+  Oid type = 0;                // 0 for NULL: the server infers the type
+  std::string number;          // the big-endian bytes of an integer or real number
+  const char* external = nullptr;  // text or bytes: the caller's, not copied
   int length = 0;
+  // Taken only once all parameters are in place: moving a WireParameter moves `number`'s bytes.
+  const char* value() const {
+    if (type == 0) return nullptr;
+    if (!number.empty()) return number.data();
+    return external != nullptr ? external : "";  // an empty text or blob is not NULL
+  }
 };
 
 WireParameter to_wire(const sql::Parameter& parameter) {
   WireParameter wire;
-  if (std::holds_alternative<std::nullptr_t>(parameter)) return wire;
-  if (const auto* integer = std::get_if<std::int64_t>(&parameter)) {
-    const std::uint64_t big = htobe64(static_cast<std::uint64_t>(*integer));
-    wire.type = int8_oid;
-    wire.bytes.assign(reinterpret_cast<const char*>(&big), sizeof big);
+  const auto set_number = [&](Oid type, std::uint64_t host_order) {
+    const std::uint64_t big = htobe64(host_order);
+    wire.type = type;
+    wire.number.assign(reinterpret_cast<const char*>(&big), sizeof big);
+    wire.length = static_cast<int>(sizeof big);
+  };
+  if (std::holds_alternative<std::nullptr_t>(parameter)) {
+    return wire;
+  } else if (const auto* integer = std::get_if<std::int64_t>(&parameter)) {
+    set_number(int8_oid, static_cast<std::uint64_t>(*integer));
   } else if (const auto* real = std::get_if<double>(&parameter)) {
-    const std::uint64_t big = htobe64(std::bit_cast<std::uint64_t>(*real));
-    wire.type = float8_oid;
-    wire.bytes.assign(reinterpret_cast<const char*>(&big), sizeof big);
+    set_number(float8_oid, std::bit_cast<std::uint64_t>(*real));
   } else if (const auto* text = std::get_if<std::string_view>(&parameter)) {
     wire.type = text_oid;
-    wire.data = text->data();
+    wire.external = text->data();
     wire.length = static_cast<int>(text->size());
-    return wire;
   } else {
     const auto& blob = std::get<sql::Blob>(parameter).bytes;
     wire.type = bytea_oid;
-    wire.data = reinterpret_cast<const char*>(blob.data());
+    wire.external = reinterpret_cast<const char*>(blob.data());
     wire.length = static_cast<int>(blob.size());
-    return wire;
   }
-  wire.data = wire.bytes.data();
-  wire.length = static_cast<int>(wire.bytes.size());
   return wire;
 }
 
@@ -124,7 +129,7 @@ class PostgresConnection final : public sql::Connection {
     std::vector<int> formats(wire.size(), binary_format);
     for (const auto& w : wire) {
       types.push_back(w.type);
-      values.push_back(w.data);
+      values.push_back(w.value());
       lengths.push_back(w.length);
     }
     const std::string& name = prepared(sql, types, what);
@@ -149,7 +154,8 @@ class PostgresConnection final : public sql::Connection {
   }
 
   void lock_for_schema_change() override {
-    query("SELECT pg_advisory_xact_lock(?1)", {schema_lock_key}, "cannot lock the schema");
+    // exec: the function returns void, which has no value to read.
+    exec("SELECT pg_advisory_xact_lock(" + std::to_string(schema_lock_key) + ")", "cannot lock the schema");
   }
 
   void finish_open(bool read_only) override {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "pickahead/data/dataset.hpp"
+#include "postgres_test_server.hpp"
 #include "pickahead/image/orthographic_image.hpp"
 
 namespace pickahead::test {
@@ -36,6 +37,33 @@ class DataTest : public ::testing::Test {
  private:
   fs::path directory_;
 };
+
+// A test that runs once per engine (INSTANTIATE_TEST_SUITE_P with engine_values() and engine_name):
+// location(name) is a new dataset location, a file in the test's directory or a fresh database on the
+// test server. The PostgreSQL instance is skipped outside CTest (no server).
+class AnyEngine : public DataTest, public ::testing::WithParamInterface<DatasetEngine> {
+ protected:
+  void SetUp() override {
+    DataTest::SetUp();
+    if (GetParam() == DatasetEngine::postgresql) {
+      server_ = test_postgres_uri();
+      if (!server_) GTEST_SKIP() << "no PostgreSQL test server: run through ctest (fixture postgres)";
+    }
+  }
+  std::string location(const std::string& name) const {
+    if (GetParam() == DatasetEngine::sqlite) return path(name + ".db");
+    return create_test_database(*server_);
+  }
+  bool is_sqlite() const { return GetParam() == DatasetEngine::sqlite; }
+
+ private:
+  std::optional<std::string> server_;
+};
+
+inline auto engine_values() { return ::testing::Values(DatasetEngine::sqlite, DatasetEngine::postgresql); }
+inline std::string engine_name(const ::testing::TestParamInfo<DatasetEngine>& info) {
+  return info.param == DatasetEngine::sqlite ? "sqlite" : "postgresql";
+}
 
 // The camera geometry of the sim's default bin camera: 196 x 305 px at 1000 px/m (about 0.2 x 0.3 m).
 inline constexpr int bin_image_width = 196;
@@ -133,3 +161,10 @@ std::string runtime_error_message(F&& f) {
 }
 
 }  // namespace pickahead::test
+
+namespace pickahead {
+// How GoogleTest prints the engine parameter (found by argument-dependent lookup).
+inline void PrintTo(DatasetEngine engine, std::ostream* out) {
+  *out << (engine == DatasetEngine::sqlite ? "sqlite" : "postgresql");
+}
+}  // namespace pickahead

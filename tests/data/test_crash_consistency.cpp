@@ -27,6 +27,8 @@ using test::make_episode_info;
 using test::make_record;
 
 class CrashConsistency : public DataTest {};
+class CrashConsistencyAnyEngine : public test::AnyEngine {};
+INSTANTIATE_TEST_SUITE_P(Engines, CrashConsistencyAnyEngine, test::engine_values(), test::engine_name);
 
 // The child: records actions as fast as it can until it is killed. It opens its own connection (SQLite
 // connections must not cross fork) and never returns into GoogleTest.
@@ -93,8 +95,8 @@ std::int64_t check_consistent(const std::string& file) {
   return static_cast<std::int64_t>(actions.size());
 }
 
-TEST_F(CrashConsistency, KilledWriterNeverLeavesAnActionWithoutItsImages) {
-  const std::string file = path("crash.db");
+TEST_P(CrashConsistencyAnyEngine, KilledWriterNeverLeavesAnActionWithoutItsImages) {
+  const std::string file = location("crash");
   { Dataset::open(file, OpenMode::create_or_open); }  // the schema exists before the first child starts
   const std::vector<OrthographicImage> images = distinct_images();
 
@@ -116,6 +118,63 @@ TEST_F(CrashConsistency, KilledWriterNeverLeavesAnActionWithoutItsImages) {
   const DatasetStats stats = Dataset::open(file, OpenMode::read_only).stats();
   EXPECT_EQ(stats.episodes, rounds);
   std::printf("[          ] %lld actions recorded in %d killed runs\n", static_cast<long long>(stats.actions), rounds);
+}
+
+// Writers on several machines, each with its own episodes, and a reader (the trainer) at the same time.
+[[noreturn]] void record_episode(const std::string& location, int actions, std::uint32_t image_seed) {
+  try {
+    Dataset dataset = Dataset::open(location, OpenMode::create_or_open);
+    const std::int64_t episode = dataset.begin_episode(make_episode_info());
+    std::int64_t previous = dataset.store_image(make_bin_image(image_seed));
+    for (int step = 0; step < actions; ++step) {
+      const ActionRecord record = make_record(episode, step, primitive_from_index(step % primitive_count), step % 2);
+      previous = dataset.record_action(record, previous, make_bin_image(image_seed + 1 + step)).image_after_id;
+    }
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "writer: %s\n", error.what());
+    _exit(3);
+  }
+  _exit(0);
+}
+
+TEST_P(CrashConsistencyAnyEngine, ConcurrentWritersKeepTheirEpisodesAndAReaderSeesOnlyWholeActions) {
+  const std::string where = location("concurrent");
+  { Dataset::open(where, OpenMode::create_or_open); }
+  constexpr int writers = 3;
+  constexpr int actions_each = 25;
+  std::vector<pid_t> children;
+  for (int k = 0; k < writers; ++k) {
+    const pid_t child = fork();
+    ASSERT_GE(child, 0) << "fork failed";
+    if (child == 0) record_episode(where, actions_each, static_cast<std::uint32_t>(1000 * (k + 1)));
+    children.push_back(child);
+  }
+  // Read while they write: every action seen has its images, and the count never goes back.
+  const Dataset reader = Dataset::open(where, OpenMode::read_only);
+  std::int64_t seen = 0;
+  int reads = 0;
+  while (seen < writers * actions_each && reads < 2000) {
+    const std::vector<ActionRecord> actions = reader.actions();
+    EXPECT_GE(static_cast<std::int64_t>(actions.size()), seen);
+    seen = static_cast<std::int64_t>(actions.size());
+    if (!actions.empty()) {
+      EXPECT_NO_THROW(reader.load_image(actions.back().image_after_id));
+    }
+    ++reads;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  for (const pid_t child : children) {
+    int status = 0;
+    ASSERT_EQ(waitpid(child, &status, 0), child);
+    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "a writer failed (status " << status << ")";
+  }
+  EXPECT_EQ(check_consistent(where), writers * actions_each);
+  const Dataset dataset = Dataset::open(where, OpenMode::read_only);
+  EXPECT_EQ(dataset.episodes().size(), static_cast<std::size_t>(writers));
+  for (const Episode& episode : dataset.episodes()) {
+    EXPECT_EQ(dataset.actions({.episode_id = episode.id}).size(), static_cast<std::size_t>(actions_each));
+  }
+  std::printf("[          ] %d reads while %d writers wrote\n", reads, writers);
 }
 
 // A timer rarely hits the short moment in which a transaction is being written (most of the time goes

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -27,6 +28,13 @@ using test::query_text;
 using test::runtime_error_message;
 
 class DatasetFile : public DataTest {};
+using test::AnyEngine;
+INSTANTIATE_TEST_SUITE_P(Engines, AnyEngine, test::engine_values(), test::engine_name);
+
+std::string lowercase(std::string text) {
+  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return text;
+}
 
 std::vector<std::uint8_t> read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -68,8 +76,8 @@ TEST_F(DatasetFile, NewFileHasSchemaMetaAndWalMode) {
             "2");
 }
 
-TEST_F(DatasetFile, CollectionConfigRoundTrip) {
-  const std::string file = path("config.db");
+TEST_P(AnyEngine, CollectionConfigRoundTrip) {
+  const std::string file = location("config");
   const nlohmann::json config = {{"objects", "blocks"}, {"count", 40}, {"epsilon", 0.1}, {"nested", {{"a", 1}}}};
   {
     Dataset dataset = Dataset::open(file, OpenMode::create_or_open);
@@ -80,8 +88,8 @@ TEST_F(DatasetFile, CollectionConfigRoundTrip) {
   EXPECT_EQ(dataset.collection_config(), config);
 }
 
-TEST_F(DatasetFile, EpisodesRoundTripIncludingFullRangeSeeds) {
-  const std::string file = path("episodes.db");
+TEST_P(AnyEngine, EpisodesRoundTripIncludingFullRangeSeeds) {
+  const std::string file = location("episodes");
   EpisodeInfo big = make_episode_info();
   big.seed = std::numeric_limits<std::uint64_t>::max();  // does not fit SQLite's signed integers as is
   big.policy = "epsilon_greedy";
@@ -105,7 +113,7 @@ TEST_F(DatasetFile, EpisodesRoundTripIncludingFullRangeSeeds) {
   EXPECT_EQ(episodes[1].info.policy, "epsilon_greedy");
 }
 
-TEST_F(DatasetFile, ImageRoundTripIsExactForEverySixteenBitValue) {
+TEST_P(AnyEngine, ImageRoundTripIsExactForEverySixteenBitValue) {
   // 256 x 256 pixels hold each of the 65536 codes once, in a shuffled order so that PNG filters see
   // hard cases too.
   std::vector<std::uint16_t> codes(65536);
@@ -115,7 +123,7 @@ TEST_F(DatasetFile, ImageRoundTripIsExactForEverySixteenBitValue) {
   image.from_u16(codes);
   ASSERT_EQ(image.to_u16(), codes) << "the image module's encode(decode(v)) must be the identity";
 
-  const std::string file = path("codes.db");
+  const std::string file = location("codes");
   std::int64_t id = 0;
   {
     Dataset dataset = Dataset::open(file, OpenMode::create_or_open);
@@ -127,9 +135,9 @@ TEST_F(DatasetFile, ImageRoundTripIsExactForEverySixteenBitValue) {
   EXPECT_EQ(loaded.to_u16(), codes);
 }
 
-TEST_F(DatasetFile, BinImageRoundTripIsExact) {
+TEST_P(AnyEngine, BinImageRoundTripIsExact) {
   const OrthographicImage image = make_bin_image(5);
-  Dataset dataset = Dataset::open(path("bin.db"), OpenMode::create_or_open);
+  Dataset dataset = Dataset::open(location("bin"), OpenMode::create_or_open);
   const std::int64_t id = dataset.store_image(image);
   const OrthographicImage loaded = dataset.load_image(id);
   expect_same_geometry(loaded, image);
@@ -138,8 +146,8 @@ TEST_F(DatasetFile, BinImageRoundTripIsExact) {
   EXPECT_THROW(dataset.store_image(OrthographicImage()), std::invalid_argument);
 }
 
-TEST_F(DatasetFile, ActionRoundTripKeepsEveryField) {
-  const std::string file = path("actions.db");
+TEST_P(AnyEngine, ActionRoundTripKeepsEveryField) {
+  const std::string file = location("actions");
   const OrthographicImage before = make_bin_image(1);
   const OrthographicImage after = make_bin_image(2);
 
@@ -215,9 +223,9 @@ TEST_F(DatasetFile, ActionRoundTripKeepsEveryField) {
   EXPECT_EQ(dataset.load_image(a.image_after_id).to_u16(), after.to_u16());
 }
 
-TEST_F(DatasetFile, SharedImagesAreStoredOnce) {
+TEST_P(AnyEngine, SharedImagesAreStoredOnce) {
   // The after image of action t is the before image of action t + 1: n actions need n + 1 images.
-  Dataset dataset = Dataset::open(path("shared.db"), OpenMode::create_or_open);
+  Dataset dataset = Dataset::open(location("shared"), OpenMode::create_or_open);
   const std::int64_t episode = dataset.begin_episode(make_episode_info());
   std::vector<OrthographicImage> images;
   for (std::uint32_t k = 0; k < 5; ++k) images.push_back(make_bin_image(10 + k));
@@ -246,8 +254,8 @@ TEST_F(DatasetFile, SharedImagesAreStoredOnce) {
   EXPECT_EQ(dataset.stats().images, 6);
 }
 
-TEST_F(DatasetFile, ActionsFilterByEpisodeAndPrimitive) {
-  Dataset dataset = Dataset::open(path("filter.db"), OpenMode::create_or_open);
+TEST_P(AnyEngine, ActionsFilterByEpisodeAndPrimitive) {
+  Dataset dataset = Dataset::open(location("filter"), OpenMode::create_or_open);
   const std::int64_t image = dataset.store_image(make_bin_image(1));
   const std::int64_t e1 = dataset.begin_episode(make_episode_info());
   const std::int64_t e2 = dataset.begin_episode(make_episode_info());
@@ -277,8 +285,8 @@ TEST_F(DatasetFile, ActionsFilterByEpisodeAndPrimitive) {
   EXPECT_EQ(dataset.action_count(), 5);
 }
 
-TEST_F(DatasetFile, StatsCountRowsAndRewardRatesPerPrimitive) {
-  const std::string file = path("stats.db");
+TEST_P(AnyEngine, StatsCountRowsAndRewardRatesPerPrimitive) {
+  const std::string file = location("stats");
   Dataset dataset = Dataset::open(file, OpenMode::create_or_open);
   const DatasetStats empty = dataset.stats();
   EXPECT_EQ(empty.actions, 0);
@@ -322,14 +330,18 @@ TEST_F(DatasetFile, StatsCountRowsAndRewardRatesPerPrimitive) {
     EXPECT_EQ(p[index_of(unused)].attempts, 0);
   }
 
-  // While the connection is open the data sits (partly) in the WAL; both files count.
-  EXPECT_EQ(stats.database_file_bytes, fs::file_size(file));
-  EXPECT_EQ(stats.wal_file_bytes, fs::exists(file + "-wal") ? fs::file_size(file + "-wal") : 0u);
+  if (is_sqlite()) {
+    // While the connection is open the data sits (partly) in the WAL; both files count.
+    EXPECT_EQ(stats.database_file_bytes, fs::file_size(file));
+    EXPECT_EQ(stats.wal_file_bytes, fs::exists(file + "-wal") ? fs::file_size(file + "-wal") : 0u);
+  } else {
+    EXPECT_EQ(stats.wal_file_bytes, 0u);
+  }
   EXPECT_GT(stats.size_on_disk_bytes(), 8u * 1000u) << "eight images of some kilobytes each";
 }
 
-TEST_F(DatasetFile, ReadOnlyRefusesEveryWrite) {
-  const std::string file = path("read_only.db");
+TEST_P(AnyEngine, ReadOnlyRefusesEveryWrite) {
+  const std::string file = location("read_only");
   std::int64_t image = 0;
   {
     Dataset dataset = Dataset::open(file, OpenMode::create_or_open);
@@ -469,8 +481,8 @@ TEST_F(DatasetFile, UndecodableImageBlobNamesTheImageId) {
   EXPECT_NE(message.find("image 42 does not exist"), std::string::npos) << message;
 }
 
-TEST_F(DatasetFile, FailedRecordActionWritesNothing) {
-  Dataset dataset = Dataset::open(path("atomic.db"), OpenMode::create_or_open);
+TEST_P(AnyEngine, FailedRecordActionWritesNothing) {
+  Dataset dataset = Dataset::open(location("atomic"), OpenMode::create_or_open);
   const std::int64_t episode = dataset.begin_episode(make_episode_info());
   const OrthographicImage before = make_bin_image(1);
   const OrthographicImage after = make_bin_image(2);
@@ -483,7 +495,7 @@ TEST_F(DatasetFile, FailedRecordActionWritesNothing) {
   message = runtime_error_message([&] { dataset.record_action(make_record(episode + 5, 1), before, after); });
   EXPECT_NE(message.find("episode " + std::to_string(episode + 5) + " does not exist"), std::string::npos) << message;
   message = runtime_error_message([&] { dataset.record_action(make_record(episode, 0), before, after); });
-  EXPECT_NE(message.find("UNIQUE"), std::string::npos) << message;  // step 0 is taken
+  EXPECT_NE(lowercase(message).find("unique"), std::string::npos) << message;  // step 0 is taken
 
   const DatasetStats stats = dataset.stats();
   EXPECT_EQ(stats.actions, 1);
@@ -494,8 +506,8 @@ TEST_F(DatasetFile, FailedRecordActionWritesNothing) {
   EXPECT_EQ(dataset.action_count(), 2);
 }
 
-TEST_F(DatasetFile, RecordActionRejectsNonFiniteNumbersNamingTheField) {
-  Dataset dataset = Dataset::open(path("finite.db"), OpenMode::create_or_open);
+TEST_P(AnyEngine, RecordActionRejectsNonFiniteNumbersNamingTheField) {
+  Dataset dataset = Dataset::open(location("finite"), OpenMode::create_or_open);
   const std::int64_t episode = dataset.begin_episode(make_episode_info());
   const std::int64_t image = dataset.store_image(make_bin_image(1));
   const auto message_of = [&](const ActionRecord& record) -> std::string {
@@ -528,6 +540,113 @@ TEST_F(DatasetFile, MovedDatasetKeepsWorking) {
   Dataset third = Dataset::open(path("other.db"), OpenMode::create_or_open);
   third = std::move(second);
   EXPECT_EQ(third.action_count(), 1);
+}
+
+}  // namespace
+}  // namespace pickahead
+
+namespace pickahead {
+namespace {
+
+TEST_P(AnyEngine, PublishedModelsRoundTripNewestLast) {
+  const std::string where = location("models");
+  std::vector<std::uint8_t> first(70000), second(1000);
+  std::mt19937 rng(5);
+  for (auto& b : first) b = static_cast<std::uint8_t>(rng());
+  for (auto& b : second) b = static_cast<std::uint8_t>(rng());
+  first[0] = 0;  // bytes, not text: zeros and every other value survive
+  std::int64_t first_id = 0, second_id = 0;
+  {
+    Dataset dataset = Dataset::open(where, OpenMode::create_or_open);
+    EXPECT_FALSE(dataset.latest_model("manipulation"));
+    first_id = dataset.publish_model("manipulation", 500, {{"loss", 0.25}}, first);
+    dataset.publish_model("transition", 0, {}, second);
+    second_id = dataset.publish_model("manipulation", 1000, {{"loss", 0.2}}, second);
+    EXPECT_THROW(dataset.publish_model("", 0, {}, second), std::invalid_argument);
+    EXPECT_THROW(dataset.publish_model("manipulation", -1, {}, second), std::invalid_argument);
+  }
+  Dataset dataset = Dataset::open(where, OpenMode::read_only);
+  const std::optional<PublishedModel> latest = dataset.latest_model("manipulation");
+  ASSERT_TRUE(latest);
+  EXPECT_EQ(latest->id, second_id);
+  EXPECT_GT(second_id, first_id);
+  EXPECT_EQ(latest->trained_on_actions, 1000);
+  EXPECT_EQ(latest->metadata, (nlohmann::json{{"loss", 0.2}}));
+  EXPECT_FALSE(latest->created_at.empty());
+  EXPECT_EQ(dataset.model_bytes(first_id), first);
+  EXPECT_EQ(dataset.model_bytes(second_id), second);
+  EXPECT_EQ(dataset.published_models().size(), 3u);
+  EXPECT_FALSE(dataset.latest_model("planner"));
+  const std::string message = runtime_error_message([&] { dataset.model_bytes(9999); });
+  EXPECT_NE(message.find("model 9999 does not exist"), std::string::npos) << message;
+  EXPECT_NE(runtime_error_message([&] { dataset.publish_model("manipulation", 1, {}, second); }).find("read_only"),
+            std::string::npos);
+}
+
+TEST_F(DatasetFile, VersionOneIsMigratedWhenOpenedForWritingAndReadAsItIsOtherwise) {
+  const std::string file = path("version_one.db");
+  {
+    Dataset dataset = Dataset::open(file, OpenMode::create_or_open);
+    dataset.record_action(make_record(dataset.begin_episode(make_episode_info()), 0), make_bin_image(1),
+                          make_bin_image(2));
+  }
+  // What a build before the models table wrote.
+  exec_sql(file, "DROP TABLE models; UPDATE meta SET value = '1' WHERE key = 'schema_version'");
+  {
+    const Dataset dataset = Dataset::open(file, OpenMode::read_only);
+    EXPECT_EQ(dataset.meta_value("schema_version"), "1");
+    EXPECT_FALSE(dataset.latest_model("manipulation"));
+    EXPECT_TRUE(dataset.published_models().empty());
+    EXPECT_EQ(dataset.action_count(), 1);
+  }
+  EXPECT_EQ(query_text(file, "SELECT count(*) FROM sqlite_master WHERE name = 'models'"), "0") << "read_only wrote";
+  Dataset dataset = Dataset::open(file, OpenMode::create_or_open);
+  EXPECT_EQ(dataset.meta_value("schema_version"), std::to_string(dataset_schema_version));
+  const std::vector<std::uint8_t> bytes = {1, 2, 3};
+  dataset.publish_model("manipulation", 1, {}, bytes);
+  EXPECT_EQ(dataset.model_bytes(dataset.latest_model("manipulation")->id), bytes);
+  EXPECT_EQ(dataset.action_count(), 1);
+  EXPECT_EQ(dataset.integrity_check(), "ok");
+}
+
+TEST(DatasetLocation, ChoosesTheEngineByTheValue) {
+  EXPECT_EQ(DatasetLocation::parse("data/a.db").engine, DatasetEngine::sqlite);
+  EXPECT_EQ(DatasetLocation::parse("data/a.db").target, "data/a.db");
+  EXPECT_EQ(DatasetLocation::parse("sqlite:/tmp/b.db").target, "/tmp/b.db");
+  EXPECT_EQ(DatasetLocation::parse("sqlite:/tmp/b.db").engine, DatasetEngine::sqlite);
+  for (const std::string uri : {"postgresql://robot@db.lab:5433/bins", "postgres://db.lab/bins"}) {
+    const DatasetLocation location = DatasetLocation::parse(uri);
+    EXPECT_EQ(location.engine, DatasetEngine::postgresql) << uri;
+    EXPECT_EQ(location.target, uri);
+    EXPECT_EQ(location.display, uri);
+  }
+  EXPECT_THROW(DatasetLocation::parse(""), std::invalid_argument);
+  EXPECT_THROW(DatasetLocation::parse("sqlite:"), std::invalid_argument);
+}
+
+TEST(DatasetLocation, PasswordsAreTakenOutOfWhatIsShown) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"postgresql://robot:s3cret@db.lab:5432/bins", "postgresql://robot@db.lab:5432/bins"},
+      {"postgresql://robot:s3cret@db.lab/bins?sslmode=require&password=s3cret&connect_timeout=5",
+       "postgresql://robot@db.lab/bins?sslmode=require&connect_timeout=5"},
+      {"postgres://db.lab/bins?password=s3cret", "postgres://db.lab/bins"},
+      {"postgresql://robot@db.lab/bins", "postgresql://robot@db.lab/bins"},
+      {"data/with:colon@at.db", "data/with:colon@at.db"},
+  };
+  for (const auto& [value, shown] : cases) {
+    EXPECT_EQ(redact_dataset_location(value), shown) << value;
+    EXPECT_EQ(DatasetLocation::parse(value).display, shown) << value;
+    EXPECT_EQ(DatasetLocation::parse(value).target, value.rfind("sqlite:", 0) == 0 ? value.substr(7) : value);
+  }
+}
+
+TEST(DatasetLocation, NoServerIsAnErrorNamingTheUriWithoutItsPassword) {
+  // Port 1 on the loopback: nothing listens there, so the connection is refused at once.
+  const std::string message = runtime_error_message(
+      [] { Dataset::open("postgresql://robot:s3cret@127.0.0.1:1/bins?connect_timeout=2", OpenMode::read_only); });
+  EXPECT_NE(message.find("postgresql://robot@127.0.0.1:1/bins?connect_timeout=2"), std::string::npos) << message;
+  EXPECT_NE(message.find("cannot connect"), std::string::npos) << message;
+  EXPECT_EQ(message.find("s3cret"), std::string::npos) << message;
 }
 
 }  // namespace

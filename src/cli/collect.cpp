@@ -9,6 +9,7 @@
 #include "command.hpp"
 #include "options.hpp"
 #include "pickahead/core/config.hpp"
+#include "pickahead/data/dataset.hpp"
 #include "pickahead/learning/collector.hpp"
 
 namespace pickahead::cli {
@@ -23,6 +24,7 @@ struct CollectOptions {
   bool inline_training = false;
   std::string model_config;
   std::string objective = "single";
+  int worker = -1;  // -1: not a worker
   bool json = false;
 };
 
@@ -45,11 +47,20 @@ int collect_command(const CollectOptions& o) {
     robots.push_back(scene.robot_factory());
   }
   config.background_training = !o.inline_training;
+  if (o.worker >= 0) config.worker = o.worker;
   config.policy.objective = grasp_objective_from_string(o.objective);
   if (!o.model_config.empty()) config.model = ManipulationModelConfig::from_json(read_json_file(o.model_config));
-  std::fprintf(stderr, "collecting into %s: %d actions (%d random, epsilon 0 at %d), retraining every %d (%s)\n",
-               config.db_path.c_str(), config.actions, config.scaled_random_actions(), config.scaled_epsilon_zero_at(),
-               config.retrain_every, config.background_training ? "beside the collection" : "inline");
+  const std::string shown = redact_dataset_location(config.db_path);
+  if (config.worker) {
+    std::fprintf(stderr, "worker %d collecting into %s until it holds %d actions (%d random, epsilon 0 at %d), "
+                 "acting with the newest M a trainer publishes there\n",
+                 *config.worker, shown.c_str(), config.actions, config.scaled_random_actions(),
+                 config.scaled_epsilon_zero_at());
+  } else {
+    std::fprintf(stderr, "collecting into %s: %d actions (%d random, epsilon 0 at %d), retraining every %d (%s)\n",
+                 shown.c_str(), config.actions, config.scaled_random_actions(), config.scaled_epsilon_zero_at(),
+                 config.retrain_every, config.background_training ? "beside the collection" : "inline");
+  }
   const bool tty = stderr_is_terminal();
   const CollectSummary summary = collect(robots, config, [&](const CollectProgress& p) {
     if (!p.event.empty()) std::fprintf(stderr, "%s[%lld] %s\n", tty ? "\r\033[K" : "", static_cast<long long>(p.actions), p.event.c_str());
@@ -61,7 +72,8 @@ int collect_command(const CollectOptions& o) {
     }
   });
   std::fprintf(stderr, "\n");
-  std::printf("collected %lld -> %lld actions in %.1f s, %d retrainings, grasp rate of this run %.1f %%\n",
+  std::printf(config.worker ? "collected %lld -> %lld actions in %.1f s, %d published models picked up, grasp rate of this run %.1f %%\n"
+                            : "collected %lld -> %lld actions in %.1f s, %d retrainings, grasp rate of this run %.1f %%\n",
               static_cast<long long>(summary.actions_before), static_cast<long long>(summary.actions_after),
               summary.wall_time_s, summary.retrainings, 100 * summary.grasp_rate);
   const CollectTiming& t = summary.timing;
@@ -94,8 +106,14 @@ void add_collect_command(CLI::App& app, Commands& commands) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--actions", c.actions, "actions in the dataset when done")->check(CLI::Range(1, 10000000))->capture_default_str();
-  cmd->add_option("--db", c.db_path, "SQLite dataset (created, or resumed)")->required();
-  cmd->add_option("--model-out", c.model_path, "checkpoint of M (default: DB.model.pt)");
+  cmd->add_option("--db", c.db_path,
+                  "dataset, created or resumed: a SQLite file (PATH or sqlite:PATH) or postgresql://USER@HOST:PORT/DB")
+      ->required();
+  cmd->add_option("--model-out", c.model_path, "checkpoint of M (default: DB.model.pt for a SQLite file)");
+  cmd->add_option("--worker", options->worker,
+                  "run as collector K of several on one dataset: own scenes, no retraining, acting with the newest M "
+                  "that `train manipulation --follow` publishes into the dataset")
+      ->check(CLI::Range(0, 100000));
   cmd->add_option("--retrain-every", c.retrain_every, "actions between retrainings")
       ->check(CLI::Range(1, 10000000))->capture_default_str();
   cmd->add_option("--random-actions", c.random_actions, "random actions first (at 30000 actions; scaled)")

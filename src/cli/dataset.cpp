@@ -24,7 +24,7 @@ struct InfoOptions {
 int dataset_info(const InfoOptions& o) {
   const Dataset dataset = Dataset::open(o.db, OpenMode::read_only);
   const DatasetStats stats = dataset.stats();
-  std::printf("%s: %lld episodes, %lld actions, %lld images, %.1f MB on disk\n", o.db.c_str(),
+  std::printf("%s: %lld episodes, %lld actions, %lld images, %.1f MB on disk\n", dataset.path().c_str(),
               static_cast<long long>(stats.episodes), static_cast<long long>(stats.actions),
               static_cast<long long>(stats.images), stats.size_on_disk_bytes() / 1e6);
   std::printf("%-10s %9s %8s %12s\n", "primitive", "attempts", "refused", "mean reward");
@@ -36,9 +36,22 @@ int dataset_info(const InfoOptions& o) {
                 static_cast<long long>(p.refused), p.mean_reward);
     per[name] = {{"attempts", p.attempts}, {"refused", p.refused}, {"mean_reward", p.mean_reward}};
   }
+  // Models that trainers published for collectors (train manipulation --follow).
+  const std::vector<PublishedModel> models = dataset.published_models();
+  nlohmann::json published = nlohmann::json::array();
+  for (const PublishedModel& m : models) {
+    published.push_back({{"id", m.id}, {"name", m.name}, {"trained_on_actions", m.trained_on_actions},
+                         {"created_at", m.created_at}});
+  }
+  if (!models.empty()) {
+    std::printf("%zu published models, the newest #%lld (%s, trained on %lld actions, %s)\n", models.size(),
+                static_cast<long long>(models.back().id), models.back().name.c_str(),
+                static_cast<long long>(models.back().trained_on_actions), models.back().created_at.c_str());
+  }
   if (o.json) {
     std::cout << nlohmann::json{{"episodes", stats.episodes}, {"actions", stats.actions}, {"images", stats.images},
-                                {"size_on_disk_bytes", stats.size_on_disk_bytes()}, {"per_primitive", per}}
+                                {"size_on_disk_bytes", stats.size_on_disk_bytes()}, {"per_primitive", per},
+                                {"published_models", published}}
                      .dump()
               << std::endl;
   }
@@ -99,13 +112,13 @@ void add_dataset_commands(CLI::App& app, Commands& commands) {
 
   auto info = std::make_shared<InfoOptions>();
   auto* info_cmd = dataset->add_subcommand("info", "counts, reward rate per primitive, size on disk");
-  info_cmd->add_option("db", info->db, "SQLite dataset")->required()->check(CLI::ExistingFile);
+  info_cmd->add_option("db", info->db, "dataset: a SQLite file or postgresql://...")->required()->check(existing_dataset());
   add_json_flag(*info_cmd, info->json);
   commands.push_back({info_cmd, [info](const Invocation&) { return dataset_info(*info); }});
 
   auto curve = std::make_shared<CurveOptions>();
   auto* curve_cmd = dataset->add_subcommand("curve", "learning curve of a collection: grasp rate per block (SVG)");
-  curve_cmd->add_option("db", curve->db, "SQLite dataset")->required()->check(CLI::ExistingFile);
+  curve_cmd->add_option("db", curve->db, "dataset: a SQLite file or postgresql://...")->required()->check(existing_dataset());
   curve_cmd->add_option("--out", curve->out, "SVG file to write");
   curve_cmd->add_option("--out-dir", curve->out_dir, "folder for learning-curve.svg and result.json (for the report)");
   curve_cmd->add_option("--block", curve->block, "actions per point")->check(CLI::Range(1, 10000000))->capture_default_str();
@@ -114,7 +127,7 @@ void add_dataset_commands(CLI::App& app, Commands& commands) {
 
   auto out = std::make_shared<ExportOptions>();
   auto* export_cmd = dataset->add_subcommand("export", "images as 16-bit PNG and an index.csv");
-  export_cmd->add_option("db", out->db, "SQLite dataset")->required()->check(CLI::ExistingFile);
+  export_cmd->add_option("db", out->db, "dataset: a SQLite file or postgresql://...")->required()->check(existing_dataset());
   export_cmd->add_option("--out", out->out, "output folder")->required();
   commands.push_back({export_cmd, [out](const Invocation&) { return dataset_export(*out); }});
 }

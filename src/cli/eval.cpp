@@ -204,8 +204,8 @@ void add_eval_commands(CLI::App& app, Commands& commands) {
   auto tc = std::make_shared<TypeCalibrationOptions>();
   auto* tc_cmd = eval->add_subcommand("type-calibration",
                                       "M's predicted share of two-or-more grasps against the actual one, per primitive too");
-  tc_cmd->add_option("--db", tc->db, "SQLite dataset (held out from M's training, for an honest figure)")
-      ->required()->check(CLI::ExistingFile);
+  tc_cmd->add_option("--db", tc->db, "dataset (held out from M's training, for an honest figure)")
+      ->required()->check(existing_dataset());
   tc_cmd->add_option("--model", tc->model, "manipulation model")->required()->check(CLI::ExistingFile);
   tc_cmd->add_option("--bins", tc->bins, "bins of the predicted share")->check(CLI::Range(1, 100))->capture_default_str();
   add_json_flag(*tc_cmd, tc->json);
@@ -220,9 +220,9 @@ void add_transition_evaluation(CLI::App& parent, Commands& commands, bool experi
   auto* t_cmd = parent.add_subcommand("transition", experiment ? "the held-out transition table and the Fig. 5 grid, "
                                                                  "result.json in --out (= eval transition)"
                                                                : "transition models vs baselines on held-out pairs");
-  t_cmd->add_option("--db", t->dbs, "SQLite datasets: the models' training data (their validation episodes), or with --all "
-                                    "databases they never saw")
-      ->required()->check(CLI::ExistingFile);
+  t_cmd->add_option("--db", t->dbs, "datasets: the models' training data (their validation episodes), or with --all "
+                                    "datasets they never saw")
+      ->required()->check(existing_dataset());
   t_cmd->add_flag("--all", t->all_pairs, "evaluate every pair of the databases, not only the training runs' validation episodes");
   t_cmd->add_option("--change-threshold-mm", t->change_threshold_mm,
                     "the patched rows: a pixel changed where the prediction differs from before by more than this")

@@ -1,6 +1,7 @@
 #include "options.hpp"
 #include "pickahead/core/provenance.hpp"
 
+#include <filesystem>
 #include <fstream>
 
 #include <unistd.h>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "pickahead/core/config.hpp"
+#include "pickahead/data/dataset.hpp"
 #include "pickahead/sim/arranged_scenes.hpp"
 #include "pickahead/sim/robot_factory.hpp"
 
@@ -99,6 +101,22 @@ void stamp_experiment(nlohmann::json& result, const std::string& experiment, con
 void write_result_json(const std::filesystem::path& folder, const nlohmann::json& result) {
   std::filesystem::create_directories(folder);
   std::ofstream(folder / "result.json") << result.dump(1) << "\n";
+}
+
+CLI::Validator existing_dataset() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        DatasetLocation location;
+        try {
+          location = DatasetLocation::parse(value);
+        } catch (const std::invalid_argument& error) {
+          return error.what();
+        }
+        if (location.engine != DatasetEngine::sqlite) return "";
+        std::error_code error;
+        return std::filesystem::is_regular_file(location.target, error) ? "" : "no dataset file: " + location.target;
+      },
+      "DATASET (a SQLite file or postgresql://...)");
 }
 
 }  // namespace pickahead::cli

@@ -61,6 +61,10 @@ void write_result_json(const std::filesystem::path& folder, const nlohmann::json
 // --json: the result as one JSON object on the last line of stdout.
 void add_json_flag(CLI::App& app, bool& json);
 
+// A dataset given on the command line: an existing SQLite file (PATH or sqlite:PATH), or a PostgreSQL URI
+// (postgresql://..., checked when it is opened).
+CLI::Validator existing_dataset();
+
 std::string format_duration(double seconds);
 // "[#####.....]" for a progress line.
 std::string progress_bar(long long done, long long total, int width = 30);

@@ -554,13 +554,14 @@ std::vector<ActionRecord> Dataset::actions(const ActionFilter& filter) const {
   // from 1 without gaps, as PostgreSQL needs.
   std::string sql = std::string("SELECT ") + action_columns + " FROM actions";
   std::vector<Parameter> parameters;
-  const auto add_condition = [&](const char* column, std::int64_t value) {
+  const auto add_condition = [&](const char* condition, std::int64_t value) {
     parameters.emplace_back(value);
-    sql += std::string(parameters.size() == 1 ? " WHERE " : " AND ") + column + " = ?" +
+    sql += std::string(parameters.size() == 1 ? " WHERE " : " AND ") + condition + " ?" +
            std::to_string(parameters.size());
   };
-  if (filter.episode_id) add_condition("episode_id", *filter.episode_id);
-  if (filter.primitive) add_condition("primitive", index_of(*filter.primitive));
+  if (filter.episode_id) add_condition("episode_id =", *filter.episode_id);
+  if (filter.primitive) add_condition("primitive =", index_of(*filter.primitive));
+  if (filter.min_id) add_condition("id >=", *filter.min_id);
   sql += " ORDER BY id";
   const Rows rows = impl_->db->query(sql, parameters, "cannot read actions");
   std::vector<ActionRecord> result;

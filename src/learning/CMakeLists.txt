@@ -1,4 +1,5 @@
 add_library(pickahead_learning training_set.cpp manipulation_training.cpp collector.cpp transition_pairs.cpp
+                               published_models.cpp follow_training.cpp
                                transition_training.cpp)
 add_library(pickahead::learning ALIAS pickahead_learning)
 target_link_libraries(pickahead_learning PUBLIC pickahead::agent_learned pickahead::data pickahead::models

@@ -13,6 +13,7 @@
 
 #include "pickahead/agent/reward_maps.hpp"
 #include "pickahead/data/dataset.hpp"
+#include "pickahead/learning/published_models.hpp"
 #include "pickahead/models/torch_runtime.hpp"
 #include "pickahead/robot/gripper.hpp"
 #include "pickahead/agent/acting_loop.hpp"
@@ -22,7 +23,13 @@ namespace pickahead {
 namespace {
 constexpr int full_scale_actions = 30000;  // the paper's schedule is defined for this many actions
 constexpr int recent_grasps = 200;
+constexpr std::uint64_t worker_seed_stride = 1'000'000'000'000ULL;  // episodes per worker, at most
 }  // namespace
+
+std::uint64_t CollectConfig::episode_seed(std::uint64_t episode) const {
+  const std::uint64_t worker_offset = worker ? static_cast<std::uint64_t>(*worker + 1) * worker_seed_stride : 0;
+  return seed * 1000003ULL + worker_offset + episode;
+}
 
 int CollectConfig::scaled_random_actions() const {
   if (actions >= full_scale_actions) return random_actions;
@@ -131,7 +138,7 @@ void save_checkpoint(const ManipulationModelHandle& model, const CollectConfig& 
                      int retrainings, const TrainingReport& report) {
   ModelMetadata metadata;
   metadata.config = model.config();
-  metadata.dataset_id = config.db_path;
+  metadata.dataset_id = redact_dataset_location(config.db_path);
   metadata.training_command = "pickahead collect (periodic retraining)";
   metadata.extra = {{"actions_at_training", actions}, {"retrainings", retrainings}, {"training", report.to_json()},
                     {"collection", config.to_json()}};
@@ -247,6 +254,9 @@ class ExploringPolicy final : public Policy {
       : greedy_(greedy), config_(config), actions_(actions), policy_s_(policy_s) {}
   std::string name() const override { return "epsilon_greedy"; }
   std::optional<Choice> decide(const Observation& observation, std::mt19937_64& rng) override {
+    // Workers: the others may have reached the target meanwhile; no action ends the episode. Each
+    // worker's action in flight may still land, so a collection of W workers ends within W - 1 above it.
+    if (actions_ >= config_.actions) return std::nullopt;
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     last_was_random_ = unit(rng) < epsilon();
     last_explored_primitive_ = false;
@@ -303,7 +313,16 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
   }
   const RobotFactory& robots = scene_robots.front();
   if (config.db_path.empty()) throw std::invalid_argument("collect: no database path");
-  if (config.model_path.empty()) config.model_path = config.db_path + ".model.pt";
+  const bool worker = config.worker.has_value();
+  if (worker && *config.worker < 0) throw std::invalid_argument("collect: worker must be >= 0, got " + std::to_string(*config.worker));
+  const DatasetLocation location = DatasetLocation::parse(config.db_path);
+  if (config.model_path.empty() && !worker) {
+    if (location.engine != DatasetEngine::sqlite) {
+      throw std::invalid_argument("collect: give the checkpoint's path (--model-out) for the dataset " + location.display +
+                                  ", or run workers (--worker) beside a trainer (train manipulation --follow)");
+    }
+    config.model_path = location.target + ".model.pt";
+  }
   const auto start = std::chrono::steady_clock::now();
 
   Dataset dataset = Dataset::open(config.db_path, OpenMode::create_or_open);
@@ -313,7 +332,7 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
   } else if (stored.value("object_set", config.object_set) != config.object_set ||
              stored.value("seed", config.seed) != config.seed ||
              stored.value("alternate_scenes", nlohmann::json::array()) != config.alternate_scenes_json()) {
-    throw std::invalid_argument("collect: " + config.db_path + " was collected with " + stored.dump() +
+    throw std::invalid_argument("collect: " + location.display + " was collected with " + stored.dump() +
                                 "; resume it with the same --objects, --also-objects and --seed, or use another --db");
   }
 
@@ -322,21 +341,28 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
   ManipulationModelHandle model;
   std::int64_t trained_at = 0;
   int retrainings = 0;
-  if (std::filesystem::exists(config.model_path)) {
+  std::int64_t acting_model_id = 0;  // worker mode: the published M acted with (0: none yet)
+  if (worker) {
+    const std::optional<PublishedModel> latest = dataset.latest_model(published_manipulation_model_name);
+    model = latest ? load_published_manipulation_model(dataset, *latest)
+                   : ManipulationModelHandle::create(config.model, config.seed);
+    if (latest) acting_model_id = latest->id;
+  } else if (std::filesystem::exists(config.model_path)) {
     model = ManipulationModelHandle::load(config.model_path);
     trained_at = model.metadata().extra.value("actions_at_training", std::int64_t{0});
     retrainings = model.metadata().extra.value("retrainings", 0);
   } else {
     model = ManipulationModelHandle::create(config.model, config.seed);
   }
-  TrainingSet training = training_set_from_dataset(dataset, model.config());
-  if (static_cast<std::int64_t>(training.size()) != summary.actions_before) {
-    throw std::runtime_error("collect: " + config.db_path + " holds " + std::to_string(summary.actions_before) +
+  // A worker trains nothing, so it needs no windows.
+  TrainingSet training = worker ? TrainingSet{} : training_set_from_dataset(dataset, model.config());
+  if (!worker && static_cast<std::int64_t>(training.size()) != summary.actions_before) {
+    throw std::runtime_error("collect: " + location.display + " holds " + std::to_string(summary.actions_before) +
                              " actions but " + std::to_string(training.size()) + " training windows");
   }
   const TrainingSet extra_training =
-      config.also_train_on.empty() ? TrainingSet{} : training_set_from_datasets(config.also_train_on, model.config());
-  SharedTorchThreads threads(config.background_training);
+      config.also_train_on.empty() || worker ? TrainingSet{} : training_set_from_datasets(config.also_train_on, model.config());
+  SharedTorchThreads threads(config.background_training && !worker);
   std::optional<Retraining> retraining;
   const auto start_retraining = [&](std::int64_t actions) {
     retraining.emplace(model, extra_training, training, actions, config.training, config.background_training);
@@ -358,7 +384,7 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
   };
   // Resuming: the retraining of the last boundary that a stop lost, on the same windows as before.
   const auto boundary = [&](std::int64_t actions) { return actions / config.retrain_every * config.retrain_every; };
-  if (boundary(summary.actions_before) > trained_at && summary.actions_before < config.actions) {
+  if (!worker && boundary(summary.actions_before) > trained_at && summary.actions_before < config.actions) {
     start_retraining(boundary(summary.actions_before));
     if (!config.background_training) finish_retraining();
   }
@@ -370,7 +396,22 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
   ExploringPolicy policy(greedy, config, n, summary.timing.policy_s);
   std::deque<int> recent;
   int run_grasps = 0, run_successes = 0;
-  std::uint64_t episode_counter = static_cast<std::uint64_t>(dataset.episodes().size());
+  // This collector's episodes so far: all of the dataset's, or a worker's own (by their seeds).
+  std::uint64_t episode_counter = 0;
+  for (const Episode& e : dataset.episodes()) {
+    const std::uint64_t first = config.episode_seed(0);
+    if (!worker || (e.info.seed >= first && e.info.seed - first < worker_seed_stride)) ++episode_counter;
+  }
+  // Worker mode: swaps in a newer M published by the trainer; the event text, or "" when there is none.
+  const auto pick_up_published_model = [&]() -> std::string {
+    const std::optional<PublishedModel> latest = dataset.latest_model(published_manipulation_model_name);
+    if (!latest || latest->id == acting_model_id) return "";
+    model.copy_weights_from(load_published_manipulation_model(dataset, *latest));
+    acting_model_id = latest->id;
+    ++retrainings;
+    return "acting with published M #" + std::to_string(latest->id) + " (trained on " +
+           std::to_string(latest->trained_on_actions) + " actions)";
+  };
 
   auto report_progress = [&](const std::string& event) {
     if (!on_progress) return;
@@ -428,7 +469,7 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
                                             : dataset.record_action(record, step.before->image, step.after->image);
       before_id = ids.image_after_id;
       before_image_number = step.after->image_number;
-      training.append(action_window(step.before->image, action.pose, model.config()), action.primitive,
+      if (!worker) training.append(action_window(step.before->image, action.pose, model.config()), action.primitive,
                       record.outcome.reward, grasp_type_label(action.primitive, record.outcome), episode);
     }
     if (is_grasp(action.primitive)) {
@@ -438,8 +479,14 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
       ++run_grasps;
       run_successes += success;
     }
-    ++n;
     std::string event;
+    if (worker) {
+      n = dataset.action_count();  // all workers' actions: the schedule is shared
+      event = pick_up_published_model();
+      report_progress(event);
+      return;
+    }
+    ++n;
     const AddElapsed timer(summary.timing.retraining_s);
     if (n == config.actions) {
       // The last retraining in the foreground, on everything, with all threads.
@@ -463,7 +510,7 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
   while (n < config.actions) {
     // A fresh scene per episode; its seed follows from the run seed and the episode's index, so a
     // resumed run continues deterministically.
-    const std::uint64_t seed = config.seed * 1000003ULL + episode_counter;
+    const std::uint64_t seed = config.episode_seed(episode_counter);
     const std::size_t scene_index = config.scene_index(episode_counter);
     std::unique_ptr<Robot> scene;
     {

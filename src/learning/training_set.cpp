@@ -45,8 +45,14 @@ TrainingSet training_set_from_datasets(const std::vector<std::string>& paths, co
 TrainingSet training_set_from_dataset(const Dataset& dataset, const ManipulationModelConfig& config,
                                       const TypeLabelRule& rule) {
   TrainingSet set;
+  append_actions(set, dataset, dataset.actions(), config, rule);
+  return set;
+}
+
+void append_actions(TrainingSet& set, const Dataset& dataset, const std::vector<ActionRecord>& actions,
+                    const ManipulationModelConfig& config, const TypeLabelRule& rule) {
   std::unordered_map<std::int64_t, OrthographicImage> cache;  // the last before image: actions share it
-  for (const ActionRecord& record : dataset.actions()) {
+  for (const ActionRecord& record : actions) {
     if (record.outcome.refused_collision) continue;
     if (!cache.contains(record.image_before_id)) {
       cache.clear();
@@ -56,7 +62,6 @@ TrainingSet training_set_from_dataset(const Dataset& dataset, const Manipulation
     set.append(action_window(image, record.action.pose, config), record.action.primitive, record.outcome.reward,
                grasp_type_label(record.action.primitive, record.outcome, rule), record.episode_id);
   }
-  return set;
 }
 
 EpisodeSplit split_by_episode(const std::vector<std::int64_t>& episode_of_sample, double fraction, std::uint64_t seed) {

@@ -116,6 +116,7 @@ struct RecordedIds {
 struct ActionFilter {
   std::optional<std::int64_t> episode_id = std::nullopt;
   std::optional<Primitive> primitive = std::nullopt;
+  std::optional<std::int64_t> min_id = std::nullopt;  // only actions with id >= this (e.g. the new ones)
 };
 
 struct PrimitiveStats {

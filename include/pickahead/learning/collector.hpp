@@ -13,9 +13,16 @@
 // restarts the lost retraining from the checkpoint on the same windows. The two threads split LibTorch's
 // threads; the acting thread draws nothing from LibTorch's random generator (training reseeds it).
 // The last retraining (at `actions`) runs in the foreground, so the final checkpoint has seen all data.
+//
+// Worker mode (`worker` set; many collectors, e.g. on several machines, writing into one PostgreSQL
+// dataset): no retraining here. Worker K runs scenes of its own (episode_seed) and acts with the newest M
+// that a trainer (follow_training.hpp) published into the dataset, picked up between actions; before the
+// first one, with a fresh M (the random phase needs none). The schedule (epsilon, the end at `actions`)
+// follows the actions of all workers together.
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,6 +71,7 @@ struct CollectConfig {
   // how to grasp in `mixed` scenes within ten episodes.
   std::vector<std::string> also_train_on;
   std::uint64_t seed = 0;
+  std::optional<int> worker;  // worker mode (header comment): this collector's number K >= 0
   ManipulationModelConfig model;
   ManipulationTrainingConfig training;
   LearnedPolicyConfig policy;   // the greedy part of epsilon-greedy
@@ -72,6 +80,9 @@ struct CollectConfig {
   int scaled_random_actions() const;
   int scaled_epsilon_zero_at() const;
   double epsilon_at(std::int64_t action_index) const;  // 1 during the random phase
+  // Seed of this collector's episode k (counted per worker in worker mode): seed * 1000003 + k, plus
+  // (K + 1) * 10^12 for worker K, so that workers never run the same scene.
+  std::uint64_t episode_seed(std::uint64_t episode) const;
   // Which scene episode k (0-based, counted over the dataset) uses: 0 the primary, j alternate_scenes[j - 1].
   std::size_t scene_index(std::uint64_t episode) const { return episode % (alternate_scenes.size() + 1); }
   CollectScene scene(std::size_t index) const { return index == 0 ? CollectScene{object_set, object_count} : alternate_scenes[index - 1]; }

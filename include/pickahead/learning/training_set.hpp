@@ -31,6 +31,10 @@ struct TrainingSet {
 // Every action of the dataset that was executed (not refused). Decodes each before image once.
 TrainingSet training_set_from_dataset(const Dataset& dataset, const ManipulationModelConfig& config,
                                       const TypeLabelRule& rule = {});
+// Appends the windows of `actions` (e.g. those recorded since the last call), reading their before images
+// from `dataset`; refused actions are skipped.
+void append_actions(TrainingSet& set, const Dataset& dataset, const std::vector<ActionRecord>& actions,
+                    const ManipulationModelConfig& config, const TypeLabelRule& rule = {});
 // The same over several dataset files, in order, their episodes kept apart (append_set), e.g. one M for
 // the mixed and the blocks collections.
 TrainingSet training_set_from_datasets(const std::vector<std::string>& paths, const ManipulationModelConfig& config,

@@ -7,6 +7,7 @@
 
 #include "command.hpp"
 #include "options.hpp"
+#include "train_follow.hpp"
 #include "pickahead/core/config.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/learning/manipulation_training.hpp"
@@ -164,9 +165,12 @@ int train_transition_command(const TrainTransitionOptions& o, const Invocation& 
 void add_train_manipulation(CLI::App& train, Commands& commands) {
   auto o = std::make_shared<TrainManipulationOptions>();
   auto* cmd = train.add_subcommand("manipulation", "train the manipulation model M");
-  cmd->add_option("--db", o->dbs, "SQLite datasets (several: their windows together, episodes kept apart)")
-      ->required()->check(CLI::ExistingFile);
-  cmd->add_option("--out", o->out, "model file to write")->required();
+  cmd->add_option("--db", o->dbs, "datasets, SQLite files or postgresql://... (several: their windows together, "
+                                 "episodes kept apart)")
+      ->required()->check(existing_dataset());
+  cmd->add_option("--out", o->out, "model file to write (required, but with --follow)");
+  auto follow = std::make_shared<FollowOptions>();
+  add_follow_options(*cmd, *follow);
   cmd->add_option("--init", o->init, "start from this model (warm start)")->check(CLI::ExistingFile);
   cmd->add_option("--teacher", o->teacher, "distil from this model (soft targets on all outputs)")->check(CLI::ExistingFile);
   cmd->add_option("--distillation-weight", o->training.distillation_weight,
@@ -181,7 +185,13 @@ void add_train_manipulation(CLI::App& train, Commands& commands) {
   cmd->add_option("--lr", o->training.learning_rate, "Adam learning rate")->check(field_range(m, "learning_rate"))->capture_default_str();
   cmd->add_option("--seed", o->training.seed, "seed")->capture_default_str();
   add_json_flag(*cmd, o->json);
-  commands.push_back({cmd, [o](const Invocation& i) { return train_manipulation_command(*o, i); }});
+  commands.push_back({cmd, [o, follow](const Invocation& i) {
+                        if (follow->enabled) {
+                          return train_follow_command(*follow, o->dbs, o->out, o->model_config, o->training, o->json, i);
+                        }
+                        if (o->out.empty()) throw CLI::RequiredError("--out");
+                        return train_manipulation_command(*o, i);
+                      }});
 }
 
 void add_train_transition(CLI::App& train, Commands& commands) {

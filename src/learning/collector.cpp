@@ -398,9 +398,9 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
   int run_grasps = 0, run_successes = 0;
   // This collector's episodes so far: all of the dataset's, or a worker's own (by their seeds).
   std::uint64_t episode_counter = 0;
+  const std::uint64_t first_seed = config.episode_seed(0);
   for (const Episode& e : dataset.episodes()) {
-    const std::uint64_t first = config.episode_seed(0);
-    if (!worker || (e.info.seed >= first && e.info.seed - first < worker_seed_stride)) ++episode_counter;
+    if (!worker || (e.info.seed >= first_seed && e.info.seed - first_seed < worker_seed_stride)) ++episode_counter;
   }
   // Worker mode: swaps in a newer M published by the trainer; the event text, or "" when there is none.
   const auto pick_up_published_model = [&]() -> std::string {

@@ -31,6 +31,7 @@ void add_predict_command(CLI::App& app, Commands& commands);
 void add_experiment_commands(CLI::App& app, Commands& commands);  // experiment grasp-rate-vs-step | planning
 void add_plan_command(CLI::App& app, Commands& commands);
 void add_report_command(CLI::App& app, Commands& commands);  // report --in DIR --out DIR
+void add_launch_command(CLI::App& app, Commands& commands);  // launch -n W -- train ... (data parallel)
 // experiment planning and box-and-blocks, added by add_experiment_commands to its `experiment` command.
 void add_planning_experiment(CLI::App& experiment, Commands& commands);
 void add_box_and_blocks_experiment(CLI::App& experiment, Commands& commands);

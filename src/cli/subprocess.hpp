@@ -21,6 +21,16 @@ pid_t start_child(const std::filesystem::path& program, const std::vector<std::s
                   const std::filesystem::path& stdout_file, const std::filesystem::path& stderr_file,
                   const std::vector<std::pair<std::string, std::string>>& environment = {});
 
+// A child whose stdout and stderr come back through pipes (read ends, non-blocking, close-on-exec).
+struct PipedChild {
+  pid_t pid = -1;
+  int stdout_fd = -1;
+  int stderr_fd = -1;
+};
+// Like start_child, with the output into pipes instead of files.
+PipedChild start_piped_child(const std::filesystem::path& program, const std::vector<std::string>& arguments,
+                             const std::vector<std::pair<std::string, std::string>>& environment = {});
+
 // Waits for any child; returns its pid and exit code (128 + signal when it was killed).
 std::pair<pid_t, int> wait_for_child();
 

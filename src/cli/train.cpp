@@ -2,14 +2,17 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "command.hpp"
 #include "options.hpp"
 #include "train_follow.hpp"
 #include "pickahead/core/config.hpp"
 #include "pickahead/data/dataset.hpp"
+#include "pickahead/learning/data_parallel.hpp"
 #include "pickahead/learning/manipulation_training.hpp"
 #include "pickahead/learning/transition_training.hpp"
 
@@ -17,10 +20,34 @@ namespace pickahead::cli {
 
 namespace {
 
+// --world-size / --rank / --store, as `pickahead launch` adds them (docs/distributed-training.md).
+void add_data_parallel_options(CLI::App& cmd, DataParallelConfig& parallel, int& micro_batches) {
+  cmd.add_option("--world-size", parallel.world_size, "data parallel: number of ranks (processes)")
+      ->check(CLI::Range(1, 65536))->capture_default_str();
+  cmd.add_option("--rank", parallel.rank, "data parallel: this process's rank, 0 .. world size - 1 (0 writes the files)")
+      ->capture_default_str();
+  cmd.add_option("--store", parallel.store, "data parallel: tcp://HOST:PORT of rank 0 (rank 0 listens there)");
+  cmd.add_option("--micro-batches", micro_batches,
+                 "shards of each batch computed one after another (W here = W ranks' result)")
+      ->check(CLI::Range(1, 4096))->capture_default_str();
+}
+
+// The process group of a data-parallel run, or none; connecting blocks until every rank has joined.
+std::unique_ptr<ProcessGroup> join_process_group(const DataParallelConfig& parallel) {
+  parallel.validate();
+  if (!parallel.distributed()) return nullptr;
+  std::fprintf(stderr, "rank %d of %d: joining %s ...\n", parallel.rank, parallel.world_size, parallel.store.c_str());
+  auto group = std::make_unique<ProcessGroup>(parallel);
+  std::fprintf(stderr, "rank %d of %d: all %d ranks joined\n", parallel.rank, parallel.world_size, parallel.world_size);
+  return group;
+}
+
 struct TrainManipulationOptions {
   std::vector<std::string> dbs;
-  std::string out, init, model_config, teacher;
+  std::string out, init, model_config, teacher, checkpoint;
+  bool no_checkpoint = false;
   ManipulationTrainingConfig training;
+  DataParallelConfig parallel;
   bool json = false;
 };
 
@@ -30,6 +57,8 @@ int train_manipulation_command(const TrainManipulationOptions& o, const Invocati
                       " both set the architecture; give one");
   }
   const ManipulationTrainingConfig& training = o.training;
+  const std::unique_ptr<ProcessGroup> group = join_process_group(o.parallel);
+  const bool writes_files = !group || group->writes_files();
   std::string sources;
   std::int64_t dataset_actions = 0;
   for (const auto& db : o.dbs) {
@@ -51,12 +80,20 @@ int train_manipulation_command(const TrainManipulationOptions& o, const Invocati
   if (!teacher.empty()) {
     std::fprintf(stderr, "distilling from %s (weight %.2f)\n", o.teacher.c_str(), training.distillation_weight);
   }
+  ManipulationTrainingRun run;
+  run.parallel = group.get();
+  if (!o.no_checkpoint) run.checkpoint_path = o.checkpoint.empty() ? o.out + ".checkpoint" : o.checkpoint;
   const TrainingReport report = train_manipulation(model, data, training, [&](const EpochReport& e) {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::fprintf(stderr, "epoch %3d/%d  train loss %.4f  validation loss %.4f  accuracy %.1f %%  %.1f s  ETA <= %s\n",
                  e.epoch, training.max_epochs, e.train_loss, e.validation_loss, 100 * e.validation_accuracy, e.seconds,
                  format_duration(elapsed / e.epoch * (training.max_epochs - e.epoch)).c_str());
-  }, teacher);
+  }, teacher, run);
+  if (report.resumed) std::fprintf(stderr, "resumed from %s\n", run.checkpoint_path.c_str());
+  if (!writes_files) {
+    std::printf("rank %d: done (rank 0 writes %s)\n", group->rank(), o.out.c_str());
+    return 0;
+  }
   ModelMetadata metadata;
   metadata.config = model.config();
   metadata.dataset_id = sources;
@@ -64,6 +101,8 @@ int train_manipulation_command(const TrainManipulationOptions& o, const Invocati
   metadata.extra = {{"training", report.to_json()}, {"dataset_actions", dataset_actions}};
   if (!teacher.empty()) metadata.extra["teacher"] = o.teacher;
   model.save(o.out, metadata);
+  // Finished: a new run of the same command starts afresh instead of resuming a finished run.
+  if (!run.checkpoint_path.empty()) std::filesystem::remove(run.checkpoint_path);
   std::printf("wrote %s: best epoch %d, validation loss %.4f, accuracy %.1f %% (%zu train / %zu validation windows)\n",
               o.out.c_str(), report.best_epoch, report.best_validation_loss, 100 * report.best_validation_accuracy,
               report.train_samples, report.validation_samples);
@@ -76,6 +115,7 @@ struct TrainTransitionOptions {
   std::string architecture = "bicycle", model_config, training_config;
   TransitionTrainingOutput output;
   TransitionTrainingConfig training;
+  DataParallelConfig parallel;
   bool json = false;
   CLI::App* app = nullptr;  // to tell the options given on the command line
 };
@@ -118,6 +158,7 @@ void resolve(const TrainTransitionOptions& o, TransitionModelConfig& model, Tran
   if (o.app->count("--seed")) from_file.seed = o.training.seed;
   if (o.app->count("--successful-grasp-repeats")) from_file.successful_grasp_repeats = o.training.successful_grasp_repeats;
   if (o.app->count("--shift-repeats")) from_file.shift_repeats = o.training.shift_repeats;
+  if (o.app->count("--micro-batches")) from_file.micro_batches = o.training.micro_batches;
   training = from_file;
 }
 
@@ -125,6 +166,7 @@ int train_transition_command(const TrainTransitionOptions& o, const Invocation& 
   TransitionModelConfig model;
   TransitionTrainingConfig training;
   resolve(o, model, training);
+  const std::unique_ptr<ProcessGroup> group = join_process_group(o.parallel);
   TransitionTrainingOutput output = o.output;
   if (output.grid_directory.empty()) output.grid_directory = output.model_path + "-grids";
   std::string sources;
@@ -144,6 +186,7 @@ int train_transition_command(const TrainTransitionOptions& o, const Invocation& 
   train_transition(
       pairs, model, training, output, &report,
       [&](const TransitionTrainingProgress& p) {
+        if (group && !group->writes_files()) return;  // rank 0 reports for all
         if (tty || p.step % 50 == 0 || p.step == p.total_steps) {
           std::fprintf(stderr, "%s%s epoch %d/%d  step %lld/%lld  %.2f steps/s  ETA %s  G %.3f  D %.3f%s", tty ? "\r\033[K" : "",
                        progress_bar(p.step, p.total_steps).c_str(), p.epoch, p.epochs, p.step, p.total_steps, p.steps_per_s,
@@ -155,7 +198,12 @@ int train_transition_command(const TrainTransitionOptions& o, const Invocation& 
                      "nothing-changes %.2f mm)  %.0f s\n", tty ? "\r\033[K" : "", e.epoch, e.generator_loss,
                      e.discriminator_loss, e.l1, e.kl, e.validation_l1_mm_window, e.validation_l1_mm_changed,
                      e.validation_l1_mm_unchanged_baseline, e.seconds);
-      });
+      },
+      group.get());
+  if (group && !group->writes_files()) {
+    std::printf("rank %d: done (rank 0 writes %s)\n", group->rank(), output.model_path.c_str());
+    return 0;
+  }
   std::printf("wrote %s (%zu train / %zu validation pairs%s)\n", output.model_path.c_str(), report.train_pairs,
               report.validation_pairs, report.resumed ? ", resumed from its checkpoint" : "");
   if (o.json) std::cout << report.to_json().dump() << std::endl;
@@ -183,7 +231,13 @@ void add_train_manipulation(CLI::App& train, Commands& commands) {
   cmd->add_option("--patience", o->training.patience, "early stopping patience")->check(field_range(m, "patience"))->capture_default_str();
   cmd->add_option("--batch", o->training.batch_size, "batch size")->check(field_range(m, "batch_size"))->capture_default_str();
   cmd->add_option("--lr", o->training.learning_rate, "Adam learning rate")->check(field_range(m, "learning_rate"))->capture_default_str();
+  cmd->add_option("--steps-per-epoch", o->training.max_steps_per_epoch, "cap per epoch (0: full pass)")
+      ->check(field_range(m, "max_steps_per_epoch"))->capture_default_str();
   cmd->add_option("--seed", o->training.seed, "seed")->capture_default_str();
+  cmd->add_option("--checkpoint", o->checkpoint,
+                  "written after every epoch and resumed from when present; removed when done (default: OUT.checkpoint)");
+  cmd->add_flag("--no-checkpoint", o->no_checkpoint, "no checkpoint");
+  add_data_parallel_options(*cmd, o->parallel, o->training.micro_batches);
   add_json_flag(*cmd, o->json);
   commands.push_back({cmd, [o, follow](const Invocation& i) {
                         if (follow->enabled) {
@@ -221,6 +275,7 @@ void add_train_transition(CLI::App& train, Commands& commands) {
   cmd->add_option("--shift-repeats", o->training.shift_repeats, "each shift this many times per epoch")
       ->check(field_range(t, "shift_repeats"))->capture_default_str();
   cmd->add_option("--seed", o->training.seed, "seed")->capture_default_str();
+  add_data_parallel_options(*cmd, o->parallel, o->training.micro_batches);
   add_json_flag(*cmd, o->json);
   commands.push_back({cmd, [o](const Invocation& i) { return train_transition_command(*o, i); }});
 }

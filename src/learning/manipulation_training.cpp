@@ -2,8 +2,11 @@
 
 #include <torch/torch.h>
 
+#include <ATen/CPUGeneratorImpl.h>
+
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <limits>
 #include <map>
 #include <random>
@@ -11,6 +14,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "data_parallel_tensors.hpp"
+#include "pickahead/core/config.hpp"
 #include "pickahead/models/manipulation_model.hpp"
 
 namespace pickahead {
@@ -29,6 +34,7 @@ const ConfigSchema<ManipulationTrainingConfig>& ManipulationTrainingConfig::sche
           .field("type_weight", &C::type_weight, 0.0, 100.0, "weight of the type head's cross-entropy")
           .field("max_steps_per_epoch", &C::max_steps_per_epoch, 0, 100000000, "cap per epoch, 0 = a full pass")
           .field("distillation_weight", &C::distillation_weight, 0.0, 1.0, "share of the loss matching a teacher")
+          .field("micro_batches", &C::micro_batches, 1, 4096, "shards per batch computed one after another by each process")
           .field("seed", &C::seed, 0, std::numeric_limits<std::uint64_t>::max(), "split, shuffle and initialisation");
   return schema;
 }
@@ -48,6 +54,7 @@ nlohmann::json TrainingReport::to_json() const {
           {"best_validation_accuracy", best_validation_accuracy},
           {"train_samples", train_samples},
           {"validation_samples", validation_samples},
+          {"resumed", resumed},
           {"epochs", e}};
 }
 
@@ -79,17 +86,150 @@ ManipulationOutput teacher_outputs(const ManipulationModelHandle& teacher, const
   return module->forward(x);
 }
 
+
+// Where a run stands after its last finished epoch; the checkpoint holds it.
+struct ManipulationProgress {
+  int epoch = 1;                    // the next epoch
+  long long step = 0;               // optimizer steps done (seeds the shards' dropout)
+  std::vector<std::int64_t> order;  // the training samples, shuffled from epoch to epoch
+  std::mt19937_64 shuffle_rng;
+  std::vector<EpochReport> epochs;
+  int best_epoch = 0;
+  double best_validation_loss = std::numeric_limits<double>::infinity();
+  double best_validation_accuracy = 0.0;
+  std::string best_state;           // the best epoch's weights (a serialized archive)
+  int epochs_without_improvement = 0;
+};
+
+constexpr const char* checkpoint_format = "pickahead.manipulation_checkpoint v1";
+
+std::string serialized(torch::nn::Module& module) {
+  std::ostringstream out;
+  torch::serialize::OutputArchive archive;
+  module.save(archive);
+  archive.save_to(out);
+  return out.str();
+}
+
+torch::Tensor bytes_tensor(const std::string& bytes) {
+  return torch::from_blob(const_cast<char*>(bytes.data()), {static_cast<std::int64_t>(bytes.size())}, torch::kUInt8).clone();
+}
+
+std::string tensor_bytes(const torch::Tensor& t) {
+  const torch::Tensor c = t.contiguous();
+  return {reinterpret_cast<const char*>(c.data_ptr<std::uint8_t>()), static_cast<std::size_t>(c.numel())};
+}
+
+// What a checkpoint must match to be resumed: the config (but the epoch cap, which a resumed run may
+// raise), the data's size and the shards (world_size x micro_batches: the same shards on 1 or on W
+// processes compute the same).
+nlohmann::json checkpoint_identity(const ManipulationTrainingConfig& config, const TrainingReport& report,
+                                   const ShardAssignment& shards) {
+  nlohmann::json training = config.to_json();
+  training.erase("max_epochs");
+  training.erase("micro_batches");
+  return {{"training", training}, {"train_samples", report.train_samples},
+          {"validation_samples", report.validation_samples}, {"shards", shards.shards}};
+}
+
+void save_checkpoint(const std::string& path, const nlohmann::json& identity, ManipulationModel& model,
+                     torch::optim::Adam& optimizer, const ManipulationProgress& progress) {
+  torch::serialize::OutputArchive archive, model_archive, optimizer_archive;
+  model->save(model_archive);
+  optimizer.save(optimizer_archive);
+  archive.write("model", model_archive);
+  archive.write("optimizer", optimizer_archive);
+  archive.write("best_model", bytes_tensor(progress.best_state));
+  archive.write("torch_generator", at::detail::getDefaultCPUGenerator().get_state());
+  std::ostringstream shuffle_state;
+  shuffle_state << progress.shuffle_rng;
+  nlohmann::json epochs = nlohmann::json::array();
+  for (const auto& r : progress.epochs) {
+    epochs.push_back({r.epoch, r.train_loss, r.validation_loss, r.validation_accuracy, r.seconds});
+  }
+  const nlohmann::json state{{"format", checkpoint_format},
+                             {"identity", identity},
+                             {"epoch", progress.epoch},
+                             {"step", progress.step},
+                             {"order", progress.order},
+                             {"shuffle_rng", shuffle_state.str()},
+                             {"epochs", epochs},
+                             {"best_epoch", progress.best_epoch},
+                             // JSON has no infinity: null until an epoch was best
+                             {"best_validation_loss", progress.best_epoch > 0 ? nlohmann::json(progress.best_validation_loss) : nlohmann::json()},
+                             {"best_validation_accuracy", progress.best_validation_accuracy},
+                             {"epochs_without_improvement", progress.epochs_without_improvement}};
+  archive.write("state", c10::IValue(state.dump()));
+  // Written aside and renamed: a run killed while writing leaves the previous checkpoint intact.
+  const std::string temporary = path + ".tmp";
+  archive.save_to(temporary);
+  std::filesystem::rename(temporary, path);
+}
+
+// Loads the checkpoint at `path` into the model, the optimizer, the default generator and `progress`;
+// false when there is none.
+bool load_checkpoint(const std::string& path, const nlohmann::json& identity, ManipulationModel& model,
+                     torch::optim::Adam& optimizer, ManipulationProgress& progress) {
+  if (!std::filesystem::is_regular_file(path)) return false;
+  torch::serialize::InputArchive archive;
+  c10::IValue state_text;
+  try {
+    archive.load_from(path);
+    if (!archive.try_read("state", state_text) || !state_text.isString()) throw std::runtime_error("no state entry");
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path + ": damaged manipulation training checkpoint (" + std::string(e.what()).substr(0, 200) +
+                             "); delete it to start over");
+  }
+  const nlohmann::json state = nlohmann::json::parse(state_text.toStringRef());
+  if (state.value("format", "") != checkpoint_format) throw std::runtime_error(path + ": not a manipulation training checkpoint");
+  if (state.at("identity") != identity) {
+    throw std::runtime_error(path + ": the checkpoint is of another training run (config, data or shards differ): " +
+                             state.at("identity").dump() + " vs " + identity.dump() + "; delete it to start over");
+  }
+  torch::serialize::InputArchive model_archive, optimizer_archive;
+  archive.read("model", model_archive);
+  model->load(model_archive);
+  archive.read("optimizer", optimizer_archive);
+  optimizer.load(optimizer_archive);
+  torch::Tensor best, generator;
+  archive.read("best_model", best);
+  archive.read("torch_generator", generator);
+  at::Generator(at::detail::getDefaultCPUGenerator()).set_state(generator);
+  progress.best_state = tensor_bytes(best);
+  progress.epoch = state.at("epoch");
+  progress.step = state.at("step");
+  progress.order = state.at("order").get<std::vector<std::int64_t>>();
+  std::istringstream shuffle_state(state.at("shuffle_rng").get<std::string>());
+  shuffle_state >> progress.shuffle_rng;
+  progress.epochs.clear();
+  for (const auto& e : state.at("epochs")) progress.epochs.push_back({e.at(0), e.at(1), e.at(2), e.at(3), e.at(4)});
+  progress.best_epoch = state.at("best_epoch");
+  if (!state.at("best_validation_loss").is_null()) progress.best_validation_loss = state.at("best_validation_loss");
+  progress.best_validation_accuracy = state.at("best_validation_accuracy");
+  progress.epochs_without_improvement = state.at("epochs_without_improvement");
+  return true;
+}
+
 }  // namespace
 
 TrainingReport train_manipulation(const ManipulationModelHandle& handle, const TrainingSet& data,
                                   const ManipulationTrainingConfig& config,
                                   const std::function<void(const EpochReport&)>& on_epoch,
-                                  const ManipulationModelHandle& teacher) {
+                                  const ManipulationModelHandle& teacher, const ManipulationTrainingRun& run) {
   if (data.size() == 0) throw std::invalid_argument("train_manipulation: the training set is empty");
   if (!teacher.empty() && teacher.config().window_side_m != handle.config().window_side_m) {
     throw std::invalid_argument("train_manipulation: the teacher sees windows of " +
                                 std::to_string(teacher.config().window_side_m) + " m, the model of " +
                                 std::to_string(handle.config().window_side_m) + " m");
+  }
+  ProcessGroup alone(DataParallelConfig{});
+  ProcessGroup& group = run.parallel != nullptr ? *run.parallel : alone;
+  const ShardAssignment shards = group.shards(config.micro_batches);
+  // BatchNorm needs two samples per shard (a smaller last batch is skipped).
+  if (config.batch_size < 2 * shards.shards) {
+    throw ConfigError("training.batch_size = " + std::to_string(config.batch_size) + " gives shards of fewer than 2 samples with " +
+                      std::to_string(group.world_size()) + " ranks x training.micro_batches = " +
+                      std::to_string(config.micro_batches));
   }
   torch::manual_seed(config.seed);
   ManipulationModel& model = torch_module(handle);
@@ -106,7 +246,6 @@ TrainingReport train_manipulation(const ManipulationModelHandle& handle, const T
   torch::optim::Adam optimizer(model->parameters(), torch::optim::AdamOptions(config.learning_rate));
   ManipulationLossConfig loss_config;
   loss_config.type_weight = config.type_weight;
-  std::mt19937_64 rng(config.seed + 1);
 
   // The labels' loss, mixed with the teacher's when there is one (training and validation alike, so that
   // early stopping follows what is optimised).
@@ -120,81 +259,140 @@ TrainingReport train_manipulation(const ManipulationModelHandle& handle, const T
     return (1.0 - config.distillation_weight) * loss + config.distillation_weight * matched;
   };
 
+  // Loss and accuracy over `indices`, each process evaluating its shards of them.
   auto evaluate = [&](const std::vector<std::int64_t>& indices, double& loss, double& accuracy) {
     torch::NoGradGuard no_grad;
     model->eval();
-    double total = 0.0, correct = 0.0;
-    for (std::size_t b = 0; b < indices.size(); b += 256) {
-      const std::size_t e = std::min(indices.size(), b + 256);
-      const Batch batch = gather(data, windows, indices, b, e);
-      const ManipulationOutput out = model->forward(batch.x);
-      total += batch_loss(out, batch).item<double>() * static_cast<double>(e - b);
-      const auto predicted = out.rewards().flatten(1).gather(1, batch.primitive.unsqueeze(1)).squeeze(1);
-      correct += (predicted.gt(0.5) == batch.reward.gt(0.5)).sum().item<double>();
+    std::vector<double> sums{0.0, 0.0};  // loss x samples, correct samples
+    for (int s = shards.first; s < shards.first + shards.count; ++s) {
+      const ShardRange range = shard_range(indices.size(), shards.shards, s);
+      for (std::size_t b = range.begin; b < range.end; b += 256) {
+        const std::size_t e = std::min(range.end, b + 256);
+        const Batch batch = gather(data, windows, indices, b, e);
+        const ManipulationOutput out = model->forward(batch.x);
+        sums[0] += batch_loss(out, batch).item<double>() * static_cast<double>(e - b);
+        const auto predicted = out.rewards().flatten(1).gather(1, batch.primitive.unsqueeze(1)).squeeze(1);
+        sums[1] += (predicted.gt(0.5) == batch.reward.gt(0.5)).sum().item<double>();
+      }
     }
-    loss = total / static_cast<double>(indices.size());
-    accuracy = correct / static_cast<double>(indices.size());
+    group.allreduce_sum(sums);
+    loss = sums[0] / static_cast<double>(indices.size());
+    accuracy = sums[1] / static_cast<double>(indices.size());
   };
 
-  std::stringstream best_state;
-  auto remember_best = [&] {
-    best_state.str("");
-    best_state.clear();
-    torch::serialize::OutputArchive archive;
-    model->save(archive);
-    archive.save_to(best_state);
-  };
-  report.best_validation_loss = std::numeric_limits<double>::infinity();
-  int epochs_without_improvement = 0;
-  std::vector<std::int64_t> order = split.train;
-  for (int epoch = 1; epoch <= config.max_epochs; ++epoch) {
+  ManipulationProgress progress;
+  progress.order = split.train;
+  progress.shuffle_rng.seed(config.seed + 1);
+  const nlohmann::json identity = checkpoint_identity(config, report, shards);
+  if (!run.checkpoint_path.empty()) {
+    report.resumed = load_checkpoint(run.checkpoint_path, identity, model, optimizer, progress);
+  }
+  if (group.world_size() > 1) {
+    // Rank 0's weights (fresh or resumed) everywhere; and a rank that read another checkpoint than rank
+    // 0 (a folder that is not shared) would silently train something else.
+    data_parallel::broadcast_module(group, *model);
+    std::vector<double> position{static_cast<double>(progress.epoch)};
+    group.broadcast_from_rank0(position);
+    if (position[0] != progress.epoch) {
+      throw std::runtime_error("rank " + std::to_string(group.rank()) + " resumes at epoch " +
+                               std::to_string(progress.epoch) + " but rank 0 at epoch " +
+                               std::to_string(static_cast<int>(position[0])) + ": every rank must read rank 0's checkpoint " +
+                               run.checkpoint_path + " (a shared folder)");
+    }
+  }
+
+  const std::vector<torch::Tensor> parameters = model->parameters();
+  while (progress.epoch <= config.max_epochs && progress.epochs_without_improvement < config.patience) {
+    const int epoch = progress.epoch;
     const auto start = std::chrono::steady_clock::now();
     model->train();
-    std::shuffle(order.begin(), order.end(), rng);
-    double loss_sum = 0.0;
+    std::vector<std::int64_t>& order = progress.order;
+    std::shuffle(order.begin(), order.end(), progress.shuffle_rng);
+    std::vector<double> loss_sum{0.0};  // of the global batches' mean losses (this process's shares)
     int steps = 0;
     for (std::size_t b = 0; b < order.size(); b += static_cast<std::size_t>(config.batch_size)) {
       if (config.max_steps_per_epoch > 0 && steps >= config.max_steps_per_epoch) break;
       const std::size_t e = std::min(order.size(), b + static_cast<std::size_t>(config.batch_size));
-      if (e - b < 2) continue;  // BatchNorm needs two samples
-      Batch batch = gather(data, windows, order, b, e);
+      if (e - b < 2 * static_cast<std::size_t>(shards.shards)) continue;  // BatchNorm needs two samples a shard
+      const auto global_size = static_cast<std::int64_t>(e - b);
+      // This process's shards are contiguous: gather only them.
+      const ShardRange mine{shard_range(e - b, shards.shards, shards.first).begin,
+                            shard_range(e - b, shards.shards, shards.first + shards.count - 1).end};
+      Batch batch = gather(data, windows, order, b + mine.begin, b + mine.end);
       if (config.augment_half_turn) {
-        // Turn a random half of the grasp windows by 180 degrees (flip both axes).
-        const auto turn = torch::rand({batch.x.size(0)}).lt(0.5).logical_and(batch.primitive.lt(grasp_primitive_count));
+        // Turn a random half of the grasp windows by 180 degrees (flip both axes). Drawn for the whole
+        // global batch on every rank, so that a sample's draw does not depend on the shards.
+        const auto draw = torch::rand({global_size}).narrow(0, static_cast<std::int64_t>(mine.begin),
+                                                             static_cast<std::int64_t>(mine.size()));
+        const auto turn = draw.lt(0.5).logical_and(batch.primitive.lt(grasp_primitive_count));
         const auto turned = batch.x.flip({2, 3});
         batch.x = torch::where(turn.view({-1, 1, 1, 1}), turned, batch.x);
       }
       optimizer.zero_grad();
-      const torch::Tensor loss = batch_loss(model->forward(batch.x), batch);
-      loss.backward();
+      if (shards.shards == 1) {
+        const torch::Tensor loss = batch_loss(model->forward(batch.x), batch);
+        loss.backward();
+        loss_sum[0] += loss.item<double>();
+      } else {
+        data_parallel::ShardedBuffers buffers(*model, shards, &group);
+        const data_parallel::ShardRandomness randomness(config.seed * 1000003 + static_cast<std::uint64_t>(progress.step));
+        for (int s = shards.first; s < shards.first + shards.count; ++s) {
+          const ShardRange range = shard_range(e - b, shards.shards, s);
+          const auto begin = static_cast<std::int64_t>(range.begin - mine.begin);
+          const auto size = static_cast<std::int64_t>(range.size());
+          const Batch shard{batch.x.narrow(0, begin, size), batch.primitive.narrow(0, begin, size),
+                            batch.reward.narrow(0, begin, size), batch.type.narrow(0, begin, size)};
+          buffers.before_shard();
+          randomness.seed_shard(s);
+          // Scaled by the shard's share: the sum over the shards is the global batch's mean loss.
+          const torch::Tensor loss = batch_loss(model->forward(shard.x), shard) * (static_cast<double>(size) / global_size);
+          loss.backward();
+          loss_sum[0] += loss.item<double>();
+          buffers.after_shard();
+        }
+        buffers.finish();
+        data_parallel::allreduce_gradients(group, parameters);
+      }
       optimizer.step();
-      loss_sum += loss.item<double>();
       ++steps;
+      ++progress.step;
     }
+    group.allreduce_sum(loss_sum);
     EpochReport r;
     r.epoch = epoch;
-    r.train_loss = steps > 0 ? loss_sum / steps : 0.0;
+    r.train_loss = steps > 0 ? loss_sum[0] / steps : 0.0;
     if (!split.validation.empty()) {
       evaluate(split.validation, r.validation_loss, r.validation_accuracy);
     } else {
       r.validation_loss = r.train_loss;  // no held-out data: the training loss decides
     }
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    report.epochs.push_back(r);
+    progress.epochs.push_back(r);
     if (on_epoch) on_epoch(r);
-    if (r.validation_loss < report.best_validation_loss) {
-      report.best_validation_loss = r.validation_loss;
-      report.best_validation_accuracy = r.validation_accuracy;
-      report.best_epoch = epoch;
-      remember_best();
-      epochs_without_improvement = 0;
-    } else if (++epochs_without_improvement >= config.patience) {
-      break;
+    if (r.validation_loss < progress.best_validation_loss) {
+      progress.best_validation_loss = r.validation_loss;
+      progress.best_validation_accuracy = r.validation_accuracy;
+      progress.best_epoch = epoch;
+      progress.best_state = serialized(*model);
+      progress.epochs_without_improvement = 0;
+    } else {
+      ++progress.epochs_without_improvement;
+    }
+    ++progress.epoch;
+    if (!run.checkpoint_path.empty() && group.writes_files()) {
+      save_checkpoint(run.checkpoint_path, identity, model, optimizer, progress);
     }
   }
-  torch::serialize::InputArchive archive;
-  archive.load_from(best_state);
-  model->load(archive);
+  report.epochs = progress.epochs;
+  report.best_epoch = progress.best_epoch;
+  report.best_validation_loss = progress.best_validation_loss;
+  report.best_validation_accuracy = progress.best_validation_accuracy;
+  if (!progress.best_state.empty()) {
+    std::istringstream best(progress.best_state);
+    torch::serialize::InputArchive archive;
+    archive.load_from(best);
+    model->load(archive);
+  }
   model->eval();
   return report;
 }

@@ -3,4 +3,5 @@ target_link_libraries(test_cli PRIVATE pickahead::image nlohmann_json::nlohmann_
 target_compile_definitions(test_cli PRIVATE PICKAHEAD_EXECUTABLE="$<TARGET_FILE:pickahead>")
 add_dependencies(test_cli pickahead)
 # The shipped models (the learned policies in the simulation).
-target_compile_definitions(test_cli PRIVATE PICKAHEAD_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+target_compile_definitions(test_cli PRIVATE PICKAHEAD_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+                                            PICKAHEAD_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")

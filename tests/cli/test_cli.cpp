@@ -61,6 +61,32 @@ TEST(Cli, HelpOnEverySubcommand) {
   }
 }
 
+// Data-parallel training on this machine: 2 ranks of `train manipulation` on a tiny collection; a rank
+// that fails makes launch fail, naming the rank and how to resume.
+TEST(Cli, LaunchTrainsWithTwoRanksAndStopsWhenOneFails) {
+  const auto dir = temp_dir() / "launch";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string db = (dir / "tiny.db").string(), model = (dir / "m.pt").string();
+  const std::string tiny = std::string(PICKAHEAD_CONFIGS_DIR) + "/tiny-manipulation.json";
+  ASSERT_EQ(run("collect --db " + db + " --actions 12 --retrain-every 10000000 --rotations 2 --epochs 1 "
+                "--steps-per-epoch 1 --seed 1 --model-config " + tiny).exit_code, 0);
+  const std::string train = " -- train manipulation --db " + db + " --model-config " + tiny + " --epochs 2 --batch 4 --out ";
+  const Result ok = run("launch -n 2" + train + model);
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  EXPECT_TRUE(std::filesystem::exists(model)) << ok.output;
+  EXPECT_FALSE(std::filesystem::exists(model + ".checkpoint")) << "a finished run leaves no checkpoint";
+  EXPECT_NE(ok.output.find("[rank 1] rank 1: done"), std::string::npos) << ok.output;
+  EXPECT_NE(ok.output.find("launch: all 2 ranks finished"), std::string::npos) << ok.output;
+
+  // A batch too small for 2 ranks' shards (BatchNorm needs 2 samples a shard): every rank fails.
+  const Result failed = run("launch -n 2 -- train manipulation --db " + db + " --batch 2 --out " + (dir / "x.pt").string());
+  EXPECT_EQ(failed.exit_code, 1) << failed.output;
+  EXPECT_NE(failed.output.find("launch: rank "), std::string::npos) << failed.output;
+  EXPECT_NE(failed.output.find("re-running the same command resumes"), std::string::npos) << failed.output;
+  EXPECT_EQ(run("launch -n 2 -- collect --db " + db).exit_code, 2);  // only train commands
+}
+
 TEST(Cli, BadArgumentsExitTwoNamingTheArgument) {
   const std::pair<const char*, const char*> cases[] = {
       {"run --objects bananas", "--objects"},

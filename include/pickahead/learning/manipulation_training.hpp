@@ -1,7 +1,9 @@
 #pragma once
 // Supervised training of the manipulation model M on a TrainingSet (paper IV-A): Adam, batches of 32,
 // loss on the executed primitive's channel plus the type head, validation split by episode, early
-// stopping on the validation loss, the best epoch's weights kept. LibTorch-free header.
+// stopping on the validation loss, the best epoch's weights kept. Data parallel over several processes
+// (data_parallel.hpp, docs/distributed-training.md), with an optional per-epoch checkpoint to resume
+// from. LibTorch-free header.
 
 #include <cstdint>
 #include <functional>
@@ -11,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pickahead/core/config_schema.hpp"
+#include "pickahead/learning/data_parallel.hpp"
 #include "pickahead/learning/training_set.hpp"
 #include "pickahead/models/manipulation_model_handle.hpp"
 
@@ -30,6 +33,10 @@ struct ManipulationTrainingConfig {
   // With a teacher (train_manipulation's `teacher`): the share of the loss that matches the teacher's
   // rewards on all six channels and its type probabilities; the rest is the loss on the labels.
   double distillation_weight = 0.8;
+  // Each global batch is computed in world_size x micro_batches shards, this process's one after another
+  // (gradients accumulated, BatchNorm statistics per shard and their running buffers averaged), so one
+  // process with micro_batches = W computes exactly what W ranks compute. 1 = the whole batch at once.
+  int micro_batches = 1;
   std::uint64_t seed = 0;
 
   // Every field with its JSON name and range (the CLI's options check the same ranges).
@@ -53,7 +60,17 @@ struct TrainingReport {
   double best_validation_accuracy = 0.0;
   std::size_t train_samples = 0;
   std::size_t validation_samples = 0;
+  bool resumed = false;  // from run.checkpoint_path
   nlohmann::json to_json() const;
+};
+
+// How a run is carried out, beside what it learns (the config).
+struct ManipulationTrainingRun {
+  // Written after every epoch (atomically; by rank 0 only) and resumed from when it exists: model,
+  // optimizer, random states, epoch reports and the best epoch's weights, so a killed and restarted run
+  // ends with the weights of an uninterrupted one. Empty = no checkpoint.
+  std::string checkpoint_path;
+  ProcessGroup* parallel = nullptr;  // data parallel with these ranks; null = this process alone
 };
 
 // Trains `model` in place (warm start from its current weights); at the end it holds the weights of the
@@ -64,9 +81,15 @@ struct TrainingReport {
 // also gets the teacher's eval-mode outputs as soft targets for all six reward channels and the type
 // head, a much richer signal than the one executed primitive's label (Hinton et al. 2015). A narrower,
 // faster M can so learn what a wider one learned from the same data.
+//
+// Data parallel (run.parallel): every rank passes the same data, config and teacher; rank 0's initial
+// weights are broadcast; each rank computes its shards of every batch and the gradients are summed; the
+// validation set is sharded too, so every rank takes the same early-stopping decision and ends with the
+// same weights. on_epoch is called on every rank.
 TrainingReport train_manipulation(const ManipulationModelHandle& model, const TrainingSet& data,
                                   const ManipulationTrainingConfig& config,
                                   const std::function<void(const EpochReport&)>& on_epoch = {},
-                                  const ManipulationModelHandle& teacher = {});
+                                  const ManipulationModelHandle& teacher = {},
+                                  const ManipulationTrainingRun& run = {});
 
 }  // namespace pickahead

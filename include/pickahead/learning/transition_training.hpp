@@ -14,7 +14,12 @@
 // Interruptions: a checkpoint (all networks, optimizers, the position in the epoch and the reports so
 // far) is written every checkpoint_every_steps steps and at the end of every epoch, atomically; a new run
 // with the same output path resumes from it and, being seeded per step, continues exactly as the killed
-// run would have. LibTorch-free header.
+// run would have.
+//
+// Data parallel (`parallel`, data_parallel.hpp): every rank passes the same pairs, configs and output;
+// rank 0's initial weights are broadcast, each rank computes its shards of every batch and the gradients
+// are summed; only rank 0 writes files (checkpoints, grids, the model), and on a restart every rank
+// reads rank 0's checkpoint (a shared folder across machines). LibTorch-free header.
 
 #include <cstdint>
 #include <functional>
@@ -24,6 +29,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pickahead/core/config_schema.hpp"
+#include "pickahead/learning/data_parallel.hpp"
 #include "pickahead/learning/transition_pairs.hpp"
 #include "pickahead/models/transition_model_handle.hpp"
 
@@ -53,6 +59,10 @@ struct TransitionTrainingConfig {
   // grasps that succeed, random ones mostly grasps that fail and change nothing; shifts are rare in both.
   int successful_grasp_repeats = 1;           // grasps with reward >= 0.5
   int shift_repeats = 1;
+  // Each global batch is computed in world_size x micro_batches shards, this process's one after another
+  // (gradients accumulated; random draws made for the whole batch, dropout seeded per shard), so one
+  // process with micro_batches = W computes exactly what W ranks compute. 1 = the whole batch at once.
+  int micro_batches = 1;
   std::uint64_t seed = 0;
 
   // Every field with its JSON name and range (the CLI's options check the same ranges).
@@ -112,6 +122,7 @@ TransitionModelHandle train_transition(const TransitionPairs& pairs, const Trans
                                        const TransitionTrainingConfig& config, const TransitionTrainingOutput& output,
                                        TransitionTrainingReport* report = nullptr,
                                        const std::function<void(const TransitionTrainingProgress&)>& on_progress = {},
-                                       const std::function<void(const TransitionEpochReport&)>& on_epoch = {});
+                                       const std::function<void(const TransitionEpochReport&)>& on_epoch = {},
+                                       ProcessGroup* parallel = nullptr);
 
 }  // namespace pickahead

@@ -17,6 +17,7 @@
 #include "data_parallel_tensors.hpp"
 #include "pickahead/core/config.hpp"
 #include "pickahead/models/manipulation_model.hpp"
+#include "training_checkpoint.hpp"
 
 namespace pickahead {
 
@@ -101,7 +102,8 @@ struct ManipulationProgress {
   int epochs_without_improvement = 0;
 };
 
-constexpr const char* checkpoint_format = "pickahead.manipulation_checkpoint v1";
+constexpr CheckpointKind checkpoint_kind{"pickahead.manipulation_checkpoint v1", "manipulation training",
+                                         "config, data or shards", "delete it to start over"};
 
 std::string serialized(torch::nn::Module& module) {
   std::ostringstream out;
@@ -147,9 +149,7 @@ void save_checkpoint(const std::string& path, const nlohmann::json& identity, Ma
   for (const auto& r : progress.epochs) {
     epochs.push_back({r.epoch, r.train_loss, r.validation_loss, r.validation_accuracy, r.seconds});
   }
-  const nlohmann::json state{{"format", checkpoint_format},
-                             {"identity", identity},
-                             {"epoch", progress.epoch},
+  const nlohmann::json state{{"epoch", progress.epoch},
                              {"step", progress.step},
                              {"order", progress.order},
                              {"shuffle_rng", shuffle_state.str()},
@@ -159,33 +159,16 @@ void save_checkpoint(const std::string& path, const nlohmann::json& identity, Ma
                              {"best_validation_loss", progress.best_epoch > 0 ? nlohmann::json(progress.best_validation_loss) : nlohmann::json()},
                              {"best_validation_accuracy", progress.best_validation_accuracy},
                              {"epochs_without_improvement", progress.epochs_without_improvement}};
-  archive.write("state", c10::IValue(state.dump()));
-  // Written aside and renamed: a run killed while writing leaves the previous checkpoint intact.
-  const std::string temporary = path + ".tmp";
-  archive.save_to(temporary);
-  std::filesystem::rename(temporary, path);
+  write_training_checkpoint(archive, checkpoint_kind, identity, state, path);
 }
 
 // Loads the checkpoint at `path` into the model, the optimizer, the default generator and `progress`;
 // false when there is none.
 bool load_checkpoint(const std::string& path, const nlohmann::json& identity, ManipulationModel& model,
                      torch::optim::Adam& optimizer, ManipulationProgress& progress) {
-  if (!std::filesystem::is_regular_file(path)) return false;
   torch::serialize::InputArchive archive;
-  c10::IValue state_text;
-  try {
-    archive.load_from(path);
-    if (!archive.try_read("state", state_text) || !state_text.isString()) throw std::runtime_error("no state entry");
-  } catch (const std::exception& e) {
-    throw std::runtime_error(path + ": damaged manipulation training checkpoint (" + std::string(e.what()).substr(0, 200) +
-                             "); delete it to start over");
-  }
-  const nlohmann::json state = nlohmann::json::parse(state_text.toStringRef());
-  if (state.value("format", "") != checkpoint_format) throw std::runtime_error(path + ": not a manipulation training checkpoint");
-  if (state.at("identity") != identity) {
-    throw std::runtime_error(path + ": the checkpoint is of another training run (config, data or shards differ): " +
-                             state.at("identity").dump() + " vs " + identity.dump() + "; delete it to start over");
-  }
+  nlohmann::json state;
+  if (!read_training_checkpoint(path, checkpoint_kind, identity, archive, state)) return false;
   torch::serialize::InputArchive model_archive, optimizer_archive;
   archive.read("model", model_archive);
   model->load(model_archive);

@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "data_parallel_tensors.hpp"
+#include "training_checkpoint.hpp"
 #include "pickahead/agent/transition_predictor.hpp"
 #include "pickahead/core/config.hpp"
 #include "pickahead/image/png_io.hpp"
@@ -25,7 +26,8 @@ namespace pickahead {
 namespace {
 
 constexpr std::size_t window_values = transition_window_px * transition_window_px;
-constexpr const char* checkpoint_format = "pickahead.transition_checkpoint v1";
+constexpr CheckpointKind checkpoint_kind{"pickahead.transition_checkpoint v1", "transition training",
+                                         "configs or pair count", "delete it or use another --out to start over"};
 constexpr float success_reward = 0.5f;  // a grasp at or above this reward held its object
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
@@ -365,40 +367,19 @@ void save_checkpoint(Trainer& trainer, const Position& position, const nlohmann:
   }
   nlohmann::json reports = nlohmann::json::array();
   for (const auto& e : position.epochs) reports.push_back(e.to_json());
-  const nlohmann::json state{{"format", checkpoint_format},
-                             {"identity", identity},
-                             {"epoch", position.epoch},
+  const nlohmann::json state{{"epoch", position.epoch},
                              {"step_in_epoch", position.step_in_epoch},
                              {"step", position.step},
                              {"sums", {position.generator_sum, position.discriminator_sum, position.l1_sum, position.kl_sum}},
                              {"epochs", reports}};
-  archive.write("state", c10::IValue(state.dump()));
-  const std::string temporary = path + ".tmp";
-  archive.save_to(temporary);
-  std::filesystem::rename(temporary, path);
+  write_training_checkpoint(archive, checkpoint_kind, identity, state, path);
 }
 
 // Loads a checkpoint into the trainer; false when there is none.
 bool load_checkpoint(Trainer& trainer, Position& position, const nlohmann::json& identity, const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) return false;
   torch::serialize::InputArchive archive;
-  c10::IValue state_text;
-  try {
-    archive.load_from(path);
-    if (!archive.try_read("state", state_text) || !state_text.isString()) throw std::runtime_error("no state entry");
-  } catch (const std::exception& e) {
-    throw std::runtime_error(path + ": damaged transition training checkpoint (" + std::string(e.what()).substr(0, 200) +
-                             "); delete it to start over");
-  }
-  const nlohmann::json state = parse_json(state_text.toStringRef(), path);
-  if (state.value("format", "") != checkpoint_format) {
-    throw std::runtime_error(path + ": not a transition training checkpoint");
-  }
-  if (state.at("identity") != identity) {
-    throw std::runtime_error(path + ": the checkpoint is of another training run (configs or pair count differ): " +
-                             state.at("identity").dump() + " vs " + identity.dump() +
-                             "; delete it or use another --out to start over");
-  }
+  nlohmann::json state;
+  if (!read_training_checkpoint(path, checkpoint_kind, identity, archive, state)) return false;
   torch::serialize::InputArchive model, generator_optimizer, discriminator_optimizer;
   archive.read("model", model);
   trainer.model->load(model);

@@ -100,7 +100,7 @@ void add_collect_command(CLI::App& app, Commands& commands) {
       ->check(CLI::Range(1, 500));
   cmd->add_option("--also-train-on", c.also_train_on,
                   "datasets whose windows every retraining uses beside the collection's own (e.g. earlier collections)")
-      ->check(CLI::ExistingFile);
+      ->check(existing_dataset());
   cmd->add_option("--primitive-epsilon", c.primitive_epsilon,
                   "share of non-random actions that are the best action of a uniformly drawn primitive (4 openings, 2 shifts)")
       ->check(CLI::Range(0.0, 1.0))

@@ -254,8 +254,9 @@ void add_train_transition(CLI::App& train, Commands& commands) {
   o->app = cmd;
   cmd->add_option("--model", o->architecture, "architecture")
       ->check(CLI::IsMember({"bicycle", "pix2pix", "vae"}))->capture_default_str();
-  cmd->add_option("--db", o->dbs, "SQLite datasets (several: their pairs together, episodes kept apart)")
-      ->required()->check(CLI::ExistingFile);
+  cmd->add_option("--db", o->dbs, "datasets, SQLite files or postgresql://... (several: their pairs together, "
+                                 "episodes kept apart)")
+      ->required()->check(existing_dataset());
   cmd->add_option("--out", o->output.model_path, "model file to write (resumes OUT.checkpoint if present)")->required();
   cmd->add_option("--init", o->output.init_model_path,
                   "fine-tune: start from this model's networks (discriminators and encoder included); its config is used")

@@ -111,7 +111,7 @@ class PostgresConnection final : public sql::Connection {
   ~PostgresConnection() override { PQfinish(connection_); }
 
   using sql::Connection::query;
-  sql::Engine engine() const override { return sql::Engine::postgresql; }
+  DatasetEngine engine() const override { return DatasetEngine::postgresql; }
   const std::string& location() const override { return display_; }
 
   void exec(std::string_view sql, const std::string& what) override {

@@ -15,6 +15,8 @@
 #include <variant>
 #include <vector>
 
+#include "pickahead/data/dataset.hpp"
+
 namespace pickahead::sql {
 
 struct Blob {
@@ -52,14 +54,11 @@ class Rows {
   std::vector<std::vector<Value>> rows_;
 };
 
-// What differs between the engines beyond the driver.
-enum class Engine { sqlite, postgresql };
-
 class Connection {
  public:
   virtual ~Connection() = default;
 
-  virtual Engine engine() const = 0;
+  virtual DatasetEngine engine() const = 0;
   // How errors and Dataset::path() name the database: the file path, or the URI without a password.
   virtual const std::string& location() const = 0;
 

@@ -49,7 +49,7 @@ class SqliteConnection final : public sql::Connection {
   }
 
   using sql::Connection::query;
-  sql::Engine engine() const override { return sql::Engine::sqlite; }
+  DatasetEngine engine() const override { return DatasetEngine::sqlite; }
   const std::string& location() const override { return path_; }
 
   void exec(std::string_view sql, const std::string& what) override {

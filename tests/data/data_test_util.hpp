@@ -61,9 +61,10 @@ class AnyEngine : public DataTest, public ::testing::WithParamInterface<DatasetE
 };
 
 inline auto engine_values() { return ::testing::Values(DatasetEngine::sqlite, DatasetEngine::postgresql); }
-inline std::string engine_name(const ::testing::TestParamInfo<DatasetEngine>& info) {
-  return info.param == DatasetEngine::sqlite ? "sqlite" : "postgresql";
+inline const char* engine_label(DatasetEngine engine) {
+  return engine == DatasetEngine::sqlite ? "sqlite" : "postgresql";
 }
+inline std::string engine_name(const ::testing::TestParamInfo<DatasetEngine>& info) { return engine_label(info.param); }
 
 // The camera geometry of the sim's default bin camera: 196 x 305 px at 1000 px/m (about 0.2 x 0.3 m).
 inline constexpr int bin_image_width = 196;
@@ -164,7 +165,5 @@ std::string runtime_error_message(F&& f) {
 
 namespace pickahead {
 // How GoogleTest prints the engine parameter (found by argument-dependent lookup).
-inline void PrintTo(DatasetEngine engine, std::ostream* out) {
-  *out << (engine == DatasetEngine::sqlite ? "sqlite" : "postgresql");
-}
+inline void PrintTo(DatasetEngine engine, std::ostream* out) { *out << test::engine_label(engine); }
 }  // namespace pickahead

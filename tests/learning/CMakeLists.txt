@@ -17,6 +17,8 @@ set_tests_properties(learning_data_parallel PROPERTIES TIMEOUT 120)
 # One rank of the data-parallel tests (a process per rank: the random streams are per process).
 add_executable(data_parallel_worker data_parallel_worker.cpp)
 target_link_libraries(data_parallel_worker PRIVATE pickahead::learning pickahead_warnings)
+# Its allreduce benchmark times the packed-tensor collective, an internal header of src/learning.
+target_include_directories(data_parallel_worker PRIVATE ${PROJECT_SOURCE_DIR}/src/learning)
 
 # Collectors and a trainer on one dataset, the PostgreSQL one on CTest's throwaway server.
 add_executable(test_follow_training test_follow_training.cpp)

@@ -14,7 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "../../src/learning/data_parallel_tensors.hpp"
+#include "data_parallel_tensors.hpp"
+#include "learning_test_util.hpp"
 #include "pickahead/learning/data_parallel.hpp"
 #include "pickahead/learning/manipulation_training.hpp"
 #include "pickahead/learning/transition_training.hpp"
@@ -25,24 +26,8 @@
 namespace pickahead {
 namespace {
 
-// Windows with a bright square are successful grasps, others not (as test_learning.cpp's set).
-TrainingSet manipulation_set(int n) {
-  TrainingSet set;
-  std::mt19937_64 rng(1);
-  std::uniform_real_distribution<float> noise(0.0f, 0.05f);
-  for (int i = 0; i < n; ++i) {
-    const bool object = i % 2 == 0;
-    std::vector<float> window(32 * 32);
-    for (int v = 0; v < 32; ++v) {
-      for (int u = 0; u < 32; ++u) {
-        const bool inside = object && std::abs(u - 16) < 5 && std::abs(v - 16) < 5;
-        window[static_cast<std::size_t>(v * 32 + u)] = (inside ? 0.6f : 0.2f) + noise(rng);
-      }
-    }
-    set.append(window, i % 3 == 0 ? Primitive::shift_x : Primitive::grasp_050, object ? 1.0 : 0.0, object ? 1 : 0, i % 6);
-  }
-  return set;
-}
+// test_learning.cpp's set, with a shift every third sample (the shift heads train too).
+TrainingSet manipulation_set(int n) { return synthetic_set(n, 1, 3, 6); }
 
 // Random before windows; successful grasps clear the centre.
 TransitionPairs transition_pairs(int n) {

@@ -57,7 +57,7 @@ std::string last_line(const std::filesystem::path& file) {
   return last;
 }
 
-TEST(FollowTraining, RetrainsAtEachBoundaryPublishesAndResumesFromTheNewestModel) {
+TEST(FollowTraining, RetrainsOnWhatHasArrivedPublishesAndResumesFromTheNewestModel) {
   const auto dir = fresh_test_dir("follow_sqlite");
   CollectConfig collection;
   collection.db_path = (dir / "data.db").string();

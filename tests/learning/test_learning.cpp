@@ -25,25 +25,6 @@ namespace {
 
 std::filesystem::path fresh_dir(const std::string& name) { return fresh_test_dir(name); }
 
-// Windows with a bright 10 px square in the centre are successful grasps, empty windows are not.
-TrainingSet synthetic_set(int n, std::uint64_t seed) {
-  TrainingSet set;
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<float> noise(0.0f, 0.05f);
-  for (int i = 0; i < n; ++i) {
-    const bool object = i % 2 == 0;
-    std::vector<float> window(32 * 32);
-    for (int v = 0; v < 32; ++v) {
-      for (int u = 0; u < 32; ++u) {
-        const bool inside = object && std::abs(u - 16) < 5 && std::abs(v - 16) < 5;
-        window[static_cast<std::size_t>(v * 32 + u)] = (inside ? 0.6f : 0.2f) + noise(rng);
-      }
-    }
-    set.append(window, Primitive::grasp_050, object ? 1.0 : 0.0, object ? 1 : 0, i % 8);
-  }
-  return set;
-}
-
 TEST(TrainManipulation, ValidationLossFallsAndTheBestEpochIsKept) {
   const TrainingSet data = synthetic_set(128, 1);
   ManipulationModelConfig tiny = ManipulationModelConfig::tiny();

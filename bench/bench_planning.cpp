@@ -1,4 +1,4 @@
-// Cost of one plan (agent/planner.hpp) with M's candidates (LearnedProposer) and T (TransitionPlanningModel),
+// Cost of one plan (planning/planner.hpp) with M's candidates (LearnedProposer) and T (TransitionPlanningModel),
 // from the ideal image of a bin of 40 `blocks` (seed 1000) or 25 `mixed` objects, with the shipped models.
 // Args: depth, branching, scene (0: blocks, 1: mixed). Depth 5 with branching 3 is 364 nodes (121 inner).
 // Counters: nodes, inner nodes (M's maps and candidates) and nodes per second.
@@ -8,7 +8,7 @@
 
 #include <filesystem>
 
-#include "pickahead/agent/planning_models.hpp"
+#include "pickahead/planning/planning_models.hpp"
 #include "bench_scenes.hpp"
 
 namespace pickahead {

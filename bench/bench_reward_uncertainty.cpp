@@ -1,4 +1,4 @@
-// Cost of the reward uncertainty sigma_a (agent/reward_uncertainty.hpp) on a simulated bin image with
+// Cost of the reward uncertainty sigma_a (rewards/reward_uncertainty.hpp) on a simulated bin image with
 // the shipped model models/manipulation.pt, 16 rotations over the whole image, and a variance patch of one
 // transition-model window (64 x 64 px at 500 px/m = 0.128 m, sigma 5 mm, turned by 0.3 rad) at the image
 // centre. Arg 0: the exact LCB choice (eq. 8); 1: the estimator (S = 8) for all cells; 2: the shortcut.
@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "pickahead/agent/reward_uncertainty.hpp"
+#include "pickahead/rewards/reward_uncertainty.hpp"
 #include "bench_scenes.hpp"
 
 namespace pickahead {
@@ -107,7 +107,7 @@ void BM_RewardUncertainty(benchmark::State& state) {
 }
 BENCHMARK(BM_RewardUncertainty)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
-// The reward maps themselves (agent/reward_maps.hpp) over the same image, 16 rotations. Arg 0: side of
+// The reward maps themselves (rewards/reward_maps.hpp) over the same image, 16 rotations. Arg 0: side of
 // the covered region in mm (0 = every cell inside the image: the lower bound of any sigma_a for all
 // cells, which needs at least this one pass of M; 244 = the original's region); arg 1: 0 = the shipped M,
 // 1 = a freshly initialised M of the tiny widths of the tests; arg 2: 1 = only the cells whose centre is
@@ -141,7 +141,7 @@ BENCHMARK(BM_RewardMaps)
     ->Args({0, 0, 1})
     ->Unit(benchmark::kMillisecond);
 
-// RewardMapCache (agent/reward_maps.hpp) after a change of the image, on the cells in the bin: the maps
+// RewardMapCache (rewards/reward_maps.hpp) after a change of the image, on the cells in the bin: the maps
 // of the image are cached, then the changed image is computed (timed), alternately. Arg: side of the
 // changed square in mm at the image centre, turned by 0.3 rad (128 = a whole window of T; 40 = about one
 // object removed).

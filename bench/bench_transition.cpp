@@ -1,4 +1,4 @@
-// Cost of one prediction of the transition model (agent/transition_predictor.hpp): N latent samples of a
+// Cost of one prediction of the transition model (prediction/transition_predictor.hpp): N latent samples of a
 // 64 x 64 window in one batched pass, sigma_s^2 (eq. 5), and patching the window and the variance into
 // the bin image (eq. 2, 7). With models/transition-bicycle.pt when it exists (else the default
 // architecture, freshly initialised: the same cost). Arg: N.
@@ -23,8 +23,8 @@
 #include <filesystem>
 
 #include "pickahead/agent/learned_policy.hpp"
-#include "pickahead/agent/reward_uncertainty.hpp"
-#include "pickahead/agent/transition_predictor.hpp"
+#include "pickahead/rewards/reward_uncertainty.hpp"
+#include "pickahead/prediction/transition_predictor.hpp"
 #include "bench_scenes.hpp"
 
 namespace pickahead {

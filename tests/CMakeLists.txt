@@ -6,6 +6,15 @@ function(pickahead_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# LibTorch tests: one binary run as one CTest test (each process loads LibTorch, ~0.7 s). Passive OpenMP
+# waiting: with spinning threads, tests slow down 5-20x while other processes load the cores.
+function(pickahead_torch_test test_name name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main pickahead_warnings)
+  add_test(NAME ${test_name} COMMAND ${name})
+  set_tests_properties(${test_name} PROPERTIES TIMEOUT 120 ENVIRONMENT OMP_WAIT_POLICY=PASSIVE)
+endfunction()
+
 # A throwaway PostgreSQL server (scripts/throwaway-postgres) for the tests of the PostgreSQL dataset:
 # CTest starts it before the first test that needs it (fixture `postgres`) and stops it after the last.
 set(PICKAHEAD_TEST_POSTGRES_STATE ${CMAKE_BINARY_DIR}/postgres-test)
@@ -32,7 +41,10 @@ add_subdirectory(robot)
 add_subdirectory(sim)
 add_subdirectory(data)
 add_subdirectory(models)
+add_subdirectory(rewards)
 add_subdirectory(agent)
+add_subdirectory(prediction)
+add_subdirectory(planning)
 add_subdirectory(learning)
 add_subdirectory(experiments)
 add_subdirectory(report)

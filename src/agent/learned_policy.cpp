@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "pickahead/agent/reward_uncertainty.hpp"
+#include "pickahead/rewards/reward_uncertainty.hpp"
 #include "pickahead/robot/gripper.hpp"
 
 namespace pickahead {

@@ -10,7 +10,7 @@
 
 #include "command.hpp"
 #include "options.hpp"
-#include "pickahead/agent/prediction_config.hpp"
+#include "pickahead/prediction/prediction_config.hpp"
 #include "pickahead/core/config.hpp"
 #include "pickahead/experiments/grasp_rate_vs_step.hpp"
 

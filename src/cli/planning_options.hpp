@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "pickahead/agent/planner.hpp"
+#include "pickahead/planning/planner.hpp"
 
 namespace pickahead::cli {
 

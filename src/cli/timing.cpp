@@ -16,10 +16,10 @@
 #include "command.hpp"
 #include "options.hpp"
 #include "pickahead/agent/learned_policy.hpp"
-#include "pickahead/agent/planner.hpp"
-#include "pickahead/agent/planning_models.hpp"
-#include "pickahead/agent/reward_maps.hpp"
-#include "pickahead/agent/transition_predictor.hpp"
+#include "pickahead/planning/planner.hpp"
+#include "pickahead/planning/planning_models.hpp"
+#include "pickahead/rewards/reward_maps.hpp"
+#include "pickahead/prediction/transition_predictor.hpp"
 #include "pickahead/models/torch_runtime.hpp"
 
 namespace pickahead::cli {

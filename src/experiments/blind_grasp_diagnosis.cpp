@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "pickahead/agent/object_removed.hpp"
-#include "pickahead/agent/reward_maps.hpp"
+#include "pickahead/prediction/object_removed.hpp"
+#include "pickahead/rewards/reward_maps.hpp"
 #include "pickahead/image/colormap.hpp"
 
 #include "depth_difference.hpp"

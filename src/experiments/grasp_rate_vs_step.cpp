@@ -6,8 +6,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "pickahead/agent/reward_uncertainty.hpp"
-#include "pickahead/agent/transition_predictor.hpp"
+#include "pickahead/rewards/reward_uncertainty.hpp"
+#include "pickahead/prediction/transition_predictor.hpp"
 #include "pickahead/experiments/grasp_rate.hpp"
 #include "pickahead/models/model_input.hpp"
 

@@ -11,7 +11,7 @@
 
 #include "depth_difference.hpp"
 #include "pickahead/agent/acting_loop.hpp"
-#include "pickahead/agent/planning_models.hpp"
+#include "pickahead/planning/planning_models.hpp"
 #include "pickahead/experiments/box_and_blocks.hpp"
 #include "pickahead/image/colormap.hpp"
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "pickahead/agent/transition_predictor.hpp"
+#include "pickahead/prediction/transition_predictor.hpp"
 #include "pickahead/learning/training_set.hpp"
 
 namespace pickahead {

@@ -11,7 +11,7 @@
 #include <optional>
 #include <stdexcept>
 
-#include "pickahead/agent/reward_maps.hpp"
+#include "pickahead/rewards/reward_maps.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/learning/published_models.hpp"
 #include "pickahead/models/torch_runtime.hpp"

@@ -14,7 +14,7 @@
 
 #include "data_parallel_tensors.hpp"
 #include "training_checkpoint.hpp"
-#include "pickahead/agent/transition_predictor.hpp"
+#include "pickahead/prediction/transition_predictor.hpp"
 #include "pickahead/core/config.hpp"
 #include "pickahead/image/png_io.hpp"
 #include "pickahead/image/transition_grid.hpp"

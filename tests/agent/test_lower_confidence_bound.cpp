@@ -12,7 +12,7 @@
 
 #include "hand_made_maps.hpp"
 #include "pickahead/agent/learned_policy.hpp"
-#include "pickahead/agent/reward_uncertainty.hpp"
+#include "pickahead/rewards/reward_uncertainty.hpp"
 #include "pickahead/models/manipulation_model.hpp"
 
 namespace pickahead {

@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "pickahead/agent/transition_predictor.hpp"
+#include "pickahead/prediction/transition_predictor.hpp"
 #include "learning_test_util.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/experiments/prediction_sequence.hpp"

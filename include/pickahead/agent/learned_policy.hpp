@@ -39,7 +39,7 @@
 #include <vector>
 
 #include "pickahead/agent/policy.hpp"
-#include "pickahead/agent/reward_maps.hpp"
+#include "pickahead/rewards/reward_maps.hpp"
 #include "pickahead/core/config.hpp"
 #include "pickahead/models/manipulation_model_handle.hpp"
 #include "pickahead/robot/action_height.hpp"

@@ -55,7 +55,7 @@ struct EpisodeLimits {
 };
 
 // Runs one episode on `robot` from its current state, starting in bin 0 (the loop's settings from `limits`).
-// With a `predictor` (agent/prediction_config.hpp), states after actions are predicted instead of
+// With a `predictor` (prediction/prediction_config.hpp), states after actions are predicted instead of
 // measured as it and limits.image_above_sigma2 allow (picking without looking, paper III-E).
 EpisodeResult run_episode(Robot& robot, Policy& policy, const EpisodeLimits& limits, std::mt19937_64& rng,
                           ObservationPredictor* predictor = nullptr, LoopObserver* observer = nullptr);

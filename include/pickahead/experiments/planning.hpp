@@ -13,8 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include "pickahead/agent/learned_policy.hpp"
-#include "pickahead/agent/planner.hpp"
-#include "pickahead/agent/prediction_config.hpp"
+#include "pickahead/planning/planner.hpp"
+#include "pickahead/prediction/prediction_config.hpp"
 #include "pickahead/experiments/box_and_blocks.hpp"
 #include "pickahead/image/rgb_image.hpp"
 #include "pickahead/models/manipulation_model_handle.hpp"

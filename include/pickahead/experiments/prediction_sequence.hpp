@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pickahead/agent/learned_policy.hpp"
-#include "pickahead/agent/transition_predictor.hpp"
+#include "pickahead/prediction/transition_predictor.hpp"
 #include "pickahead/image/rgb_image.hpp"
 #include "pickahead/robot/robot.hpp"
 

@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "pickahead/agent/transition_predictor.hpp"
+#include "pickahead/prediction/transition_predictor.hpp"
 #include "pickahead/experiments/transition_metrics.hpp"
 #include "pickahead/image/transition_grid.hpp"
 #include "pickahead/learning/transition_pairs.hpp"

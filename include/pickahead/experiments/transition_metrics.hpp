@@ -10,7 +10,7 @@
 //
 // Baselines listed in the evaluation:
 //   - "nothing changes": the prediction is the before window itself (no function needed);
-//   - "object removed": object_removed_prediction (agent/object_removed.hpp).
+//   - "object removed": object_removed_prediction (prediction/object_removed.hpp).
 
 #include <array>
 #include <cstdint>
@@ -20,7 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "pickahead/agent/object_removed.hpp"
+#include "pickahead/prediction/object_removed.hpp"
 #include "pickahead/core/types.hpp"
 
 namespace pickahead {

@@ -1,6 +1,6 @@
 #pragma once
 // LibTorch-free access to a manipulation model M: create, load, save, and evaluate it on windows.
-// The reward maps (agent/reward_maps.hpp) and the learned policies take a handle. Copies of a handle
+// The reward maps (rewards/reward_maps.hpp) and the learned policies take a handle. Copies of a handle
 // share one network; use a network from one thread at a time.
 
 #include <cstdint>

@@ -1,6 +1,6 @@
 #pragma once
 // The input window of the manipulation model M for an action, shared by training (windows around the
-// executed actions) and inference (agent/reward_maps.hpp crops the same windows fully convolutionally).
+// executed actions) and inference (rewards/reward_maps.hpp crops the same windows fully convolutionally).
 // LibTorch-free.
 
 #include <vector>

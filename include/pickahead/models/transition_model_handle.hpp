@@ -1,6 +1,6 @@
 #pragma once
 // LibTorch-free access to a transition model T: create, load, save, and run its generator on windows.
-// Prediction with uncertainty (N samples, variance, patching into the image) is agent/transition_predictor.hpp.
+// Prediction with uncertainty (N samples, variance, patching into the image) is prediction/transition_predictor.hpp.
 // Copies of a handle share one network; use a network from one thread at a time.
 
 #include <cstdint>

@@ -13,8 +13,8 @@
 
 #include "hand_made_maps.hpp"
 #include "pickahead/agent/learned_policy.hpp"
-#include "pickahead/agent/reward_maps.hpp"
-#include "pickahead/agent/reward_uncertainty.hpp"
+#include "pickahead/rewards/reward_maps.hpp"
+#include "pickahead/rewards/reward_uncertainty.hpp"
 #include "pickahead/models/manipulation_model.hpp"
 #include "pickahead/models/model_input.hpp"
 #include "pickahead/robot/gripper.hpp"

@@ -1,7 +1,7 @@
 // Planning with the simulator as the transition model (planning_models.hpp): LibTorch-free.
 #include <stdexcept>
 
-#include "pickahead/agent/planning_models.hpp"
+#include "pickahead/planning/planning_models.hpp"
 
 namespace pickahead {
 

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "config_schema_checks.hpp"
-#include "pickahead/agent/reward_maps.hpp"
+#include "pickahead/rewards/reward_maps.hpp"
 
 namespace pickahead {
 namespace {

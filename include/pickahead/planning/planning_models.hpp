@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "pickahead/agent/learned_policy.hpp"
-#include "pickahead/agent/planner.hpp"
-#include "pickahead/agent/transition_predictor.hpp"
+#include "pickahead/planning/planner.hpp"
+#include "pickahead/prediction/transition_predictor.hpp"
 #include "pickahead/robot/robot.hpp"
 
 namespace pickahead {

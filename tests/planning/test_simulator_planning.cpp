@@ -5,7 +5,7 @@
 
 #include <random>
 
-#include "pickahead/agent/planning_models.hpp"
+#include "pickahead/planning/planning_models.hpp"
 #include "pickahead/sim/arranged_scenes.hpp"
 #include "pickahead/sim/sim_robot.hpp"
 #include "sim_test_util.hpp"

@@ -4,7 +4,7 @@
 // baselines of baseline_predictors.hpp), so that they are compared under the same rule.
 
 #include "pickahead/agent/acting_loop.hpp"
-#include "pickahead/agent/object_removed.hpp"
+#include "pickahead/prediction/object_removed.hpp"
 
 namespace pickahead {
 

@@ -1,4 +1,4 @@
-#include "pickahead/agent/reward_maps.hpp"
+#include "pickahead/rewards/reward_maps.hpp"
 
 #include <ATen/Parallel.h>
 #include <torch/torch.h>

@@ -1,4 +1,4 @@
-#include "pickahead/agent/transition_predictor.hpp"
+#include "pickahead/prediction/transition_predictor.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "pickahead/agent/reward_uncertainty.hpp"
+#include "pickahead/rewards/reward_uncertainty.hpp"
 
 #include <ATen/Parallel.h>
 #include <torch/torch.h>

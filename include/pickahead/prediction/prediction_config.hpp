@@ -9,7 +9,7 @@
 #include <string>
 
 #include "pickahead/agent/acting_loop.hpp"
-#include "pickahead/agent/prediction_rule.hpp"
+#include "pickahead/prediction/prediction_rule.hpp"
 #include "pickahead/core/config.hpp"
 
 namespace pickahead {

@@ -1,7 +1,7 @@
 #pragma once
 // The non-learned prediction "object removed": what a successful grasp should leave in a depth window.
 // A baseline for the transition model T, in its evaluation (experiments/transition_metrics.hpp) and in
-// the acting loop (agent/baseline_predictors.hpp).
+// the acting loop (prediction/baseline_predictors.hpp).
 
 #include <vector>
 

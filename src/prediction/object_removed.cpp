@@ -1,4 +1,4 @@
-#include "pickahead/agent/object_removed.hpp"
+#include "pickahead/prediction/object_removed.hpp"
 
 #include <algorithm>
 #include <array>

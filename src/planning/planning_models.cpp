@@ -1,5 +1,5 @@
 // The learned side of planning: M's candidates and T's predictions (planning_models.hpp).
-#include "pickahead/agent/planning_models.hpp"
+#include "pickahead/planning/planning_models.hpp"
 
 #include <stdexcept>
 

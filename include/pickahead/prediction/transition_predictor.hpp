@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "pickahead/agent/acting_loop.hpp"
-#include "pickahead/agent/prediction_rule.hpp"
+#include "pickahead/prediction/prediction_rule.hpp"
 #include "pickahead/core/types.hpp"
 #include "pickahead/image/orthographic_image.hpp"
 #include "pickahead/models/transition_model_handle.hpp"

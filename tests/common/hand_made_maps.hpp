@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "pickahead/agent/learned_policy.hpp"
-#include "pickahead/agent/reward_maps.hpp"
+#include "pickahead/rewards/reward_maps.hpp"
 #include "pickahead/models/manipulation_model.hpp"
 #include "pickahead/robot/gripper.hpp"
 

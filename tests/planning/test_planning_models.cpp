@@ -5,7 +5,7 @@
 #include <random>
 
 #include "hand_made_maps.hpp"
-#include "pickahead/agent/planning_models.hpp"
+#include "pickahead/planning/planning_models.hpp"
 
 namespace pickahead {
 namespace {

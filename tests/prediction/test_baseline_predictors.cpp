@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "pickahead/agent/baseline_predictors.hpp"
-#include "pickahead/agent/prediction_config.hpp"
+#include "pickahead/prediction/baseline_predictors.hpp"
+#include "pickahead/prediction/prediction_config.hpp"
 
 namespace pickahead {
 namespace {

@@ -1,10 +1,10 @@
-#include "pickahead/agent/prediction_config.hpp"
+#include "pickahead/prediction/prediction_config.hpp"
 
 #include <cmath>
 #include <filesystem>
 
-#include "pickahead/agent/baseline_predictors.hpp"
-#include "pickahead/agent/transition_predictor.hpp"
+#include "pickahead/prediction/baseline_predictors.hpp"
+#include "pickahead/prediction/transition_predictor.hpp"
 
 namespace pickahead {
 

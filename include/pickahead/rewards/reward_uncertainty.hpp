@@ -35,7 +35,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "pickahead/agent/reward_maps.hpp"
+#include "pickahead/rewards/reward_maps.hpp"
 #include "pickahead/image/orthographic_image.hpp"
 #include "pickahead/models/manipulation_model_handle.hpp"
 

@@ -9,7 +9,7 @@
 #include <random>
 #include <set>
 
-#include "pickahead/agent/planner.hpp"
+#include "pickahead/planning/planner.hpp"
 
 namespace pickahead {
 namespace {

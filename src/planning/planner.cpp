@@ -1,4 +1,4 @@
-#include "pickahead/agent/planner.hpp"
+#include "pickahead/planning/planner.hpp"
 
 #include <algorithm>
 #include <chrono>

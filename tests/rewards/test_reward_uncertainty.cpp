@@ -9,7 +9,7 @@
 #include <random>
 #include <utility>
 
-#include "pickahead/agent/reward_uncertainty.hpp"
+#include "pickahead/rewards/reward_uncertainty.hpp"
 #include <torch/torch.h>
 
 #include "pickahead/models/manipulation_model.hpp"

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <numeric>
 
-#include "pickahead/agent/transition_predictor.hpp"
+#include "pickahead/prediction/transition_predictor.hpp"
 #include "pickahead/models/model_input.hpp"
 
 namespace pickahead {

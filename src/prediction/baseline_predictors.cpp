@@ -1,8 +1,8 @@
-#include "pickahead/agent/baseline_predictors.hpp"
+#include "pickahead/prediction/baseline_predictors.hpp"
 
 #include <stdexcept>
 
-#include "pickahead/agent/object_removed.hpp"
+#include "pickahead/prediction/object_removed.hpp"
 #include "pickahead/models/model_input.hpp"
 #include "pickahead/models/transition_config.hpp"
 

@@ -31,8 +31,8 @@ demo: build
 	$(PICKAHEAD) report --in runs/demo --out runs/demo/report --title "pickahead demo: picking without looking"
 	@echo "demo: open runs/demo/report/index.html in a browser"
 
-# The paper from nothing: collect, train M and T, every experiment, the report (scripts/reproduce; about
-# 3 hours on 2 cores, resumable). QUICK=1: the same at toy sizes in a few minutes.
+# The paper from nothing: collect, train M and T, every experiment, the report (scripts/reproduce; 104 min
+# measured on 2 cores, resumable). QUICK=1: the same at toy sizes in a few minutes.
 reproduce: build
 	QUICK=$(QUICK) PICKAHEAD=$(PICKAHEAD) scripts/reproduce
 

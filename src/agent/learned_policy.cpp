@@ -18,7 +18,7 @@ constexpr int max_attempts = 1000000;
 constexpr int max_height_evaluations_limit = 1000000;
 constexpr int max_remembered_failures = 1000;
 constexpr int max_neighbourhood_cells = 8;
-constexpr double max_lcb_alpha = 1000.0;
+constexpr double max_lcb_alpha = 100.0;
 
 struct Candidate {
   float score = 0.0f;
@@ -234,74 +234,79 @@ float neighbourhood_reward(const RewardMaps& maps, int r, int p, int v, int u, i
 
 }  // namespace
 
-std::string to_string(GraspObjective objective) {
-  return objective == GraspObjective::single ? "single" : "multiple";
+const NamedValues<GraspObjective>& grasp_objective_names() {
+  static const NamedValues<GraspObjective> names("grasp objective",
+                                                 {{GraspObjective::single, "single"}, {GraspObjective::multiple, "multiple"}});
+  return names;
 }
 
-std::string to_string(ActionSelection selection) {
-  switch (selection) {
-    case ActionSelection::greedy:
-      return "greedy";
-    case ActionSelection::top_n:
-      return "top_n";
-    case ActionSelection::epsilon_greedy:
-    default:
-      return "epsilon_greedy";
-  }
+const NamedValues<ActionSelection>& action_selection_names() {
+  static const NamedValues<ActionSelection> names("action selection", {{ActionSelection::greedy, "greedy"},
+                                                                       {ActionSelection::top_n, "top_n"},
+                                                                       {ActionSelection::epsilon_greedy, "epsilon_greedy"}});
+  return names;
 }
 
-std::string to_string(NeighbourhoodStatistic statistic) {
-  return statistic == NeighbourhoodStatistic::mean ? "mean" : "min";
+const NamedValues<NeighbourhoodStatistic>& neighbourhood_statistic_names() {
+  static const NamedValues<NeighbourhoodStatistic> names(
+      "neighbourhood statistic", {{NeighbourhoodStatistic::mean, "mean"}, {NeighbourhoodStatistic::min, "min"}});
+  return names;
 }
 
-GraspObjective grasp_objective_from_string(const std::string& name) {
-  if (name == "single") return GraspObjective::single;
-  if (name == "multiple") return GraspObjective::multiple;
-  throw std::invalid_argument("unknown grasp objective \"" + name + "\" (expected single or multiple)");
-}
-
+std::string to_string(GraspObjective objective) { return grasp_objective_names().name(objective); }
+std::string to_string(ActionSelection selection) { return action_selection_names().name(selection); }
+std::string to_string(NeighbourhoodStatistic statistic) { return neighbourhood_statistic_names().name(statistic); }
+GraspObjective grasp_objective_from_string(const std::string& name) { return grasp_objective_names().parse(name); }
+ActionSelection action_selection_from_string(const std::string& name) { return action_selection_names().parse(name); }
 NeighbourhoodStatistic neighbourhood_statistic_from_string(const std::string& name) {
-  if (name == "mean") return NeighbourhoodStatistic::mean;
-  if (name == "min") return NeighbourhoodStatistic::min;
-  throw std::invalid_argument("unknown neighbourhood statistic \"" + name + "\" (expected mean or min)");
+  return neighbourhood_statistic_names().parse(name);
 }
 
-ActionSelection action_selection_from_string(const std::string& name) {
-  if (name == "greedy") return ActionSelection::greedy;
-  if (name == "top_n") return ActionSelection::top_n;
-  if (name == "epsilon_greedy") return ActionSelection::epsilon_greedy;
-  throw std::invalid_argument("unknown action selection \"" + name + "\" (expected greedy, top_n or epsilon_greedy)");
+const ConfigSchema<LearnedPolicyConfig>& LearnedPolicyConfig::schema() {
+  using C = LearnedPolicyConfig;
+  static const auto schema =
+      ConfigSchema<C>()
+          .choice("objective", &C::objective, grasp_objective_names(),
+                  "single: the most probable grasp; multiple: the most expected objects")
+          .choice("selection", &C::selection, action_selection_names(), "how the action is chosen among the rewards")
+          .field("top_n", &C::top_n, 1, max_top_n, "top_n: choose uniformly among this many best actions")
+          .field("epsilon", &C::epsilon, 0.0, 1.0, "epsilon_greedy: probability of a random action")
+          .field("shifts", &C::shifts, "consider the two shift primitives")
+          .field("shift_below_grasp_reward", &C::shift_below_grasp_reward, 0.0, 1.0,
+                 "shift when the best grasp reward is below this")
+          .field("empty_below_reward", &C::empty_below_reward, 0.0, 1.0,
+                 "empty when neither the best grasp nor the best shift reaches this")
+          .field("multiple_min_grasp_reward", &C::multiple_min_grasp_reward, 0.0, 1.0,
+                 "multiple: a grasp counts as succeeding from this reward on")
+          .field("wall_margin_m", &C::wall_margin_m, 0.0, 0.05, "margin of the fingers' wall check (m)")
+          .field("max_height_evaluations", &C::max_height_evaluations, 0, max_height_evaluations_limit,
+                 "action-height evaluations per decision for candidates reaching over a wall")
+          .field("random_attempts", &C::random_attempts, 1, max_attempts,
+                 "epsilon_greedy: draws to find a valid random action before going greedy")
+          .field("failed_grasp_radius_m", &C::failed_grasp_radius_m, 0.0, 0.1,
+                 "a grasp this close to a failed one (and turned at most failed_grasp_angle_rad) is not repeated; 0: off")
+          .field("failed_grasp_angle_rad", &C::failed_grasp_angle_rad, 0.0, std::numbers::pi / 2,
+                 "see failed_grasp_radius_m (rad)")
+          .field("remembered_failures", &C::remembered_failures, 0, max_remembered_failures,
+                 "the most recent failed grasps kept per bin")
+          .field("grasp_neighbourhood_cells", &C::grasp_neighbourhood_cells, 0, max_neighbourhood_cells,
+                 "k: a grasp cell scores its primitive's rewards over the (2k + 1)^2 cells around it; 0: its own")
+          .choice("grasp_neighbourhood_statistic", &C::grasp_neighbourhood_statistic, neighbourhood_statistic_names(),
+                  "the statistic of that neighbourhood")
+          .field("only_primitive", &C::only_primitive, -1, primitive_count - 1,
+                 "the collection's exploration: this primitive only; -1: every primitive")
+          .field("lcb_alpha", &C::lcb_alpha, 0.0, max_lcb_alpha,
+                 "alpha of the lower confidence bound psi - alpha sigma_a on predicted states (eq. 8)")
+          .field("lcb_initial_candidates", &C::lcb_initial_candidates, 1, max_top_n,
+                 "sigma_a of this many candidates first, doubled as needed")
+          .object("maps", &C::maps, RewardMapConfig::schema(), "M's reward maps")
+          .object("height", &C::height, ActionHeightRule::schema(), "the robot's rule for the action's z");
+  return schema;
 }
 
-void LearnedPolicyConfig::read(ConfigReader& reader) {
-  reader.read_named("objective", objective, grasp_objective_from_string);
-  reader.read_named("selection", selection, action_selection_from_string);
-  reader.read("top_n", top_n, 1, max_top_n);
-  reader.read("epsilon", epsilon, 0.0, 1.0);
-  reader.read("shifts", shifts);
-  reader.read("shift_below_grasp_reward", shift_below_grasp_reward, 0.0, 1.0);
-  reader.read("empty_below_reward", empty_below_reward, 0.0, 1.0);
-  reader.read("multiple_min_grasp_reward", multiple_min_grasp_reward, 0.0, 1.0);
-  reader.read("wall_margin_m", wall_margin_m, 0.0, 0.05);
-  reader.read("max_height_evaluations", max_height_evaluations, 0, max_height_evaluations_limit);
-  reader.read("random_attempts", random_attempts, 1, max_attempts);
-  reader.read("failed_grasp_radius_m", failed_grasp_radius_m, 0.0, 0.1);
-  reader.read("failed_grasp_angle_rad", failed_grasp_angle_rad, 0.0, std::numbers::pi / 2);
-  reader.read("remembered_failures", remembered_failures, 0, max_remembered_failures);
-  reader.read("grasp_neighbourhood_cells", grasp_neighbourhood_cells, 0, max_neighbourhood_cells);
-  reader.read_named("grasp_neighbourhood_statistic", grasp_neighbourhood_statistic, neighbourhood_statistic_from_string);
-  reader.read("only_primitive", only_primitive, -1, primitive_count - 1);
-  reader.read("lcb_alpha", lcb_alpha, 0.0, max_lcb_alpha);
-  reader.read("lcb_initial_candidates", lcb_initial_candidates, 1, max_top_n);
-  reader.read_object("maps", [&](ConfigReader& r) { maps.read(r); });
-  reader.read_object("height", [&](ConfigReader& r) {
-    constexpr double max_offset_m = 0.05;
-    r.read("grasp_below_center_m", height.grasp_below_center_m, -max_offset_m, max_offset_m);
-    r.read("grasp_above_jaw_m", height.grasp_above_jaw_m, -max_offset_m, max_offset_m);
-    r.read("shift_above_deepest_m", height.shift_above_deepest_m, -max_offset_m, max_offset_m);
-    r.read("min_height_m", height.min_height_m, 0.0, max_offset_m);
-  });
-}
+void LearnedPolicyConfig::read(ConfigReader& reader) { schema().read(reader, *this); }
+
+nlohmann::json LearnedPolicyConfig::to_json() const { return schema().to_json(*this); }
 
 double expected_objects(double reward, const RewardMaps& maps, int rotation, int v, int u) {
   const double one = maps.type_probability(rotation, GraspType::one_object, v, u);

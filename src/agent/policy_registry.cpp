@@ -27,14 +27,9 @@ std::unique_ptr<Policy> make_policy(const std::string& name, const PolicySpec& s
   if (is_learned(name)) {
     if (spec.model_path.empty()) throw ConfigError("policy " + name + " needs a manipulation model (--model FILE)");
     LearnedPolicyConfig config;
-    if (!spec.policy_config_path.empty()) {
-      const nlohmann::json json = read_json_file(spec.policy_config_path);
-      ConfigReader reader(json, spec.policy_config_path);
-      config.read(reader);
-      reader.reject_unknown_fields();
-    }
+    if (!spec.policy_config_path.empty()) config = read_config<LearnedPolicyConfig>(read_json_file(spec.policy_config_path), spec.policy_config_path);
+    if (!spec.policy_overrides.empty()) config = read_config(spec.policy_overrides, "command line", config);
     config.objective = grasp_objective_from_string(name);  // the name wins over the file
-    if (spec.lcb_alpha) config.lcb_alpha = *spec.lcb_alpha;
     return std::make_unique<LearnedPolicy>(ManipulationModelHandle::load(spec.model_path), config);
   }
   if (!spec.policy_config_path.empty()) {

@@ -16,6 +16,7 @@
 #include "command.hpp"
 #include "options.hpp"
 #include "pickahead/experiments/box_and_blocks.hpp"
+#include "pickahead/experiments/table_one.hpp"
 #include "pickahead/report/report.hpp"
 #include "subprocess.hpp"
 
@@ -23,57 +24,13 @@ namespace pickahead::cli {
 
 namespace {
 
-// The paper's Table I (real robot): grasp rate and PPH with their standard errors where it gives them.
-struct PaperFigure {
-  double grasp_rate, grasp_rate_stderr, pph, pph_stderr;
-};
-
-struct TableRow {
-  const char* name;
-  const char* label;
-  bool ablation;
-  const char* against;  // the row its paired gain is measured against; "" for none
-  // `run` arguments; {m}: the single-object M, {mm}: the M of `multiple`, {t}: T.
-  const char* arguments;
-  std::optional<PaperFigure> paper;
-};
-
-const std::vector<TableRow>& table_rows() {
-  static const std::vector<TableRow> rows = {
-      {"random", "Random", false, "", "--policy random", PaperFigure{0.13, 0.04, 66, 20}},
-      {"heuristic", "Heuristic", false, "", "--policy heuristic", PaperFigure{0.80, 0, 324, 0}},
-      {"single", "Single", false, "", "--policy single --model {m}", PaperFigure{0.97, 0.02, 384, 10}},
-      {"single-prediction", "Single, Prediction", false, "single", "--policy single --model {m} --transition {t}",
-       PaperFigure{0.94, 0.02, 492, 14}},
-      {"multiple", "Multiple", false, "", "--policy multiple --model {mm}", PaperFigure{0.96, 0.02, 612, 29}},
-      {"multiple-prediction", "Multiple, Prediction", false, "multiple", "--policy multiple --model {mm} --transition {t}",
-       PaperFigure{0.94, 0.02, 702, 14}},
-      {"single-prediction-alpha0", "α = 0", true, "single", "--policy single --model {m} --transition {t} --alpha 0", {}},
-      {"single-prediction-alpha16", "α = 16", true, "single", "--policy single --model {m} --transition {t} --alpha 16", {}},
-      {"single-prediction-no-reimage", "no new image after a failed blind grasp", true, "single",
-       "--policy single --model {m} --transition {t} --image-after-failed-blind-grasp false", {}},
-      {"single-prediction-K2", "fixed horizon K = 2 (no σ_image²)", true, "single",
-       "--policy single --model {m} --transition {t} --horizon 2", {}},
-      {"single-prediction-K3", "K = 3", true, "single", "--policy single --model {m} --transition {t} --horizon 3", {}},
-      {"single-prediction-K5", "K = 5", true, "single", "--policy single --model {m} --transition {t} --horizon 5", {}},
-      {"single-pix2pix-K3", "Pix2Pix as T, K = 3", true, "single",
-       "--policy single --model {m} --transition {pix2pix} --horizon 3", {}},
-      {"single-vae-K3", "VAE as T, K = 3", true, "single", "--policy single --model {m} --transition {vae} --horizon 3", {}},
-      {"single-removed-K3", "\"object removed\", K = 3", true, "single",
-       "--policy single --model {m} --transition removed --horizon 3", {}},
-      {"single-nothing-K3", "\"nothing changes\", K = 3", true, "single",
-       "--policy single --model {m} --transition nothing --horizon 3", {}},
-  };
-  return rows;
-}
-
 struct BoxAndBlocksOptions {
   std::string out = "runs/box-and-blocks";
-  std::string manipulation = "models/manipulation.pt", multiple_manipulation = "models/manipulation-multiple.pt";
-  std::string transition = "models/transition-bicycle.pt", pix2pix = "models/transition-pix2pix.pt",
-              vae = "models/transition-vae.pt";
-  std::string prediction_config = "models/prediction.json";  // of every row that predicts
-  std::string policy_config;  // of every learned row (optional)
+  // --model (single's and the ablations'), --transition (the prediction rows'), --prediction-config (of every
+  // row that predicts), --policy-config (of every learned row); and in the same group the others' models.
+  ModelOptions models;
+  std::string multiple_manipulation = default_multiple_manipulation_model;
+  std::string pix2pix = default_pix2pix_model, vae = default_vae_model;
   std::string rows_regex;  // only the rows whose name matches
   std::string objects = "blocks";
   int count = 40;
@@ -84,17 +41,17 @@ struct BoxAndBlocksOptions {
   bool json = false;
 };
 
-std::vector<std::string> row_arguments(const TableRow& row, const BoxAndBlocksOptions& o) {
-  const std::map<std::string, std::string> values = {{"{m}", o.manipulation}, {"{mm}", o.multiple_manipulation},
-                                                     {"{t}", o.transition},   {"{pix2pix}", o.pix2pix},
-                                                     {"{vae}", o.vae}};
+std::vector<std::string> row_arguments(const TableOneRow& row, const BoxAndBlocksOptions& o) {
   std::vector<std::string> arguments = {"run"};
-  std::istringstream words(row.arguments);
-  for (std::string word; words >> word;) {
-    const auto it = values.find(word);
-    arguments.push_back(it == values.end() ? word : it->second);
-    if (word == "--transition") arguments.insert(arguments.end() - 1, {"--prediction-config", o.prediction_config});
-    if (word == "--model" && !o.policy_config.empty()) arguments.insert(arguments.end() - 1, {"--policy-config", o.policy_config});
+  const std::vector<std::string> words =
+      table_one_run_words(row, {o.models.manipulation, o.multiple_manipulation, o.models.transition, o.pix2pix, o.vae});
+  for (const std::string& word : words) {
+    // Each row that predicts reads the prediction config, each learned row the policy config.
+    if (word == "--transition") arguments.insert(arguments.end(), {"--prediction-config", o.models.prediction_config});
+    if (word == "--model" && !o.models.policy_config.empty()) {
+      arguments.insert(arguments.end(), {"--policy-config", o.models.policy_config});
+    }
+    arguments.push_back(word);
   }
   std::ostringstream duration;
   duration << o.duration_s;  // 120, not 120.000000
@@ -140,10 +97,10 @@ std::vector<double> pph_by_seed(const nlohmann::json& row, std::vector<std::uint
 }
 
 // The rows' summaries, gains and paper figures as the result of the experiment.
-nlohmann::json table_json(const std::vector<const TableRow*>& rows, const std::map<std::string, nlohmann::json>& done,
+nlohmann::json table_json(const std::vector<const TableOneRow*>& rows, const std::map<std::string, nlohmann::json>& done,
                           const BoxAndBlocksOptions& o) {
   nlohmann::json out = nlohmann::json::array();
-  for (const TableRow* row : rows) {
+  for (const TableOneRow* row : rows) {
     const auto it = done.find(row->name);
     if (it == done.end()) continue;
     nlohmann::json summary = it->second;
@@ -207,9 +164,9 @@ void print_table(const nlohmann::json& rows) {
 
 int box_and_blocks_command(const BoxAndBlocksOptions& o, const Invocation& invocation) {
   const auto start = std::chrono::steady_clock::now();
-  std::vector<const TableRow*> rows;
+  std::vector<const TableOneRow*> rows;
   const std::regex only(o.rows_regex.empty() ? ".*" : o.rows_regex);
-  for (const TableRow& row : table_rows()) {
+  for (const TableOneRow& row : table_one_rows()) {
     if (std::regex_search(row.name, only)) rows.push_back(&row);
   }
   if (rows.empty()) throw CLI::ValidationError("--rows", "no row matches '" + o.rows_regex + "'");
@@ -217,8 +174,8 @@ int box_and_blocks_command(const BoxAndBlocksOptions& o, const Invocation& invoc
   std::filesystem::create_directories(row_folder);
 
   std::map<std::string, nlohmann::json> done;
-  std::vector<const TableRow*> to_run;
-  for (const TableRow* row : rows) {
+  std::vector<const TableOneRow*> to_run;
+  for (const TableOneRow* row : rows) {
     const auto file = row_folder / (std::string(row->name) + ".json");
     if (auto j = finished_row(file)) {
       std::vector<std::uint64_t> seeds, expected;
@@ -241,13 +198,13 @@ int box_and_blocks_command(const BoxAndBlocksOptions& o, const Invocation& invoc
   const std::vector<std::pair<std::string, std::string>> environment =
       o.jobs > 1 ? std::vector<std::pair<std::string, std::string>>{{"PICKAHEAD_TORCH_THREADS", "1"}}
                  : std::vector<std::pair<std::string, std::string>>{};
-  std::map<pid_t, const TableRow*> running;
+  std::map<pid_t, const TableOneRow*> running;
   std::size_t next = 0, finished = 0;
   std::vector<std::string> failures;
   const bool tty = stderr_is_terminal();
   while (next < to_run.size() || !running.empty()) {
     while (next < to_run.size() && static_cast<int>(running.size()) < o.jobs) {
-      const TableRow* row = to_run[next++];
+      const TableOneRow* row = to_run[next++];
       const auto base = row_folder / row->name;
       running[start_child(own_executable(), row_arguments(*row, o), base.string() + ".json.partial",
                           base.string() + ".log", environment)] = row;
@@ -255,7 +212,7 @@ int box_and_blocks_command(const BoxAndBlocksOptions& o, const Invocation& invoc
     const auto [pid, code] = wait_for_child();
     const auto it = running.find(pid);
     if (it == running.end()) continue;
-    const TableRow* row = it->second;
+    const TableOneRow* row = it->second;
     running.erase(it);
     ++finished;
     const auto base = row_folder / row->name;
@@ -288,7 +245,7 @@ int box_and_blocks_command(const BoxAndBlocksOptions& o, const Invocation& invoc
                            {"duration_s", o.duration_s},
                            {"seed", o.seed},
                            {"episodes", o.episodes},
-                           {"models", {{"single", o.manipulation}, {"multiple", o.multiple_manipulation}, {"transition", o.transition}}},
+                           {"models", {{"single", o.models.manipulation}, {"multiple", o.multiple_manipulation}, {"transition", o.models.transition}}},
                            {"rows", table}};
   stamp_experiment(result, "box-and-blocks", invocation.command_line, start);
   write_result_json(out, result);
@@ -313,15 +270,14 @@ void add_box_and_blocks_experiment(CLI::App& experiment, Commands& commands) {
   auto* cmd = experiment.add_subcommand(
       "box-and-blocks", "Table I: Box and Blocks with and without prediction, and the ablations (resumable)");
   cmd->add_option("--out", o->out, "folder for result.json, pph.svg and rows/ (resumes from rows/)")->capture_default_str();
-  cmd->add_option("--model", o->manipulation, "M of `single` and the ablations")->check(CLI::ExistingFile)->capture_default_str();
-  cmd->add_option("--multiple-model", o->multiple_manipulation, "M of `multiple`")->check(CLI::ExistingFile)->capture_default_str();
-  cmd->add_option("--transition", o->transition, "T of the prediction rows")->check(CLI::ExistingFile)->capture_default_str();
-  cmd->add_option("--pix2pix", o->pix2pix, "T of the Pix2Pix ablation")->check(CLI::ExistingFile)->capture_default_str();
-  cmd->add_option("--vae", o->vae, "T of the VAE ablation")->check(CLI::ExistingFile)->capture_default_str();
-  cmd->add_option("--prediction-config", o->prediction_config, "prediction settings of the rows that predict (docs/config.md)")
-      ->capture_default_str();
-  cmd->add_option("--policy-config", o->policy_config, "learned-policy settings of the rows with M (docs/config.md)")
-      ->check(CLI::ExistingFile);
+  ModelOptionSet models;
+  models.prediction_config = true;
+  models.alpha = models.samples = false;  // the rows set them (e.g. the alpha ablations)
+  o->models.add_to(*cmd, models);
+  CLI::App& group = *cmd->get_option_group("Models and prediction");
+  group.add_option("--multiple-model", o->multiple_manipulation, "M of `multiple`")->check(CLI::ExistingFile)->capture_default_str();
+  group.add_option("--pix2pix", o->pix2pix, "T of the Pix2Pix ablation")->check(CLI::ExistingFile)->capture_default_str();
+  group.add_option("--vae", o->vae, "T of the VAE ablation")->check(CLI::ExistingFile)->capture_default_str();
   cmd->add_option("--rows", o->rows_regex, "only the rows whose name matches this regular expression");
   cmd->add_option("--objects", o->objects, "object set")->capture_default_str();
   cmd->add_option("--count", o->count, "objects in the first bin")->check(CLI::Range(1, 200))->capture_default_str();

@@ -32,11 +32,15 @@ void add_experiment_commands(CLI::App& app, Commands& commands);  // experiment 
 void add_plan_command(CLI::App& app, Commands& commands);
 void add_report_command(CLI::App& app, Commands& commands);  // report --in DIR --out DIR
 void add_launch_command(CLI::App& app, Commands& commands);  // launch -n W -- train ... (data parallel)
+void add_config_command(CLI::App& app, Commands& commands);  // config [--markdown | --update FILE]
 // experiment planning and box-and-blocks, added by add_experiment_commands to its `experiment` command.
 void add_planning_experiment(CLI::App& experiment, Commands& commands);
 void add_box_and_blocks_experiment(CLI::App& experiment, Commands& commands);
 void add_generalisation_experiment(CLI::App& experiment, Commands& commands);
 void add_timing_experiment(CLI::App& experiment, Commands& commands);
+void add_experiment_list(CLI::App& experiment, Commands& commands);  // experiment list [--reproduce] [--json]
+// Every `experiment` subcommand that the registry knows described by its entry (experiments/registry.hpp).
+void describe_registered_experiments(CLI::App& experiment);
 // `eval transition`, and as `experiment transition` (experiment = true) the same with result.json in --out.
 void add_transition_evaluation(CLI::App& parent, Commands& commands, bool experiment);
 

@@ -33,7 +33,7 @@ struct GraspRateOptions {
 int eval_grasp_rate(const GraspRateOptions& o) {
   GraspRateConfig config = o.config;
   config.seed = o.scene.seed;
-  const auto policy = make_policy(o.policy.name, o.policy.spec);
+  const auto policy = make_policy(o.policy.name, o.policy.spec());
   GraspFailureLog failures(o.failures);
   config.on_grasp = [&](const GraspAttempt& attempt) { failures.add(attempt); };
   const GraspRateResult result = run_grasp_rate(o.scene.robot_factory(), *policy, config);
@@ -50,7 +50,7 @@ int eval_grasp_rate(const GraspRateOptions& o) {
     nlohmann::json out = j;
     out["objects"] = o.scene.objects;
     out["count"] = o.scene.count;
-    out["model"] = o.policy.spec.model_path;
+    out["model"] = o.policy.models.manipulation;
     std::cout << out.dump() << std::endl;
   }
   return 0;
@@ -194,7 +194,10 @@ void add_eval_commands(CLI::App& app, Commands& commands) {
   auto gr = std::make_shared<GraspRateOptions>();
   auto* gr_cmd = eval->add_subcommand("grasp-rate", "grasp N objects out of the bin without replacement");
   gr->scene.add_to(*gr_cmd, "mixed", 25);
-  gr->policy.add_to(*gr_cmd, "single");
+  ModelOptionSet models;
+  models.model_default = nullptr;
+  models.transition = models.alpha = models.samples = false;
+  gr->policy.add_to(*gr_cmd, "single", models);
   gr_cmd->add_option("--grasps", gr->config.grasps, "objects to take out per episode")->check(CLI::Range(1, 500))->capture_default_str();
   gr_cmd->add_option("--episodes", gr->config.episodes, "episodes (seeds seed, seed+1, ...)")->check(CLI::Range(1, 100000))->capture_default_str();
   gr_cmd->add_option("--failures", gr->failures, "write a picture of every failed grasp, a grid and a JSON list here");

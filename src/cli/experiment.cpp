@@ -20,14 +20,28 @@ namespace {
 
 struct GraspRateVsStepOptions {
   SceneOptions scene;
-  std::string manipulation = "models/manipulation.pt", transition = "models/transition-bicycle.pt", out;
-  std::string policy_config;
+  ModelOptions models;  // M, T, --policy-config, --alpha, --samples (also the Monte-Carlo particles)
+  std::string out;
   std::vector<std::string> records;  // --records: analyse these instead of running
-  std::string write_prediction_config;  // the derived sigma_image^2 and alpha with T into this prediction config
+  std::string write_prediction_config;  // the derived sigma_image^2 with T into this prediction config
   bool calibration = false;  // `experiment calibration`: psi on the true state too, the calibration tables
   GraspRateVsStepConfig config;
   bool no_sigma_forms = false;
   bool json = false;
+
+  // The experiment's settings: the options above, the policy (`single`) from the file and --alpha, N
+  // from --samples.
+  GraspRateVsStepConfig resolved() const {
+    GraspRateVsStepConfig c = config;
+    c.seed = scene.seed;
+    c.object_count = scene.count;
+    c.sigma_forms = !no_sigma_forms;
+    c.record_truth = calibration;
+    c.policy = models.policy(config.policy);
+    c.policy.objective = GraspObjective::single;
+    c.samples = models.prediction().samples;
+    return c;
+  }
 };
 
 void print_reliability(const char* name, const Reliability& table) {
@@ -99,7 +113,7 @@ void print_sigma_calibration(const SigmaCalibration& c) {
 
 void print_result(const GraspRateVsStepResult& result, const GraspRateVsStepOptions& o) {
   const PredictionStepAnalysis& a = result.analysis;
-  const GraspRateVsStepConfig& c = o.config;
+  const GraspRateVsStepConfig c = o.resolved();
   std::printf("grasp rate over the prediction step: %s x %d, %d grasps per episode, %d episodes from seed %llu, "
               "horizon H uniform in %d..%d, alpha %.3g, N = %d, T conditioned on the measured grasp outcome\n",
               o.scene.objects.c_str(), o.scene.count, c.grasps, result.episodes,
@@ -120,20 +134,19 @@ void write_plot(const PredictionStepAnalysis& analysis, const std::string& folde
   std::printf("wrote %s\n", svg.c_str());
 }
 
-// The loop's prediction settings from this run: T, alpha and the derived sigma_image^2, the other fields
-// of the file (when it exists) kept. T's path is written relative to the file's folder when it lies in it.
+// The loop's prediction settings from this run: T and the sigma_image^2 derived at this run's alpha, the
+// other fields of the file (when it exists) kept. T's path is written relative to the file's folder when it lies in it.
 void write_derived_prediction_config(const PredictionStepAnalysis& analysis, const GraspRateVsStepOptions& o) {
   const std::filesystem::path file(o.write_prediction_config);
   PredictionConfig config = read_prediction_config_if_present(file.string());
   const auto folder = std::filesystem::absolute(file).parent_path();
-  const auto transition = std::filesystem::absolute(o.transition);
+  const auto transition = std::filesystem::absolute(o.models.transition);
   config.transition = transition.parent_path() == folder ? transition.filename().string() : transition.string();
   config.sigma_image2 = analysis.sigma_image2;
-  config.lcb_alpha = o.config.policy.lcb_alpha;
   if (!folder.empty()) std::filesystem::create_directories(folder);
   std::ofstream(file) << config.to_json().dump(2) << "\n";
-  std::printf("wrote %s: sigma_image^2 %.4g, alpha %g, transition %s\n", file.string().c_str(), analysis.sigma_image2,
-              config.lcb_alpha, config.transition.c_str());
+  std::printf("wrote %s: sigma_image^2 %.4g (at alpha %g), transition %s\n", file.string().c_str(),
+              analysis.sigma_image2, analysis.config.alpha, config.transition.c_str());
 }
 
 // --records: the analysis of recorded grasps again (e.g. of several runs, or with other times).
@@ -144,7 +157,7 @@ int reanalyse_records(const GraspRateVsStepOptions& o, const Invocation& invocat
     records.insert(records.end(), more.begin(), more.end());
   }
   StepAnalysisConfig config = o.config.analysis;
-  config.alpha = o.config.policy.lcb_alpha;
+  config.alpha = o.resolved().policy.lcb_alpha;
   GraspRateVsStepResult result;
   result.analysis = analyse_prediction_steps(records, config);
   result.records = std::move(records);
@@ -168,20 +181,7 @@ int reanalyse_records(const GraspRateVsStepOptions& o, const Invocation& invocat
 int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation& invocation) {
   if (!o.records.empty()) return reanalyse_records(o, invocation);
   const auto start = std::chrono::steady_clock::now();
-  GraspRateVsStepConfig config = o.config;
-  config.seed = o.scene.seed;
-  config.object_count = o.scene.count;
-  config.sigma_forms = !o.no_sigma_forms;
-  config.record_truth = o.calibration;
-  if (!o.policy_config.empty()) {
-    const double alpha = config.policy.lcb_alpha;
-    const nlohmann::json json = read_json_file(o.policy_config);
-    ConfigReader reader(json, o.policy_config);
-    config.policy.read(reader);
-    reader.reject_unknown_fields();
-    config.policy.lcb_alpha = alpha;  // --alpha wins over the file
-  }
-  config.policy.objective = GraspObjective::single;
+  GraspRateVsStepConfig config = o.resolved();
   const bool tty = stderr_is_terminal();
   const auto progress = [&](const GraspRateVsStepProgress& p) {
     const double eta = p.elapsed_s / std::max(1, p.episode - config.first_episode) * (p.episodes - p.episode);
@@ -192,10 +192,10 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
   // Resume: the episodes of an interrupted run with the same settings are kept in OUT/partial.json.
   const nlohmann::json key = {{"seed", config.seed}, {"episodes", config.episodes}, {"grasps", config.grasps},
                               {"max_actions", config.max_actions}, {"objects", o.scene.objects}, {"count", o.scene.count},
-                              {"model", o.manipulation}, {"transition", o.transition},
+                              {"model", o.models.manipulation}, {"transition", o.models.transition},
                               {"alpha", config.policy.lcb_alpha}, {"samples", config.samples},
                               {"horizons", {config.min_horizon, config.max_horizon}}, {"sigma_forms", config.sigma_forms},
-                              {"truth", config.record_truth}, {"policy_config", o.policy_config}};
+                              {"truth", config.record_truth}, {"policy_config", o.models.policy_config}};
   const std::filesystem::path partial = o.out.empty() ? std::filesystem::path() : std::filesystem::path(o.out) / "partial.json";
   GraspRateVsStepResult saved;
   if (!partial.empty() && std::filesystem::exists(partial)) {
@@ -237,8 +237,8 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
   };
   GraspRateVsStepResult result = saved;
   if (config.first_episode < config.episodes) {
-    result = merged(run_grasp_rate_vs_step(o.scene.robot_factory(), ManipulationModelHandle::load(o.manipulation),
-                                           TransitionModelHandle::load(o.transition), config, checkpoint));
+    result = merged(run_grasp_rate_vs_step(o.scene.robot_factory(), ManipulationModelHandle::load(o.models.manipulation),
+                                           TransitionModelHandle::load(o.models.transition), config, checkpoint));
   }
   StepAnalysisConfig analysis = config.analysis;
   analysis.alpha = config.policy.lcb_alpha;
@@ -252,8 +252,8 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
   out["objects"] = o.scene.objects;
   out["count"] = o.scene.count;
   out["seed"] = o.scene.seed;
-  out["model"] = o.manipulation;
-  out["transition"] = o.transition;
+  out["model"] = o.models.manipulation;
+  out["transition"] = o.models.transition;
   out["samples"] = config.samples;
   out["min_horizon"] = config.min_horizon;
   out["max_horizon"] = config.max_horizon;
@@ -283,19 +283,12 @@ void add_grasp_rate_vs_step(CLI::App& experiment, Commands& commands, bool calib
                   : experiment.add_subcommand("grasp-rate-vs-step", "grasp rate and sigma_a^2 over the prediction step, "
                                                                     "t* (eq. 9) and sigma_image^2 (Fig. 7)");
   o->scene.add_to(*cmd, "mixed", 25);
-  cmd->add_option("--model", o->manipulation, "manipulation model M")->check(CLI::ExistingFile)->capture_default_str();
-  cmd->add_option("--transition", o->transition, "transition model T")->check(CLI::ExistingFile)->capture_default_str();
-  cmd->add_option("--policy-config", o->policy_config, "JSON file with learned-policy settings (docs/config.md)")
-      ->check(CLI::ExistingFile);
+  o->models.add_to(*cmd);
   cmd->add_option("--episodes", o->config.episodes, "episodes (seeds seed, seed+1, ...)")
       ->check(CLI::Range(1, 100000))->capture_default_str();
   cmd->add_option("--grasps", o->config.grasps, "successful grasps per episode")->check(CLI::Range(1, 500))->capture_default_str();
   cmd->add_option("--max-actions", o->config.max_actions, "executed actions per episode at most")
       ->check(CLI::Range(1, 100000))->capture_default_str();
-  cmd->add_option("--alpha", o->config.policy.lcb_alpha, "lower confidence bound psi - alpha sigma_a (eq. 8)")
-      ->check(CLI::Range(0.0, 1000.0))->capture_default_str();
-  cmd->add_option("--samples", o->config.samples, "N latent samples (and Monte-Carlo particles)")
-      ->check(CLI::Range(2, 1000))->capture_default_str();
   cmd->add_option("--min-horizon", o->config.min_horizon, "smallest H: predicted actions after an image")
       ->check(CLI::Range(0, 1000))->capture_default_str();
   cmd->add_option("--max-horizon", o->config.max_horizon, "largest H")->check(CLI::Range(0, 1000))->capture_default_str();
@@ -306,7 +299,7 @@ void add_grasp_rate_vs_step(CLI::App& experiment, Commands& commands, bool calib
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", o->out, "folder for grasp-rate-vs-step.svg, result.json and records.json");
   cmd->add_option("--write-prediction-config", o->write_prediction_config,
-                  "write T, alpha and the derived sigma_image^2 into this prediction config (e.g. models/prediction.json)");
+                  "write T and the derived sigma_image^2 into this prediction config (e.g. models/prediction.json)");
   add_json_flag(*cmd, o->json);
   commands.push_back({cmd, [o](const Invocation& invocation) { return grasp_rate_vs_step_command(*o, invocation); }});
 }
@@ -325,6 +318,8 @@ void add_experiment_commands(CLI::App& app, Commands& commands) {
   add_transition_evaluation(*experiment, commands, true);
   add_generalisation_experiment(*experiment, commands);
   add_timing_experiment(*experiment, commands);
+  add_experiment_list(*experiment, commands);
+  describe_registered_experiments(*experiment);
 }
 
 }  // namespace pickahead::cli

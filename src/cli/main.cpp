@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   add_experiment_commands(app, commands);
   add_report_command(app, commands);
   add_launch_command(app, commands);
+  add_config_command(app, commands);
 
   try {
     app.parse(argc, argv);

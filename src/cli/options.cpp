@@ -48,27 +48,10 @@ sim::SimConfig SceneOptions::sim_config(bool sensor_model) const {
 
 RobotFactory SceneOptions::robot_factory() const { return sim::sim_robot_factory(sim_config()); }
 
-void PolicyOptions::add_to(CLI::App& app, const char* default_name) {
+void PolicyOptions::add_to(CLI::App& app, const char* default_name, const ModelOptionSet& set) {
   name = default_name;
   app.add_option("--policy", name, "policy")->check(CLI::IsMember(policy_names()))->capture_default_str();
-  app.add_option("--model", spec.model_path, "manipulation model for the learned policies (single, multiple)")
-      ->check(CLI::ExistingFile);
-  app.add_option("--policy-config", spec.policy_config_path, "JSON file with learned-policy settings (docs/config.md)")
-      ->check(CLI::ExistingFile);
-}
-
-CLI::Validator field_range(const std::vector<FieldInfo>& fields, std::string_view name) {
-  const FieldInfo& field = find_field(fields, name);
-  return std::visit(
-      [&](const auto& range) -> CLI::Validator {
-        using Range = std::decay_t<decltype(range)>;
-        if constexpr (std::is_same_v<Range, std::monostate>) {
-          throw std::out_of_range("config field " + std::string(name) + " has no range");
-        } else {
-          return CLI::Range(range.min, range.max);
-        }
-      },
-      field.range);
+  models.add_to(app, set);
 }
 
 void add_json_flag(CLI::App& app, bool& json) {

@@ -12,7 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "pickahead/agent/policy_registry.hpp"
-#include "pickahead/core/config_schema.hpp"
+#include "config_options.hpp"
+#include "model_options.hpp"
 #include "pickahead/robot/robot.hpp"
 #include "pickahead/sim/sim_config.hpp"
 
@@ -35,21 +36,14 @@ struct SceneOptions {
   RobotFactory robot_factory() const;
 };
 
-// --policy NAME (from policy_names()), --model FILE, --policy-config FILE.
+// --policy NAME (from policy_names()) and the models and prediction options (model_options.hpp).
 struct PolicyOptions {
   std::string name;
-  PolicySpec spec;
+  ModelOptions models;
 
-  void add_to(CLI::App& app, const char* default_name);
+  void add_to(CLI::App& app, const char* default_name, const ModelOptionSet& set);
+  PolicySpec spec() const { return {models.manipulation, models.policy_config, models.policy_fields.given()}; }
 };
-
-// The range of a config field (dotted name) as a CLI check, so that an option and the config file it
-// stands for accept the same values. Throws std::out_of_range for a field without a range.
-CLI::Validator field_range(const std::vector<FieldInfo>& fields, std::string_view name);
-template <typename Config>
-CLI::Validator field_range(const ConfigSchema<Config>& schema, std::string_view name) {
-  return field_range(schema.fields(), name);
-}
 
 // The fields every experiment's result.json carries (docs/report.md): "experiment", "command",
 // "wall_time_s" (since `start`, when given) and "provenance".

@@ -20,6 +20,7 @@
 #include "pickahead/prediction/prediction_config.hpp"
 #include "pickahead/core/config.hpp"
 #include "pickahead/experiments/planning.hpp"
+#include "pickahead/experiments/scene_check.hpp"
 #include "pickahead/rewards/reward_maps.hpp"
 #include "pickahead/image/png_io.hpp"
 #include "pickahead/robot/gripper.hpp"
@@ -32,12 +33,10 @@ void PlannerOptions::add_to(CLI::App& app, bool with_objective_flag) {
     app.add_option("--planner", objective, "plan ahead for this criterion: fewest-actions | pph | most-objects")
         ->check(CLI::IsMember({"fewest-actions", "pph", "most-objects"}));
   }
-  app.add_option("--depth", config.depth, "planning depth D (actions ahead)")->check(CLI::Range(1, 64))->capture_default_str();
-  app.add_option("--branching", config.branching, "actions tried per state")->check(CLI::Range(1, 1000))->capture_default_str();
-  app.add_option("--candidates", config.candidates, "the actions are drawn from this many best by lower bound")
-      ->check(CLI::Range(1, 1000))
-      ->capture_default_str();
-  app.add_option("--node-budget", config.node_budget, "nodes per plan at most")->check(CLI::Range(1, 10000000))->capture_default_str();
+  fields.add(app, "depth", "--depth");
+  fields.add(app, "branching", "--branching");
+  fields.add(app, "candidates", "--candidates");
+  fields.add(app, "node_budget", "--node-budget");
   app.add_option("--outcomes", outcomes, "T's condition in the tree: psi (M's estimate) | branch (success and failure)")
       ->check(CLI::IsMember({"psi", "branch"}))
       ->capture_default_str();
@@ -47,46 +46,30 @@ void PlannerOptions::add_to(CLI::App& app, bool with_objective_flag) {
 }
 
 PlannerConfig PlannerOptions::planner_config() const {
-  PlannerConfig c = config;
+  const PlannerConfig defaults;
+  const nlohmann::json& given = fields.given();
+  const int branching = given.value("branching", defaults.branching), candidates = given.value("candidates", defaults.candidates);
+  if (candidates < branching) {
+    throw CLI::ValidationError("--candidates", std::to_string(candidates) + " is fewer than --branching " +
+                                                   std::to_string(branching));
+  }
+  PlannerConfig c = fields.apply(PlannerConfig::schema(), defaults);
   if (!objective.empty()) c.objective = plan_objective_from_string(objective);
   c.outcomes = outcome_branching_from_string(outcomes);
-  if (c.candidates < c.branching) {
-    throw CLI::ValidationError("--candidates", std::to_string(c.candidates) + " is fewer than --branching " +
-                                                   std::to_string(c.branching));
-  }
   return c;
 }
 
 namespace {
 
-// What `plan` and `experiment planning` share: M, T, their settings.
-struct ModelOptions {
-  std::string manipulation = "models/manipulation.pt";
-  std::string prediction_config = "models/prediction.json";
-  std::string transition;     // empty: the prediction config's
-  std::string policy_config;  // LearnedPolicyConfig JSON
-
-  void add_to(CLI::App& app) {
-    app.add_option("--model", manipulation, "manipulation model M")->check(CLI::ExistingFile)->capture_default_str();
-    app.add_option("--transition", transition, "transition model T (default: the prediction config's)")
-        ->check(CLI::ExistingFile);
-    app.add_option("--prediction-config", prediction_config, "prediction settings: T, samples, alpha (docs/config.md)")
-        ->capture_default_str();
-    app.add_option("--policy-config", policy_config, "JSON file with learned-policy settings (docs/config.md)")
-        ->check(CLI::ExistingFile);
-  }
-  PredictionConfig prediction() const {
-    PredictionConfig p = read_prediction_config_if_present(prediction_config);
-    if (!transition.empty()) p.transition = transition;
-    return p;
-  }
-  LearnedPolicyConfig policy(const PredictionConfig& prediction) const {
-    LearnedPolicyConfig c;
-    if (!policy_config.empty()) c = read_config<LearnedPolicyConfig>(read_json_file(policy_config), policy_config);
-    c.lcb_alpha = prediction.lcb_alpha;
-    return c;
-  }
-};
+// What `plan` and `experiment planning` share: M, T (default: the prediction config's), their settings.
+ModelOptionSet planning_models() {
+  ModelOptionSet set;
+  set.transition_default = nullptr;
+  set.transition_help = "transition model T (default: the prediction config's)";
+  set.prediction_config = true;
+  set.samples = false;
+  return set;
+}
 
 struct PlanOptions {
   SceneOptions scene;
@@ -107,7 +90,7 @@ int plan_command(const PlanOptions& o, const Invocation& invocation) {
   if (o.planner.model != "simulator") {
     transition = PlanningTransition{prediction.transition, prediction.samples, prediction.seed ^ o.scene.seed};
   }
-  PlanningSetup setup(manipulation, o.models.policy(prediction), transition, *robot, config);
+  PlanningSetup setup(manipulation, o.models.policy(), transition, *robot, config);
   Planner& planner = setup.planner();
   const PlanningModel& model = setup.model();
   std::mt19937_64 rng(o.scene.seed ^ 0x5bd1e995ULL);
@@ -146,86 +129,23 @@ int plan_command(const PlanOptions& o, const Invocation& invocation) {
   return 0;
 }
 
-// --check-scene: every action M ranks highest and a coarse grid of the others, each executed from the
-// scene as it starts (the simulation restored between them): which objects each one takes out of the bin.
-// Tells whether some single action removes the middle object of a row first (or several objects at once).
-struct SceneCheckOptions {
-  int top = 60;        // M's best actions by psi (no spread)
-  int grid_stride = 4; // every this many cells along v and u, all rotations and primitives
-};
-
+// --check-scene (experiments/scene_check.hpp): what single actions from the start take out of the bin.
 int check_scene(const SceneOptions& scene, const ManipulationModelHandle& manipulation, const LearnedPolicyConfig& policy,
-                const SceneCheckOptions& check, bool json) {
+                const SceneCheckConfig& check, bool json) {
   sim::SimRobot robot(scene.sim_config());
-  const OrthographicImage image = robot.take_image(0);
-  const BinGeometry bin = robot.bin(0);
-  const RewardMapGeometry geometry = reward_map_geometry(image, manipulation.config(), policy.maps);
-  const RewardMaps maps = compute_reward_maps(manipulation, image, policy.maps, cells_in_bin(geometry, image, bin));
-  LearnedPolicyConfig all = policy;
-  all.empty_below_reward = 0.0;
-  all.failed_grasp_radius_m = 0.0;
-  std::vector<std::pair<std::string, Action>> actions;
-  for (const RankedAction& r : ranked_actions(maps, image, bin, 0, all, check.top, CandidateSpread{0.0, 0.0, 1})) {
-    actions.emplace_back("top", r.action);
-  }
-  for (int r = 0; r < geometry.rotations(); ++r) {
-    for (int v = 0; v < geometry.rows; v += check.grid_stride) {
-      for (int u = 0; u < geometry.cols; u += check.grid_stride) {
-        const Pose pose = geometry.pose(image, r, v, u);
-        if (!bin.contains_xy(pose.x, pose.y)) continue;
-        for (int p = 0; p < primitive_count; ++p) {
-          const Action a = map_action(geometry, image, {r, primitive_from_index(p), v, u}, 0, all.height);
-          if (!fingers_hit_wall(a, bin)) actions.emplace_back("grid", a);
-        }
-      }
-    }
-  }
-  // The middle object of the row: the one between the others along the row's longest extent.
-  const std::vector<sim::ObjectState> start = robot.objects();
-  std::vector<std::size_t> order(start.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  const auto spread = [&](auto key) {
-    double lo = 1e9, hi = -1e9;
-    for (const auto& o : start) lo = std::min(lo, key(o)), hi = std::max(hi, key(o));
-    return hi - lo;
+  const auto objects = [&robot] {
+    std::vector<ObjectPlace> places;
+    for (const sim::ObjectState& o : robot.objects()) places.push_back({o.x, o.y, o.bin});
+    return places;
   };
-  const bool along_y = spread([](const sim::ObjectState& o) { return o.y; }) > spread([](const sim::ObjectState& o) { return o.x; });
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return along_y ? start[a].y < start[b].y : start[a].x < start[b].x;
-  });
-  const std::size_t middle = order.size() == 3 ? order[1] : start.size();
-  const std::shared_ptr<const RobotState> saved = robot.save_state();
-  std::map<std::string, int> counts;  // outcome -> actions
-  nlohmann::json removing = nlohmann::json::array();
-  int done = 0;
-  for (const auto& [source, action] : actions) {
-    robot.restore_state(*saved);
-    const Outcome outcome = robot.execute(action);
-    std::vector<int> gone;
-    const std::vector<sim::ObjectState> after = robot.objects();
-    for (std::size_t i = 0; i < after.size(); ++i) {
-      if (after[i].bin != 0) gone.push_back(static_cast<int>(i));
-    }
-    std::string kind = outcome.refused_collision ? "refused"
-                       : gone.empty()            ? "nothing removed"
-                       : gone.size() > 1         ? std::to_string(gone.size()) + " objects removed"
-                       : static_cast<std::size_t>(gone.front()) == middle ? "the middle object removed"
-                                                                           : "an outer object removed";
-    ++counts[(is_grasp(action.primitive) ? "grasp: " : "shift: ") + kind];
-    if (!gone.empty()) {
-      removing.push_back({{"source", source}, {"primitive", to_string(action.primitive)}, {"x_m", action.pose.x},
-                          {"y_m", action.pose.y}, {"yaw_rad", action.pose.a}, {"removed", gone}, {"reward", outcome.reward}});
-    }
-    if (++done % 200 == 0) std::fprintf(stderr, "%d/%zu actions tried\n", done, actions.size());
-  }
-  robot.restore_state(*saved);
-  std::printf("scene %s, seed %llu: %zu single actions from the start (%d of M's best, every %d-th cell of every "
+  const SceneCheck result = check_single_actions(robot, objects, manipulation, policy, check);
+  std::printf("scene %s, seed %llu: %d single actions from the start (%d of M's best, every %d-th cell of every "
               "rotation and primitive), each on the restored scene\n", scene.objects.c_str(),
-              static_cast<unsigned long long>(scene.seed), actions.size(), check.top, check.grid_stride);
-  for (const auto& [kind, n] : counts) std::printf("  %-40s %6d\n", kind.c_str(), n);
+              static_cast<unsigned long long>(scene.seed), result.actions, check.top, check.grid_stride);
+  for (const auto& [kind, n] : result.counts) std::printf("  %-40s %6d\n", kind.c_str(), n);
   if (json) {
-    nlohmann::json out = {{"objects", scene.objects}, {"seed", scene.seed}, {"actions", actions.size()},
-                          {"counts", counts}, {"removing", removing}, {"middle_object", middle}};
+    nlohmann::json out = {{"objects", scene.objects}, {"seed", scene.seed}, {"actions", result.actions},
+                          {"counts", result.counts}, {"removing", result.removing}, {"middle_object", result.middle_object}};
     std::cout << out.dump() << std::endl;
   }
   return 0;
@@ -242,20 +162,20 @@ struct PlanningExperimentOptions {
   int simulator_depth = 4, simulator_branching = 3;
   std::string out;
   bool check = false;
-  SceneCheckOptions check_options;
+  SceneCheckConfig check_options;
   bool json = false;
 };
 
 int planning_experiment_command(const PlanningExperimentOptions& o, const Invocation& invocation) {
   if (o.check) {
     const PredictionConfig prediction = o.models.prediction();
-    return check_scene(o.scene, ManipulationModelHandle::load(o.models.manipulation), o.models.policy(prediction),
+    return check_scene(o.scene, ManipulationModelHandle::load(o.models.manipulation), o.models.policy(),
                        o.check_options, o.json);
   }
   PlanningExperimentConfig config = o.config;
   config.seed = o.scene.seed;
   config.prediction = o.models.prediction();
-  config.policy = o.models.policy(config.prediction);
+  config.policy = o.models.policy();
   config.planner = o.planner.planner_config();
   if (o.planner.objective.empty()) config.planner.objective = PlanObjective::fewest_actions;
   config.simulator_planner = config.planner;
@@ -282,12 +202,15 @@ int planning_experiment_command(const PlanningExperimentOptions& o, const Invoca
                  nlohmann::json(e.sequence).dump().c_str(), e.decisions ? e.plan_time_s / e.decisions : 0.0,
                  tty && done < total ? "" : "\n");
   };
+  // The prediction settings as the results report them, with the alpha of the policy's lower bound.
+  nlohmann::json prediction_json = config.prediction.to_json();
+  prediction_json["lcb_alpha"] = config.policy.lcb_alpha;
   // Resume: finished episodes of an interrupted run with the same settings are kept in OUT/partial.json.
   // The key: the settings as result.json has them.
   const nlohmann::json key = {{"objects", o.scene.objects}, {"count", o.scene.count}, {"seed", config.seed},
                               {"model", o.models.manipulation}, {"max_actions", config.max_actions},
                               {"planner", config.planner.to_json()}, {"simulator_planner", config.simulator_planner.to_json()},
-                              {"prediction", config.prediction.to_json()},
+                              {"prediction", prediction_json},
                               {"predict_between_images", config.predict_between_images}};
   const std::filesystem::path partial = o.out.empty() ? std::filesystem::path() : std::filesystem::path(o.out) / "partial.json";
   nlohmann::json kept = nlohmann::json::object();  // variant -> seed -> episode
@@ -327,7 +250,7 @@ int planning_experiment_command(const PlanningExperimentOptions& o, const Invoca
   out["max_actions"] = config.max_actions;
   out["planner"] = config.planner.to_json();
   out["simulator_planner"] = config.simulator_planner.to_json();
-  out["prediction"] = config.prediction.to_json();
+  out["prediction"] = prediction_json;
   out["predict_between_images"] = config.predict_between_images;
   stamp_experiment(out, "planning", invocation.command_line, start);
   if (!o.out.empty()) {
@@ -357,7 +280,7 @@ void add_plan_command(CLI::App& app, Commands& commands) {
   auto o = std::make_shared<PlanOptions>();
   auto* cmd = app.add_subcommand("plan", "plan ahead once from an image of a scene; the best path as pictures");
   o->scene.add_to(*cmd, "row3", 3);
-  o->models.add_to(*cmd);
+  o->models.add_to(*cmd, planning_models());
   o->planner.add_to(*cmd, true);
   cmd->add_option("--out", o->out, "folder for plan.png and plan.json")->capture_default_str();
   add_json_flag(*cmd, o->json);
@@ -370,7 +293,7 @@ void add_planning_experiment(CLI::App& experiment, Commands& commands) {
       "planning", "empty a bin in the fewest actions: greedy vs planning with T vs with the simulator (IV-D)");
   o->scene.add_to(*cmd, "row3", 3);
   cmd->add_option("--scene", o->scene.objects, "the scene (alias of --objects)");
-  o->models.add_to(*cmd);
+  o->models.add_to(*cmd, planning_models());
   o->planner.add_to(*cmd, true);
   cmd->add_option("--episodes", o->episodes, "episodes of greedy and of planning with T (seeds seed, seed+1, ...)")
       ->check(CLI::Range(0, 100000))

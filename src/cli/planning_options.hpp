@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "config_options.hpp"
 #include "pickahead/planning/planner.hpp"
 
 namespace pickahead::cli {
@@ -13,7 +14,7 @@ struct PlannerOptions {
   std::string objective;           // --planner; empty: no planning (run) or fewest-actions (plan, experiment)
   std::string outcomes = "psi";    // --outcomes
   std::string model = "transition";  // --plan-with
-  PlannerConfig config;            // --depth, --branching, --candidates, --node-budget
+  ConfigOptions fields{PlannerConfig::schema()};  // --depth, --branching, --candidates, --node-budget
 
   // with_objective_flag: --planner too.
   void add_to(CLI::App& app, bool with_objective_flag);

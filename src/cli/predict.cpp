@@ -20,30 +20,22 @@ namespace pickahead::cli {
 namespace {
 
 struct SequenceOptions {
-  std::string manipulation = "models/manipulation.pt", transition = "models/transition-bicycle.pt";
-  std::string policy_config;  // LearnedPolicyConfig JSON, read over the defaults below
+  ModelOptions models;  // M, T, --policy-config, --alpha, --samples
   PredictionSequenceConfig config;
   int sequences = 3;  // --out-dir: scenes seed, seed + 1, ...
 
   void add_to(CLI::App& cmd) {
-    config.policy.shifts = false;
-    cmd.add_option("--model", manipulation, "manipulation model M")->check(CLI::ExistingFile)->capture_default_str();
-    cmd.add_option("--transition", transition, "transition model T")->check(CLI::ExistingFile)->capture_default_str();
     cmd.add_option("--steps", config.steps, "actions after the one image")->check(CLI::Range(1, 100))->capture_default_str();
-    cmd.add_option("--samples", config.samples, "N latent samples")->check(CLI::Range(2, 1000))->capture_default_str();
-    cmd.add_option("--alpha", config.policy.lcb_alpha, "lower confidence bound psi - alpha sigma_a (eq. 8)")
-        ->check(CLI::Range(0.0, 1000.0))->capture_default_str();
-    cmd.add_option("--policy-config", policy_config, "JSON file with learned-policy settings (docs/config.md)")
-        ->check(CLI::ExistingFile);
+    models.add_to(cmd);
   }
-  // The policy of the sequences: the file's settings over the defaults, --alpha kept.
-  LearnedPolicyConfig policy() const {
-    LearnedPolicyConfig policy = config.policy;
-    if (!policy_config.empty()) {
-      policy = read_config(read_json_file(policy_config), policy_config, policy);
-      policy.lcb_alpha = config.policy.lcb_alpha;
-    }
-    return policy;
+  // The sequences' settings: greedy `single` without shifts, the policy file and options over it.
+  PredictionSequenceConfig sequence_config() const {
+    PredictionSequenceConfig c = config;
+    LearnedPolicyConfig defaults;
+    defaults.shifts = false;
+    c.policy = models.policy(defaults);
+    c.samples = models.prediction().samples;
+    return c;
   }
 };
 
@@ -63,8 +55,8 @@ constexpr const char* picture_columns = "rows: steps; columns: true image | pred
 // Sequences on the scenes seed, seed + 1, ...: a picture of each (sequence-SEED.png in `folder`) and the
 // mean figures by step, as {"sequences", "by_step", "pictures"}.
 nlohmann::json prediction_sequences(const SceneOptions& scene, const SequenceOptions& o, const std::filesystem::path& folder) {
-  const ManipulationModelHandle manipulation = ManipulationModelHandle::load(o.manipulation);
-  const TransitionModelHandle transition = TransitionModelHandle::load(o.transition);
+  const ManipulationModelHandle manipulation = ManipulationModelHandle::load(o.models.manipulation);
+  const TransitionModelHandle transition = TransitionModelHandle::load(o.models.transition);
   std::filesystem::create_directories(folder);
   const RobotFactory robots = scene.robot_factory();
   nlohmann::json sequences = nlohmann::json::array(), pictures = nlohmann::json::object();
@@ -76,8 +68,7 @@ nlohmann::json prediction_sequences(const SceneOptions& scene, const SequenceOpt
   for (int k = 0; k < o.sequences; ++k) {
     const std::uint64_t seed = scene.seed + static_cast<std::uint64_t>(k);
     const auto robot = robots.make(seed);
-    PredictionSequenceConfig config = o.config;
-    config.policy = o.policy();
+    PredictionSequenceConfig config = o.sequence_config();
     config.seed = seed;
     const PredictionSequence sequence = predict_sequence(*robot, manipulation, transition, config);
     std::printf("scene %s x %d, seed %llu:\n", scene.objects.c_str(), scene.count, static_cast<unsigned long long>(seed));
@@ -137,11 +128,10 @@ int predict_command(const PredictOptions& o, const Invocation& invocation) {
     return 0;
   }
   const auto robot = o.scene.robot_factory().make(o.scene.seed);
-  PredictionSequenceConfig config = o.sequence.config;
-  config.policy = o.sequence.policy();
+  PredictionSequenceConfig config = o.sequence.sequence_config();
   config.seed = o.scene.seed;
-  const PredictionSequence sequence = predict_sequence(*robot, ManipulationModelHandle::load(o.sequence.manipulation),
-                                                       TransitionModelHandle::load(o.sequence.transition), config);
+  const PredictionSequence sequence = predict_sequence(*robot, ManipulationModelHandle::load(o.sequence.models.manipulation),
+                                                       TransitionModelHandle::load(o.sequence.models.transition), config);
   print_sequence(sequence);
   if (!o.out.empty()) {
     write_rgb_png(o.out, sequence.picture());
@@ -163,7 +153,8 @@ int generalisation_command(const GeneralisationOptions& o, const Invocation& inv
   const auto start = std::chrono::steady_clock::now();
   GraspRateConfig config = o.grasp_rate;
   config.seed = o.scene.seed;
-  const auto policy = make_policy("single", PolicySpec{o.sequence.manipulation, o.sequence.policy_config, std::nullopt});
+  const auto policy = make_policy("single", PolicySpec{o.sequence.models.manipulation, o.sequence.models.policy_config,
+                                                    o.sequence.models.policy_fields.given()});
   int done = 0;
   const bool tty = stderr_is_terminal();
   config.on_episode = [&](const GraspRateEpisode& e) {
@@ -186,8 +177,8 @@ int generalisation_command(const GeneralisationOptions& o, const Invocation& inv
   result["count"] = o.scene.count;
   result["grasps"] = config.grasps;
   result["seed"] = o.scene.seed;
-  result["model"] = o.sequence.manipulation;
-  result["transition"] = o.sequence.transition;
+  result["model"] = o.sequence.models.manipulation;
+  result["transition"] = o.sequence.models.transition;
   stamp_experiment(result, "generalisation", invocation.command_line, start);
   write_result_json(o.out, result);
   if (o.json) std::cout << result.dump() << std::endl;

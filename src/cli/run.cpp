@@ -26,34 +26,27 @@ namespace pickahead::cli {
 
 namespace {
 
-// Picking without looking: --transition and the options that override the prediction config file.
-struct PredictionOptions {
-  std::string transition;  // empty: no prediction (an image before every action)
-  std::string config_file = "models/prediction.json";
-  std::optional<double> alpha, sigma_image2;
-  std::optional<int> horizon, samples;
-  std::optional<bool> image_after_failed_blind_grasp;
-
-  bool enabled() const { return !transition.empty(); }
-  // The config file's settings (when the file exists), with the options above in their place.
-  PredictionConfig config() const {
-    PredictionConfig config = read_prediction_config_if_present(config_file);
-    config.transition = transition;
-    if (alpha) config.lcb_alpha = *alpha;
-    if (sigma_image2) config.sigma_image2 = *sigma_image2;
-    if (horizon) config.horizon = *horizon;
-    if (samples) config.samples = *samples;
-    if (image_after_failed_blind_grasp) config.image_after_failed_blind_grasp = *image_after_failed_blind_grasp;
-    // A fixed horizon given on the command line replaces the file's threshold unless one is given too.
-    if (horizon && !sigma_image2) config.sigma_image2 = std::numeric_limits<double>::infinity();
-    return config;
+// Picking without looking: --transition and the options over the prediction config file.
+PredictionConfig prediction_config(const ModelOptions& models) {
+  PredictionConfig config = models.prediction();
+  // A fixed horizon given on the command line replaces the file's threshold unless one is given too.
+  if (models.prediction_fields.was_given("horizon") && !models.prediction_fields.was_given("sigma_image2")) {
+    config.sigma_image2 = std::numeric_limits<double>::infinity();
   }
-};
+  return config;
+}
+
+// The prediction settings as the results report them, with the lower confidence bound's alpha that the
+// policy used on the predicted states.
+nlohmann::json prediction_json(const PredictionConfig& prediction, const ModelOptions& models) {
+  nlohmann::json j = prediction.to_json();
+  j["lcb_alpha"] = models.policy().lcb_alpha;
+  return j;
+}
 
 struct RunOptions {
   SceneOptions scene;
-  PolicyOptions policy;
-  PredictionOptions prediction;
+  PolicyOptions policy;  // with the models and prediction options; --transition turns prediction on
   PlannerOptions planner;
   double duration_s = 120.0;
   int repeat = 1;
@@ -65,10 +58,9 @@ struct RunOptions {
 int run(const RunOptions& o) {
   const RobotFactory robots = o.scene.robot_factory();
   std::optional<PredictionConfig> prediction;
-  PolicySpec spec = o.policy.spec;
-  if (o.prediction.enabled()) {
-    prediction = o.prediction.config();
-    spec.lcb_alpha = prediction->lcb_alpha;
+  const PolicySpec spec = o.policy.spec();
+  if (!o.policy.models.transition.empty()) {
+    prediction = prediction_config(o.policy.models);
   } else if (o.paired) {
     throw CLI::ValidationError("--paired", "compares with and without prediction: give --transition too");
   }
@@ -90,7 +82,7 @@ int run(const RunOptions& o) {
     planner_config->max_predicted_steps = !prediction ? 0 : prediction->horizon > 0 ? prediction->horizon : 1000000;
     if (o.planner.model == "transition") {
       // Without --transition (an image after every action) the planner's T is the prediction config's.
-      planner_transition = prediction ? prediction->transition : read_prediction_config_if_present(o.prediction.config_file).transition;
+      planner_transition = prediction ? prediction->transition : o.policy.models.prediction().transition;
       if (is_baseline_prediction_name(planner_transition)) {
         throw CLI::ValidationError("--plan-with", "plans with a transition model file, not the baseline " + planner_transition);
       }
@@ -190,7 +182,7 @@ int run(const RunOptions& o) {
     write_diagnoses();
     if (o.json) {
       nlohmann::json summary = prediction_gain_json(without, with);
-      summary["prediction"] = prediction->to_json();
+      summary["prediction"] = prediction_json(*prediction, o.policy.models);
       summary["planner"] = planner_json();
       std::cout << summary.dump() << std::endl;
     }
@@ -201,7 +193,7 @@ int run(const RunOptions& o) {
   write_diagnoses();
   if (o.json) {
     nlohmann::json summary = summary_json(episodes);
-    summary["prediction"] = prediction ? prediction->to_json() : nlohmann::json();
+    summary["prediction"] = prediction ? prediction_json(*prediction, o.policy.models) : nlohmann::json();
     summary["planner"] = planner_json();
     std::cout << summary.dump() << std::endl;
   }
@@ -214,26 +206,20 @@ void add_run_command(CLI::App& app, Commands& commands) {
   auto options = std::make_shared<RunOptions>();
   auto* cmd = app.add_subcommand("run", "Box and Blocks loop: image, action, ... for a fixed robot time");
   options->scene.add_to(*cmd, "blocks", 40);
-  options->policy.add_to(*cmd, "heuristic");
+  ModelOptionSet models;
+  models.model_default = nullptr;  // the baselines need no M
+  models.transition_default = nullptr;
+  models.transition_is_file = false;
+  models.transition_help =
+      "predict the state after each action instead of measuring it (picking without looking): a "
+      "transition model file, or the baselines 'nothing' / 'removed' (they need --horizon)";
+  models.prediction_config = true;
+  models.prediction_rule = true;
+  options->policy.add_to(*cmd, "heuristic", models);
   cmd->add_option("--duration", options->duration_s, "robot time in seconds")->check(CLI::Range(1.0, 1e7))->capture_default_str();
   cmd->add_option("--repeat", options->repeat, "episodes with seeds seed, seed+1, ...; prints mean +- standard error")
       ->check(CLI::Range(1, 10000))
       ->capture_default_str();
-  PredictionOptions& p = options->prediction;
-  cmd->add_option("--transition", p.transition,
-                  "predict the state after each action instead of measuring it (picking without looking): a "
-                  "transition model file, or the baselines 'nothing' / 'removed' (they need --horizon)");
-  cmd->add_option("--prediction-config", p.config_file,
-                  "JSON with the prediction settings (docs/config.md); used when it exists")->capture_default_str();
-  cmd->add_option("--alpha", p.alpha, "lower confidence bound psi - alpha sigma_a (eq. 8) on predicted states")
-      ->check(CLI::Range(0.0, 100.0));
-  cmd->add_option("--sigma-image2", p.sigma_image2, "a new image when the chosen action's sigma_a^2 exceeds this")
-      ->check(CLI::Range(0.0, 1e6));
-  cmd->add_option("--horizon", p.horizon, "at most K actions on predicted states after each image (0: no limit)")
-      ->check(CLI::Range(0, 1000000));
-  cmd->add_option("--samples", p.samples, "N latent samples of the transition model")->check(CLI::Range(2, 1000));
-  cmd->add_option("--image-after-failed-blind-grasp", p.image_after_failed_blind_grasp,
-                  "take a new image after a grasp on a predicted state failed (true/false)");
   cmd->add_option("--diagnose", options->diagnose_dir,
                   "folder for pictures and a list of the grasps on predicted states, judged against the true "
                   "state (simulation only)");

@@ -28,11 +28,10 @@ namespace {
 
 struct TimingOptions {
   SceneOptions scene;
-  std::string manipulation = "models/manipulation.pt", transition = "models/transition-bicycle.pt";
+  ModelOptions models;  // M, T, --samples
   std::string out = "runs/timing";
   int repeats = 5;
   int plan_depth = 4;
-  int samples = 20;
   bool json = false;
 };
 
@@ -65,8 +64,8 @@ Timed time_it(const std::string& name, int repeats, const std::function<void()>&
 int timing_command(const TimingOptions& o, const Invocation& invocation) {
   const auto start = std::chrono::steady_clock::now();
   const RobotFactory robots = o.scene.robot_factory();
-  const ManipulationModelHandle manipulation = ManipulationModelHandle::load(o.manipulation);
-  const TransitionModelHandle transition = TransitionModelHandle::load(o.transition);
+  const ManipulationModelHandle manipulation = ManipulationModelHandle::load(o.models.manipulation);
+  const TransitionModelHandle transition = TransitionModelHandle::load(o.models.transition);
   LearnedPolicyConfig policy_config;
   LearnedPolicy policy(manipulation, policy_config);
   std::unique_ptr<Robot> robot = robots.make(o.scene.seed);
@@ -98,9 +97,9 @@ int timing_command(const TimingOptions& o, const Invocation& invocation) {
   const auto new_policy = [&] { fresh = std::make_unique<LearnedPolicy>(manipulation, policy_config); };
   rows.push_back(time_it("the policy's choice on a new measured image (maps of the bin's cells)", o.repeats,
                          [&] { (void)fresh->decide(measured, rng); }, new_policy));
-  TransitionPredictor predictor(transition, o.samples, o.scene.seed);
+  TransitionPredictor predictor(transition, o.models.prediction().samples, o.scene.seed);
   Observation state = measured;
-  rows.push_back(time_it("T's prediction: N = " + std::to_string(o.samples) + " samples, sigma_s^2, patch", o.repeats,
+  rows.push_back(time_it("T's prediction: N = " + std::to_string(o.models.prediction().samples) + " samples, sigma_s^2, patch", o.repeats,
                          [&] { predictor.apply(state, action, first->estimated_reward.value_or(1.0)); },
                          [&] { state = measured; }));
   rows.push_back(time_it("one prediction step: T, then the policy's choice by psi - alpha sigma_a", o.repeats,
@@ -114,7 +113,7 @@ int timing_command(const TimingOptions& o, const Invocation& invocation) {
                            (void)fresh->decide(measured, rng);  // the maps of the image the step starts from
                          }));
   {
-    TransitionPredictor planning_predictor(transition, o.samples, o.scene.seed, planning_patch_config());
+    TransitionPredictor planning_predictor(transition, o.models.prediction().samples, o.scene.seed, planning_patch_config());
     LearnedProposer proposer(manipulation, policy_config);
     TransitionPlanningModel model(planning_predictor);
     PlannerConfig config;
@@ -136,8 +135,8 @@ int timing_command(const TimingOptions& o, const Invocation& invocation) {
   nlohmann::json result = {{"objects", o.scene.objects},
                            {"count", o.scene.count},
                            {"seed", o.scene.seed},
-                           {"model", o.manipulation},
-                           {"transition", o.transition},
+                           {"model", o.models.manipulation},
+                           {"transition", o.models.transition},
                            {"torch_threads", torch_threads()},
                            {"rows", table}};
   stamp_experiment(result, "timing", invocation.command_line, start);
@@ -156,12 +155,12 @@ void add_timing_experiment(CLI::App& experiment, Commands& commands) {
   auto* cmd = experiment.add_subcommand("timing", "wall time of the camera, the physics, M, T, a prediction step and a plan");
   o->scene.add_to(*cmd, "blocks", 40);
   o->scene.seed = 1000;
-  cmd->add_option("--model", o->manipulation, "manipulation model M")->check(CLI::ExistingFile)->capture_default_str();
-  cmd->add_option("--transition", o->transition, "transition model T")->check(CLI::ExistingFile)->capture_default_str();
+  ModelOptionSet models;
+  models.policy_config = models.alpha = false;
+  o->models.add_to(*cmd, models);
   cmd->add_option("--repeats", o->repeats, "timed runs of each part (plans and resets: half)")
       ->check(CLI::Range(1, 1000))->capture_default_str();
   cmd->add_option("--plan-depth", o->plan_depth, "depth of the timed plan")->check(CLI::Range(1, 8))->capture_default_str();
-  cmd->add_option("--samples", o->samples, "N latent samples of T")->check(CLI::Range(2, 1000))->capture_default_str();
   cmd->add_option("--out", o->out, "folder for result.json")->capture_default_str();
   add_json_flag(*cmd, o->json);
   commands.push_back({cmd, [o](const Invocation& invocation) { return timing_command(*o, invocation); }});

@@ -55,6 +55,7 @@ void describe_into(nlohmann::json& out, const std::vector<FieldInfo>& fields, co
         },
         field.range);
     if (!field.choices.empty()) entry["choices"] = field.choices;
+    if (field.optional) entry["optional"] = true;
     out.push_back(std::move(entry));
   }
 }

@@ -109,17 +109,14 @@ class SequenceRecorder final : public LoopObserver {
 
 }  // namespace
 
-std::string to_string(PlanningVariant variant) {
-  switch (variant) {
-    case PlanningVariant::greedy:
-      return "greedy";
-    case PlanningVariant::transition:
-      return "planned";
-    case PlanningVariant::simulator:
-    default:
-      return "simulator";
-  }
+const NamedValues<PlanningVariant>& planning_variant_names() {
+  static const NamedValues<PlanningVariant> names("planning variant", {{PlanningVariant::greedy, "greedy"},
+                                                                       {PlanningVariant::transition, "planned"},
+                                                                       {PlanningVariant::simulator, "simulator"}});
+  return names;
 }
+
+std::string to_string(PlanningVariant variant) { return planning_variant_names().name(variant); }
 
 PlanSequence plan_and_compare(Robot& robot, Planner& planner, int bin, std::mt19937_64& rng) {
   PlanSequence sequence;

@@ -12,36 +12,31 @@ constexpr int max_width = 512;
 constexpr int max_latent_size = 256;
 constexpr double max_depth_m = 5.0;
 
-const ConfigSchema<TransitionModelConfig>::Choices<TransitionArchitecture>& architecture_names() {
-  static const ConfigSchema<TransitionModelConfig>::Choices<TransitionArchitecture> names = {
-      {TransitionArchitecture::bicycle, "bicycle"},
-      {TransitionArchitecture::pix2pix, "pix2pix"},
-      {TransitionArchitecture::vae, "vae"},
-  };
+}  // namespace
+
+const NamedValues<TransitionArchitecture>& transition_architecture_names() {
+  static const NamedValues<TransitionArchitecture> names("transition architecture",
+                                                         {{TransitionArchitecture::bicycle, "bicycle"},
+                                                          {TransitionArchitecture::pix2pix, "pix2pix"},
+                                                          {TransitionArchitecture::vae, "vae"}});
   return names;
 }
 
-}  // namespace
-
-std::string to_string(TransitionArchitecture architecture) {
-  for (const auto& [value, name] : architecture_names()) {
-    if (value == architecture) return name;
-  }
-  throw std::invalid_argument("unknown TransitionArchitecture " + std::to_string(static_cast<int>(architecture)));
-}
+std::string to_string(TransitionArchitecture architecture) { return transition_architecture_names().name(architecture); }
 
 TransitionArchitecture transition_architecture_from_string(const std::string& name) {
-  for (const auto& [value, known] : architecture_names()) {
-    if (name == known) return value;
+  try {
+    return transition_architecture_names().parse(name);
+  } catch (const std::invalid_argument& error) {
+    throw ConfigError(std::string("transition_model.architecture: ") + error.what());
   }
-  throw ConfigError("transition_model.architecture = \"" + name + "\" is not one of bicycle, pix2pix, vae");
 }
 
 const ConfigSchema<TransitionModelConfig>& TransitionModelConfig::schema() {
   using C = TransitionModelConfig;
   static const auto schema =
       ConfigSchema<C>()
-          .choice("architecture", &C::architecture, architecture_names(), "bicycle, pix2pix or vae")
+          .choice("architecture", &C::architecture, transition_architecture_names(), "bicycle, pix2pix or vae")
           .field("latent_size", &C::latent_size, 1, max_latent_size, "nz (unused by pix2pix)")
           .field("generator_width", &C::generator_width, 1, max_width, "channels of the U-Net's first level")
           // 64 px halves `levels` times; 6 levels reach 1 x 1.

@@ -145,68 +145,60 @@ std::vector<int> best_path(const Plan& plan) {
 
 }  // namespace
 
-std::string to_string(PlanObjective objective) {
-  switch (objective) {
-    case PlanObjective::fewest_actions:
-      return "fewest_actions";
-    case PlanObjective::pph:
-      return "pph";
-    case PlanObjective::most_objects:
-    default:
-      return "most_objects";
-  }
+const NamedValues<PlanObjective>& plan_objective_names() {
+  static const NamedValues<PlanObjective> names(
+      "planning objective",
+      {{PlanObjective::fewest_actions, "fewest_actions"}, {PlanObjective::pph, "pph"},
+       {PlanObjective::most_objects, "most_objects"}},
+      {{"fewest-actions", PlanObjective::fewest_actions}, {"most-objects", PlanObjective::most_objects}});
+  return names;
 }
 
-std::string to_string(OutcomeBranching branching) {
-  return branching == OutcomeBranching::expected_reward ? "expected_reward" : "success_and_failure";
+const NamedValues<OutcomeBranching>& outcome_branching_names() {
+  static const NamedValues<OutcomeBranching> names(
+      "outcome branching",
+      {{OutcomeBranching::expected_reward, "expected_reward"}, {OutcomeBranching::success_and_failure, "success_and_failure"}},
+      {{"expected-reward", OutcomeBranching::expected_reward}, {"psi", OutcomeBranching::expected_reward},
+       {"success-and-failure", OutcomeBranching::success_and_failure}, {"branch", OutcomeBranching::success_and_failure}});
+  return names;
 }
 
-PlanObjective plan_objective_from_string(const std::string& name) {
-  if (name == "fewest_actions" || name == "fewest-actions") return PlanObjective::fewest_actions;
-  if (name == "pph") return PlanObjective::pph;
-  if (name == "most_objects" || name == "most-objects") return PlanObjective::most_objects;
-  throw std::invalid_argument("unknown planning objective \"" + name + "\" (expected fewest-actions, pph or most-objects)");
+std::string to_string(PlanObjective objective) { return plan_objective_names().name(objective); }
+std::string to_string(OutcomeBranching branching) { return outcome_branching_names().name(branching); }
+PlanObjective plan_objective_from_string(const std::string& name) { return plan_objective_names().parse(name); }
+OutcomeBranching outcome_branching_from_string(const std::string& name) { return outcome_branching_names().parse(name); }
+
+const ConfigSchema<PlannerConfig>& PlannerConfig::schema() {
+  using C = PlannerConfig;
+  static const auto schema =
+      ConfigSchema<C>()
+          .field("depth", &C::depth, 1, max_depth, "D: actions ahead of the root")
+          .field("branching", &C::branching, 1, max_branching, "b: actions tried per node")
+          .field("candidates", &C::candidates, 1, max_branching,
+                 "N: the actions are drawn from the N best by lower bound (the paper's 5); at least branching")
+          .field("node_budget", &C::node_budget, 1, max_node_budget, "nodes in the tree, root included")
+          .choice("objective", &C::objective, plan_objective_names(), "what a path is scored by")
+          .choice("outcomes", &C::outcomes, outcome_branching_names(),
+                  "T's condition in the tree: M's psi, or two children per grasp (success and failure)")
+          .field("empty_below_lower_bound", &C::empty_below_lower_bound, -1.0, 1.0,
+                 "predicted empty when no candidate's lower bound reaches this")
+          .threshold("image_above_sigma2", &C::image_above_sigma2, 0.0, 1e6,
+                     "a path pays an image where an action's sigma_a^2 passes this (absent: never)")
+          .field("max_predicted_steps", &C::max_predicted_steps, 0, 1000000, "K: an image K actions after the last one")
+          .field("min_success_probability", &C::min_success_probability, 1e-6, 1.0,
+                 "1 / p of a grasp is at most 1 / this (fewest_actions on an expected-reward tree)")
+          .rule([](const C& c, const auto& path) {
+            if (c.candidates < c.branching) {
+              throw ConfigError(path("candidates") + ": " + std::to_string(c.candidates) +
+                                " is fewer than branching = " + std::to_string(c.branching));
+            }
+          });
+  return schema;
 }
 
-OutcomeBranching outcome_branching_from_string(const std::string& name) {
-  if (name == "expected_reward" || name == "expected-reward" || name == "psi") return OutcomeBranching::expected_reward;
-  if (name == "success_and_failure" || name == "success-and-failure" || name == "branch") {
-    return OutcomeBranching::success_and_failure;
-  }
-  throw std::invalid_argument("unknown outcome branching \"" + name +
-                              "\" (expected expected-reward (psi) or success-and-failure (branch))");
-}
+void PlannerConfig::read(ConfigReader& reader) { schema().read(reader, *this); }
 
-void PlannerConfig::read(ConfigReader& reader) {
-  reader.read("depth", depth, 1, max_depth);
-  reader.read("branching", branching, 1, max_branching);
-  reader.read("candidates", candidates, 1, max_branching);
-  reader.read("node_budget", node_budget, 1, max_node_budget);
-  reader.read_named("objective", objective, plan_objective_from_string);
-  reader.read_named("outcomes", outcomes, outcome_branching_from_string);
-  reader.read("empty_below_lower_bound", empty_below_lower_bound, -1.0, 1.0);
-  reader.read("image_above_sigma2", image_above_sigma2, 0.0, std::numeric_limits<double>::infinity());
-  reader.read("max_predicted_steps", max_predicted_steps, 0, 1000000);
-  reader.read("min_success_probability", min_success_probability, 1e-6, 1.0);
-  if (candidates < branching) {
-    throw ConfigError(reader.field_path("candidates") + ": " + std::to_string(candidates) +
-                      " is fewer than branching = " + std::to_string(branching));
-  }
-}
-
-nlohmann::json PlannerConfig::to_json() const {
-  nlohmann::json j = {{"depth", depth},
-                      {"branching", branching},
-                      {"candidates", candidates},
-                      {"node_budget", node_budget},
-                      {"objective", to_string(objective)},
-                      {"outcomes", to_string(outcomes)},
-                      {"empty_below_lower_bound", empty_below_lower_bound},
-                      {"max_predicted_steps", max_predicted_steps},
-                      {"min_success_probability", min_success_probability}};
-  if (std::isfinite(image_above_sigma2)) j["image_above_sigma2"] = image_above_sigma2;
-  return j;
-}
+nlohmann::json PlannerConfig::to_json() const { return schema().to_json(*this); }
 
 const PlanCandidate* Plan::first_candidate() const {
   if (nodes.empty() || nodes.front().best_action < 0) return nullptr;

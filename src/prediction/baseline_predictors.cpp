@@ -8,17 +8,20 @@
 
 namespace pickahead {
 
-std::string to_string(BaselinePrediction prediction) {
-  return prediction == BaselinePrediction::nothing_changes ? "nothing" : "removed";
+const NamedValues<BaselinePrediction>& baseline_prediction_names() {
+  static const NamedValues<BaselinePrediction> names(
+      "baseline prediction",
+      {{BaselinePrediction::nothing_changes, "nothing"}, {BaselinePrediction::object_removed, "removed"}});
+  return names;
 }
+
+std::string to_string(BaselinePrediction prediction) { return baseline_prediction_names().name(prediction); }
 
 BaselinePrediction baseline_prediction_from_string(const std::string& name) {
-  if (name == "nothing") return BaselinePrediction::nothing_changes;
-  if (name == "removed") return BaselinePrediction::object_removed;
-  throw std::invalid_argument("unknown baseline prediction '" + name + "' (known: nothing, removed)");
+  return baseline_prediction_names().parse(name);
 }
 
-bool is_baseline_prediction_name(const std::string& name) { return name == "nothing" || name == "removed"; }
+bool is_baseline_prediction_name(const std::string& name) { return baseline_prediction_names().contains(name); }
 
 std::optional<Observation> BaselineStatePredictor::predict(const Observation& before, const Choice& choice,
                                                           const Outcome& outcome) {

@@ -11,7 +11,6 @@ namespace pickahead {
 namespace {
 
 constexpr int max_samples = 1000;
-constexpr double max_lcb_alpha = 100.0;
 constexpr double max_sigma_image2 = 1e6;
 constexpr int max_horizon = 1000000;
 
@@ -31,28 +30,28 @@ class OwningTransitionStatePredictor final : public ObservationPredictor {
 
 }  // namespace
 
-void PredictionConfig::read(ConfigReader& reader) {
-  reader.read("transition", transition);
-  reader.read("samples", samples, 2, max_samples);
-  reader.read("lcb_alpha", lcb_alpha, 0.0, max_lcb_alpha);
-  reader.read("sigma_image2", sigma_image2, 0.0, max_sigma_image2);
-  reader.read("horizon", horizon, 0, max_horizon);
-  reader.read("condition_on_outcome", condition_on_outcome);
-  reader.read("image_after_failed_blind_grasp", image_after_failed_blind_grasp);
-  reader.read("seed", seed, 0, std::numeric_limits<std::uint64_t>::max());
+const ConfigSchema<PredictionConfig>& PredictionConfig::schema() {
+  using C = PredictionConfig;
+  static const auto schema =
+      ConfigSchema<C>()
+          .field("transition", &C::transition,
+                 "a transition model file (relative to the config file), or a baseline: nothing | removed")
+          .field("samples", &C::samples, 2, max_samples, "N latent samples of T (eq. 5; the paper's 20)")
+          .threshold("sigma_image2", &C::sigma_image2, 0.0, max_sigma_image2,
+                     "a new image when the chosen action's sigma_a^2 (reward^2) exceeds this (absent: never)")
+          .field("horizon", &C::horizon, 0, max_horizon,
+                 "K: at most this many actions on predicted states after each image; 0: no limit")
+          .field("condition_on_outcome", &C::condition_on_outcome, "T predicts the state for the measured outcome")
+          .field("image_after_failed_blind_grasp", &C::image_after_failed_blind_grasp,
+                 "a new image after a grasp on a predicted state failed")
+          .field("seed", &C::seed, 0, std::numeric_limits<std::uint64_t>::max(),
+                 "of T's latent samples (the run's seed is mixed in)");
+  return schema;
 }
 
-nlohmann::json PredictionConfig::to_json() const {
-  nlohmann::json j = {{"transition", transition},
-                      {"samples", samples},
-                      {"lcb_alpha", lcb_alpha},
-                      {"horizon", horizon},
-                      {"condition_on_outcome", condition_on_outcome},
-                      {"image_after_failed_blind_grasp", image_after_failed_blind_grasp},
-                      {"seed", seed}};
-  if (std::isfinite(sigma_image2)) j["sigma_image2"] = sigma_image2;
-  return j;
-}
+void PredictionConfig::read(ConfigReader& reader) { schema().read(reader, *this); }
+
+nlohmann::json PredictionConfig::to_json() const { return schema().to_json(*this); }
 
 PredictionRule PredictionConfig::rule() const {
   PredictionRule rule;

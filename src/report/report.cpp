@@ -7,6 +7,7 @@
 
 #include "html.hpp"
 #include "pickahead/experiments/plot.hpp"
+#include "pickahead/experiments/registry.hpp"
 
 namespace pickahead {
 
@@ -20,11 +21,10 @@ using report::Page;
 using report::with_error;
 using nlohmann::json;
 
-// The experiments the report knows, in the order of the paper.
+// How an experiment's section is drawn; its title, text and order come from the registry
+// (experiments/registry.hpp).
 struct SectionKind {
   const char* name;
-  const char* title;
-  const char* what;  // one sentence: what the experiment measures
   void (*render)(const ExperimentOutput&, Page&);
 };
 
@@ -314,48 +314,29 @@ void generic(const ExperimentOutput& o, Page& page) {
   pictures(o, page);
 }
 
+// The experiments with a section of their own; the others are drawn by `generic`.
 const std::vector<SectionKind>& section_kinds() {
   static const std::vector<SectionKind> kinds = {
-      {"box-and-blocks", "Box and Blocks with prediction (Table I)",
-       "Objects moved from one bin to the other in 120 s of robot time, with and without predicting the images between "
-       "measurements.",
-       box_and_blocks},
-      {"grasp-rate-vs-step", "Grasp rate over the prediction step (Fig. 7)",
-       "How the grasp rate and the reward uncertainty σ_a² change with each action predicted since the last image; the "
-       "fit gives t* (eq. 9) and σ_image².",
-       grasp_rate_vs_step},
-      {"transition", "The transition model on held-out pairs (Fig. 5)",
-       "Predicted against true windows after an action, for the learned models and the baselines.", transition},
-      {"planning", "Planning ahead: three cubes in a row",
-       "Actions to empty a bin of three touching cubes, greedy against planning with T (and with the simulator).", planning},
-      {"predictions", "Several actions ahead from one image (Fig. 1 and 6)",
-       "The robot acts on predicted images without a new one; each picture row is one step: the true image, the "
-       "predicted one, their difference and the predicted uncertainty σ (blue low, red high).",
-       generic},
-      {"generalisation", "Objects never seen (Fig. 8)",
-       "The single-object policy's grasp rate on the novel object set (never collected on), and prediction sequences on it.",
-       generic},
-      {"calibration", "Calibration of the estimated reward and σ",
-       "Reliability of ψ and of ψ − α σ_a at each prediction step.", calibration},
-      {"timing", "Speed", "Wall time of the main computations on this machine.", generic},
-      {"learning-curve", "Learning by itself", "The grasp rate of the self-supervised collection over its actions.", generic},
+      {"box-and-blocks", box_and_blocks}, {"grasp-rate-vs-step", grasp_rate_vs_step}, {"transition", transition},
+      {"planning", planning},             {"calibration", calibration},
   };
   return kinds;
 }
 
-const SectionKind* kind_of(const std::string& name) {
+void (*renderer_of(const std::string& name))(const ExperimentOutput&, Page&) {
   for (const SectionKind& k : section_kinds()) {
-    if (name == k.name) return &k;
+    if (name == k.name) return k.render;
   }
-  return nullptr;
+  return generic;
 }
 
+// The registry's order (the paper's), unknown experiments last.
 std::size_t order_of(const std::string& name) {
-  const auto& kinds = section_kinds();
-  for (std::size_t k = 0; k < kinds.size(); ++k) {
-    if (name == kinds[k].name) return k;
+  const auto& entries = experiment_registry();
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    if (name == entries[k].name) return k;
   }
-  return kinds.size();
+  return entries.size();
 }
 
 std::optional<ExperimentOutput> read_folder(const std::filesystem::path& folder) {
@@ -478,10 +459,10 @@ std::string render_report_html(const std::vector<ExperimentOutput>& outputs, con
   for (const ExperimentOutput& o : outputs) page.raw("<a href=\"#" + escape(id_of(o)) + "\">" + escape(o.name) + "</a>");
   page.raw("<a href=\"#reproducibility\">reproducibility</a></nav>\n");
   for (const ExperimentOutput& o : outputs) {
-    const SectionKind* kind = kind_of(o.name);
-    page.heading(2, kind ? kind->title : o.name, id_of(o));
-    if (kind) page.raw("<p class=\"what\">" + escape(kind->what) + "</p>\n");
-    (kind ? kind->render : generic)(o, page);
+    const ExperimentEntry* entry = find_experiment(o.name);
+    page.heading(2, entry ? entry->title : o.name, id_of(o));
+    if (entry) page.raw("<p class=\"what\">" + escape(entry->what) + "</p>\n");
+    renderer_of(o.name)(o, page);
   }
   reproducibility(outputs, context, page);
   page.raw(image_check);

@@ -6,6 +6,21 @@
 
 namespace pickahead {
 
+const ConfigSchema<ActionHeightRule>& ActionHeightRule::schema() {
+  using C = ActionHeightRule;
+  constexpr double max_offset_m = 0.05;
+  static const auto schema =
+      ConfigSchema<C>()
+          .field("grasp_below_center_m", &C::grasp_below_center_m, -max_offset_m, max_offset_m,
+                 "grasp: finger tips this far below the centre patch's median surface (m)")
+          .field("grasp_above_jaw_m", &C::grasp_above_jaw_m, -max_offset_m, max_offset_m,
+                 "grasp: but no lower than this above the top of the lower jaw patch (m; the original's 0.008)")
+          .field("shift_above_deepest_m", &C::shift_above_deepest_m, -max_offset_m, max_offset_m,
+                 "shift: finger tips this far above the deepest point of the centre patch (m)")
+          .field("min_height_m", &C::min_height_m, 0.0, max_offset_m, "never below this height above the floor (m)");
+  return schema;
+}
+
 double patch_depth(const OrthographicImage& image, double world_x, double world_y, double a, double offset_x_m,
                    double size_x_m, double size_y_m, PatchStatistic statistic) {
   // The patch centre in the world, then in the image plane; the patch axes in the image plane follow the

@@ -2,83 +2,111 @@
 
 #include <stdexcept>
 
+#include "pickahead/core/config_schema.hpp"
+
 namespace pickahead::sim {
 
-ObjectSet object_set_from_string(const std::string& name) {
-  if (name == "blocks") return ObjectSet::blocks;
-  if (name == "mixed") return ObjectSet::mixed;
-  if (name == "novel") return ObjectSet::novel;
-  throw ConfigError("unknown object set '" + name + "' (expected blocks, mixed or novel)");
+const NamedValues<ObjectSet>& object_set_names() {
+  static const NamedValues<ObjectSet> names("object set",
+                                            {{ObjectSet::blocks, "blocks"}, {ObjectSet::mixed, "mixed"}, {ObjectSet::novel, "novel"}});
+  return names;
 }
 
-std::string to_string(ObjectSet set) {
-  switch (set) {
-    case ObjectSet::blocks: return "blocks";
-    case ObjectSet::mixed: return "mixed";
-    case ObjectSet::novel:
-    default: return "novel";
+ObjectSet object_set_from_string(const std::string& name) {
+  try {
+    return object_set_names().parse(name);
+  } catch (const std::invalid_argument& error) {
+    throw ConfigError(error.what());
   }
 }
 
+std::string to_string(ObjectSet set) { return object_set_names().name(set); }
+
+const ConfigSchema<SceneConfig>& SceneConfig::schema() {
+  using C = SceneConfig;
+  static const auto schema =
+      ConfigSchema<C>()
+          .field("object_set", &C::object_set, "blocks, mixed or novel (random piles), or the arranged scene row3")
+          .field("object_count", &C::object_count, 0, 500, "objects dropped into bin 0 at reset (not row3)")
+          .field("bin_count", &C::bin_count, 1, 4, "bins side by side along x")
+          .field("bin_inner_size_x_m", &C::bin_inner_size_x_m, 0.05, 1.0, "inner size of a bin along x (m)")
+          .field("bin_inner_size_y_m", &C::bin_inner_size_y_m, 0.05, 1.0, "inner size of a bin along y (m)")
+          .field("bin_wall_height_m", &C::bin_wall_height_m, 0.01, 0.2, "wall height (m)")
+          .field("bin_wall_thickness_m", &C::bin_wall_thickness_m, 0.002, 0.05, "wall thickness (m)")
+          .field("bin_gap_m", &C::bin_gap_m, 0.0, 1.0, "free space between neighbouring bins' outer walls (m)")
+          .field("max_fill_fraction", &C::max_fill_fraction, 0.01, 1.0,
+                 "at most this fraction of a bin's inner volume taken by the objects' bounding boxes");
+  return schema;
+}
+
+const ConfigSchema<CameraConfig>& CameraConfig::schema() {
+  using C = CameraConfig;
+  static const auto schema =
+      ConfigSchema<C>()
+          .field("height_above_floor_m", &C::height_above_floor_m, 0.1, 2.0, "camera above the bin floor (m)")
+          .field("depth_min_m", &C::depth_min_m, 0.01, 2.0, "depth of the image's value 0 (m from the camera)")
+          .field("depth_max_m", &C::depth_max_m, 0.01, 3.0, "depth of the image's largest value (m)")
+          .field("pixel_density_px_per_m", &C::pixel_density_px_per_m, 50.0, 5000.0, "pixels per meter")
+          .field("margin_m", &C::margin_m, 0.0, 0.1, "beyond the bin's inner area on each side (m)")
+          .field("sensor_model", &C::sensor_model, "stereo sensor model: depth noise, missing pixels at steep edges")
+          .field("depth_noise_m", &C::depth_noise_m, 0.0, 0.01, "standard deviation of the depth noise (m)")
+          .field("edge_threshold_m", &C::edge_threshold_m, 0.0, 0.1, "neighbour depth jump that counts as a steep edge (m)")
+          .field("edge_missing_probability", &C::edge_missing_probability, 0.0, 1.0,
+                 "probability that a pixel at a steep edge is missing");
+  return schema;
+}
+
+const ConfigSchema<PhysicsConfig>& PhysicsConfig::schema() {
+  using C = PhysicsConfig;
+  static const auto schema =
+      ConfigSchema<C>()
+          .field("timestep_s", &C::timestep_s, 1e-4, 0.01, "MuJoCo time step (s)")
+          .field("cone", &C::cone, "friction cone: elliptic or pyramidal")
+          .field("impratio", &C::impratio, 1.0, 100.0, "MuJoCo's frictional-to-normal impedance ratio")
+          .field("solver", &C::solver, "Newton, CG or PGS")
+          .field("solver_iterations", &C::solver_iterations, 1, 1000, "constraint solver iterations")
+          .field("solver_tolerance", &C::solver_tolerance, 0.0, 1.0, "constraint solver tolerance")
+          .field("object_friction", &C::object_friction, 0.05, 3.0, "sliding friction of the objects")
+          .field("finger_friction", &C::finger_friction, 0.05, 3.0, "sliding friction of the fingers")
+          .field("max_object_speed_m_per_s", &C::max_object_speed_m_per_s, 1.0, 1000.0,
+                 "an object faster than this after a step is a blow-up: the action is undone (m/s)")
+          .field("max_object_angular_speed_rad_per_s", &C::max_object_angular_speed_rad_per_s, 1.0, 10000.0,
+                 "the same for turning (rad/s)")
+          .field("descend_speed_m_per_s", &C::descend_speed_m_per_s, 0.01, 5.0, "simulated descent speed (m/s)")
+          .field("lift_speed_m_per_s", &C::lift_speed_m_per_s, 0.01, 5.0, "simulated lift speed (m/s)")
+          .field("carry_speed_m_per_s", &C::carry_speed_m_per_s, 0.01, 5.0, "simulated carry speed (m/s)")
+          .field("held_acceleration_m_per_s2", &C::held_acceleration_m_per_s2, 0.1, 200.0,
+                 "the lift's and the carry's acceleration limit with held objects (m/s^2)")
+          .field("shift_speed_m_per_s", &C::shift_speed_m_per_s, 0.01, 5.0, "simulated shift speed (m/s)")
+          .field("approach_clearance_m", &C::approach_clearance_m, 0.0, 0.2, "start the descent this far above (m)")
+          .field("lift_height_m", &C::lift_height_m, 0.05, 0.5, "finger tip height after the lift (m)")
+          .field("grasp_detect_opening_m", &C::grasp_detect_opening_m, 0.0, 0.05,
+                 "opening after the lift above which an object is held (m)")
+          .field("settle_speed_m_per_s", &C::settle_speed_m_per_s, 1e-5, 1.0, "piles count as settled below this speed (m/s)")
+          .field("settle_max_s", &C::settle_max_s, 0.0, 10.0, "settling at most this long (s)")
+          .field("awake_radius_m", &C::awake_radius_m, 0.0, 10.0,
+                 "objects at rest farther than this from the action sleep until touched (m)");
+  return schema;
+}
+
+const ConfigSchema<SimConfig>& SimConfig::schema() {
+  using C = SimConfig;
+  static const auto schema = ConfigSchema<C>()
+                                 .object("scene", &C::scene, SceneConfig::schema(), "the bins and the objects")
+                                 .object("camera", &C::camera, CameraConfig::schema(), "the orthographic depth camera")
+                                 .object("physics", &C::physics, PhysicsConfig::schema(), "MuJoCo and the motions")
+                                 .object("time", &C::time, RobotTimeModel::schema(), "the robot-time model (paper IV-B)")
+                                 .field("seed", &C::seed, 0, 2147483647, "the scene's random seed");
+  return schema;
+}
+
 SimConfig SimConfig::from_json(const nlohmann::json& json) {
-  SimConfig c;
-  ConfigReader root(json, "");
-  root.read_object("scene", [&](ConfigReader& r) {
-    auto& s = c.scene;
-    r.read("object_set", s.object_set);
-    r.read("object_count", s.object_count, 0, 500);
-    r.read("bin_count", s.bin_count, 1, 4);
-    r.read("bin_inner_size_x_m", s.bin_inner_size_x_m, 0.05, 1.0);
-    r.read("bin_inner_size_y_m", s.bin_inner_size_y_m, 0.05, 1.0);
-    r.read("bin_wall_height_m", s.bin_wall_height_m, 0.01, 0.2);
-    r.read("bin_wall_thickness_m", s.bin_wall_thickness_m, 0.002, 0.05);
-    r.read("bin_gap_m", s.bin_gap_m, 0.0, 1.0);
-    r.read("max_fill_fraction", s.max_fill_fraction, 0.01, 1.0);
-  });
-  root.read_object("camera", [&](ConfigReader& r) {
-    auto& k = c.camera;
-    r.read("height_above_floor_m", k.height_above_floor_m, 0.1, 2.0);
-    r.read("depth_min_m", k.depth_min_m, 0.01, 2.0);
-    r.read("depth_max_m", k.depth_max_m, 0.01, 3.0);
-    r.read("pixel_density_px_per_m", k.pixel_density_px_per_m, 50.0, 5000.0);
-    r.read("margin_m", k.margin_m, 0.0, 0.1);
-    r.read("sensor_model", k.sensor_model);
-    r.read("depth_noise_m", k.depth_noise_m, 0.0, 0.01);
-    r.read("edge_threshold_m", k.edge_threshold_m, 0.0, 0.1);
-    r.read("edge_missing_probability", k.edge_missing_probability, 0.0, 1.0);
-  });
-  root.read_object("physics", [&](ConfigReader& r) {
-    auto& p = c.physics;
-    r.read("timestep_s", p.timestep_s, 1e-4, 0.01);
-    r.read("cone", p.cone);
-    r.read("impratio", p.impratio, 1.0, 100.0);
-    r.read("solver", p.solver);
-    r.read("solver_iterations", p.solver_iterations, 1, 1000);
-    r.read("solver_tolerance", p.solver_tolerance, 0.0, 1.0);
-    r.read("object_friction", p.object_friction, 0.05, 3.0);
-    r.read("finger_friction", p.finger_friction, 0.05, 3.0);
-    r.read("max_object_speed_m_per_s", p.max_object_speed_m_per_s, 1.0, 1000.0);
-    r.read("max_object_angular_speed_rad_per_s", p.max_object_angular_speed_rad_per_s, 1.0, 10000.0);
-    r.read("descend_speed_m_per_s", p.descend_speed_m_per_s, 0.01, 5.0);
-    r.read("lift_speed_m_per_s", p.lift_speed_m_per_s, 0.01, 5.0);
-    r.read("carry_speed_m_per_s", p.carry_speed_m_per_s, 0.01, 5.0);
-    r.read("held_acceleration_m_per_s2", p.held_acceleration_m_per_s2, 0.1, 200.0);
-    r.read("shift_speed_m_per_s", p.shift_speed_m_per_s, 0.01, 5.0);
-    r.read("approach_clearance_m", p.approach_clearance_m, 0.0, 0.2);
-    r.read("lift_height_m", p.lift_height_m, 0.05, 0.5);
-    r.read("grasp_detect_opening_m", p.grasp_detect_opening_m, 0.0, 0.05);
-    r.read("settle_speed_m_per_s", p.settle_speed_m_per_s, 1e-5, 1.0);
-    r.read("settle_max_s", p.settle_max_s, 0.0, 10.0);
-    r.read("awake_radius_m", p.awake_radius_m, 0.0, 10.0);
-  });
-  root.read_object("time", [&](ConfigReader& r) { c.time.read(r); });
-  int seed = 0;
-  root.read("seed", seed, 0, 2147483647);
-  c.seed = static_cast<std::uint64_t>(seed);
-  root.reject_unknown_fields();
+  SimConfig c = schema().from_json(json, "");
   c.validate();
   return c;
 }
+
+nlohmann::json SimConfig::to_json() const { return schema().to_json(*this); }
 
 void SimConfig::validate() const {
   try {

@@ -12,6 +12,7 @@
 #include "hand_made_maps.hpp"
 #include "pickahead/agent/learned_policy.hpp"
 #include "pickahead/robot/gripper.hpp"
+#include "config_schema_checks.hpp"
 
 namespace pickahead {
 namespace {
@@ -322,4 +323,10 @@ TEST(RankedActions, DistinctBestFirstAndNothingBelowTheEmptyThreshold) {
 }
 
 }  // namespace
+TEST(LearnedPolicyConfig, SchemaReadsBackAndChecksEveryBound) {
+  pickahead::test::expect_consistent_schema(LearnedPolicyConfig::schema(), LearnedPolicyConfig{}, "policy");
+  // alpha has one range (it was 0-100 in one place and 0-1000 in another).
+  EXPECT_EQ(LearnedPolicyConfig::schema().range<double>("lcb_alpha").max, 100.0);
+}
+
 }  // namespace pickahead

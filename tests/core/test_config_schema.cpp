@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -40,6 +41,11 @@ const ConfigSchema<Lens>& lens_schema() {
   return schema;
 }
 
+const NamedValues<Mode>& mode_names() {
+  static const NamedValues<Mode> names("mode", {{Mode::fast, "fast"}, {Mode::careful, "careful"}});
+  return names;
+}
+
 const ConfigSchema<Settings>& schema() {
   static const auto schema =
       ConfigSchema<Settings>()
@@ -48,7 +54,7 @@ const ConfigSchema<Settings>& schema() {
           .field("seed", &Settings::seed, 0, std::numeric_limits<std::uint64_t>::max(), "seed")
           .field("on", &Settings::on, "switch")
           .field("name", &Settings::name, "label")
-          .choice("mode", &Settings::mode, {{Mode::fast, "fast"}, {Mode::careful, "careful"}}, "how")
+          .choice("mode", &Settings::mode, mode_names(), "how")
           .object("lens", &Settings::lens, lens_schema(), "the lens");
   return schema;
 }
@@ -102,7 +108,7 @@ TEST(ConfigSchema, ErrorsNameTheFieldPath) {
   EXPECT_TRUE(contains(config_error({{"count", 6}}), "settings.count = 6 is outside [1, 5]"));
   EXPECT_TRUE(contains(config_error({{"seed", -1}}), "settings.seed = -1 is outside [0, 18446744073709551615]"));
   EXPECT_TRUE(contains(config_error({{"seed", 1.5}}), "settings.seed must be an integer"));
-  EXPECT_TRUE(contains(config_error({{"mode", "slow"}}), "settings.mode = \"slow\" is not one of fast, careful"));
+  EXPECT_TRUE(contains(config_error({{"mode", "slow"}}), "settings.mode = \"slow\" is not one of fast or careful"));
   EXPECT_TRUE(contains(config_error({{"mode", 1}}), "settings.mode must be a string"));
   EXPECT_TRUE(contains(config_error({{"lens", {{"size1", 0}}}}), "settings.lens.size1 = 0 is outside [1, 10]"));
   EXPECT_TRUE(contains(config_error({{"lens", {{"zoom", 2}}}}), "unknown config field settings.lens.zoom"));
@@ -143,6 +149,78 @@ TEST(ConfigSchema, RangesAndDescriptionsForOtherUsers) {
 
 TEST(ConfigSchema, EveryBoundIsAcceptedAndEveryValueOutsideRefused) {
   test::expect_consistent_schema(schema(), Settings{}, "settings");
+}
+
+TEST(NamedValues, NamesParseAliasesAndErrorsListTheCanonicalNames) {
+  const NamedValues<Mode> names("mode", {{Mode::fast, "fast"}, {Mode::careful, "careful"}}, {{"quick", Mode::fast}});
+  EXPECT_EQ(names.name(Mode::careful), "careful");
+  EXPECT_EQ(names.parse("fast"), Mode::fast);
+  EXPECT_EQ(names.parse("quick"), Mode::fast);
+  EXPECT_TRUE(names.contains("quick"));
+  EXPECT_FALSE(names.contains("slow"));
+  EXPECT_EQ(names.names(), (std::vector<std::string>{"fast", "careful"}));
+  EXPECT_EQ(names.accepted_names(), (std::vector<std::string>{"fast", "careful", "quick"}));
+  try {
+    names.parse("slow");
+    FAIL() << "an unknown name was accepted";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_STREQ(error.what(), "unknown mode \"slow\" (expected fast or careful)");
+  }
+}
+
+struct Gate {
+  double threshold = std::numeric_limits<double>::infinity();
+  int low = 1, high = 2;
+};
+
+const ConfigSchema<Gate>& gate_schema() {
+  static const auto schema = ConfigSchema<Gate>()
+                                 .threshold("threshold", &Gate::threshold, 0.0, 10.0, "off unless given")
+                                 .field("low", &Gate::low, 0, 10, "low")
+                                 .field("high", &Gate::high, 0, 10, "high")
+                                 .rule([](const Gate& g, const auto& path) {
+                                   if (g.low > g.high) throw ConfigError(path("low") + " is above high");
+                                 });
+  return schema;
+}
+
+TEST(ConfigSchema, ThresholdsAreOffWhenAbsentAndWrittenOnlyWhenFinite) {
+  EXPECT_FALSE(gate_schema().to_json(Gate{}).contains("threshold"));
+  const Gate read = gate_schema().from_json(json::parse(R"({"threshold": 2.5})"), "gate");
+  EXPECT_EQ(read.threshold, 2.5);
+  EXPECT_EQ(gate_schema().to_json(read).at("threshold"), 2.5);
+  EXPECT_TRUE(std::isinf(gate_schema().from_json(json::object(), "gate").threshold));
+  EXPECT_THROW(gate_schema().from_json(json::parse(R"({"threshold": 11})"), "gate"), ConfigError);
+  EXPECT_TRUE(gate_schema().describe().at(0).at("optional").get<bool>());
+  Gate finite;
+  finite.threshold = 1.0;
+  test::expect_consistent_schema(gate_schema(), finite, "gate");
+}
+
+TEST(ConfigSchema, RulesOverSeveralFieldsRunAfterReadingAndNameTheField) {
+  EXPECT_NO_THROW(gate_schema().from_json(json::parse(R"({"low": 2, "high": 2})"), "gate"));
+  try {
+    gate_schema().from_json(json::parse(R"({"low": 3})"), "gate");
+    FAIL() << "low above high was accepted";
+  } catch (const ConfigError& error) {
+    EXPECT_STREQ(error.what(), "gate.low is above high");
+  }
+}
+
+TEST(ConfigSchema, ChoicesReadAliasesAndRefuseUnknownNamesNamingThePath) {
+  static const NamedValues<Mode> names("mode", {{Mode::fast, "fast"}, {Mode::careful, "careful"}}, {{"quick", Mode::fast}});
+  struct Pick {
+    Mode mode = Mode::careful;
+  };
+  static const auto pick = ConfigSchema<Pick>().choice("mode", &Pick::mode, names, "how");
+  EXPECT_EQ(pick.from_json(json::parse(R"({"mode": "quick"})"), "p").mode, Mode::fast);
+  EXPECT_EQ(pick.to_json(Pick{Mode::fast}).at("mode"), "fast");
+  try {
+    pick.from_json(json::parse(R"({"mode": "slow"})"), "p");
+    FAIL();
+  } catch (const ConfigError& error) {
+    EXPECT_STREQ(error.what(), "p.mode = \"slow\" is not one of fast or careful");
+  }
 }
 
 }  // namespace

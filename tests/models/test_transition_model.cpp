@@ -203,7 +203,7 @@ TEST(TransitionModelConfig, JsonRoundTripAndErrorsNameTheField) {
     return std::string("no error");
   };
   EXPECT_NE(message({{"generator_levels", 7}}).find("transition_model.generator_levels"), std::string::npos);
-  EXPECT_NE(message({{"architecture", "gan"}}).find("bicycle, pix2pix, vae"), std::string::npos);
+  EXPECT_NE(message({{"architecture", "gan"}}).find("bicycle, pix2pix or vae"), std::string::npos);
   EXPECT_NE(message({{"genrator_width", 8}}).find("genrator_width"), std::string::npos);
   EXPECT_NE(message({{"architecture", "pix2pix"}, {"dropout", 0.0}}).find("dropout"), std::string::npos);
 }

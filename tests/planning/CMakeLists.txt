@@ -9,3 +9,5 @@ target_include_directories(test_planning_sim PRIVATE ${PROJECT_SOURCE_DIR}/tests
 # M as the proposer and T as the model (LibTorch): one binary, one process.
 pickahead_torch_test(planning_learned test_planning_learned test_planning_models.cpp)
 target_link_libraries(test_planning_learned PRIVATE pickahead_test_common pickahead::planning_learned)
+# The checks every config schema must pass.
+target_include_directories(test_planner PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "pickahead/planning/planner.hpp"
+#include "config_schema_checks.hpp"
 
 namespace pickahead {
 namespace {
@@ -336,4 +337,24 @@ TEST(PlannerConfig, ReadsAndNamesBadFields) {
 }
 
 }  // namespace
+TEST(PlannerConfig, SchemaReadsBackChecksEveryBoundAndCandidatesNotBelowBranching) {
+  PlannerConfig wide;  // every bound of candidates and branching is valid together
+  wide.branching = 1;
+  wide.candidates = 1000;
+  pickahead::test::expect_consistent_schema(PlannerConfig::schema(), wide, "planner");
+  try {
+    read_config<PlannerConfig>(nlohmann::json::parse(R"({"branching": 4, "candidates": 3})"), "planner");
+    FAIL() << "candidates below branching was accepted";
+  } catch (const ConfigError& error) {
+    EXPECT_NE(std::string(error.what()).find("planner.candidates: 3 is fewer than branching = 4"), std::string::npos)
+        << error.what();
+  }
+  // Aliases are read, the canonical names written.
+  const PlannerConfig read =
+      read_config<PlannerConfig>(nlohmann::json::parse(R"({"objective": "most-objects", "outcomes": "branch"})"), "p");
+  EXPECT_EQ(read.objective, PlanObjective::most_objects);
+  EXPECT_EQ(read.to_json().at("outcomes"), "success_and_failure");
+  EXPECT_FALSE(PlannerConfig{}.to_json().contains("image_above_sigma2")) << "an infinite threshold is left out";
+}
+
 }  // namespace pickahead

@@ -8,6 +8,7 @@
 
 #include "pickahead/prediction/baseline_predictors.hpp"
 #include "pickahead/prediction/prediction_config.hpp"
+#include "config_schema_checks.hpp"
 
 namespace pickahead {
 namespace {
@@ -110,11 +111,10 @@ std::filesystem::path write_file(const std::string& name, const std::string& tex
 
 TEST(PredictionConfig, ReadsFieldsResolvesTheModelNextToTheFileAndNamesBadFields) {
   const auto path = write_file("prediction.json",
-                               R"({"transition": "t.pt", "lcb_alpha": 2.5, "sigma_image2": 0.004, "horizon": 3,
+                               R"({"transition": "t.pt", "sigma_image2": 0.004, "horizon": 3,
                                    "samples": 8, "image_after_failed_blind_grasp": false})");
   const PredictionConfig config = read_prediction_config(path.string());
   EXPECT_EQ(config.transition, (path.parent_path() / "t.pt").string());
-  EXPECT_EQ(config.lcb_alpha, 2.5);
   EXPECT_EQ(config.sigma_image2, 0.004);
   EXPECT_EQ(config.samples, 8);
   EXPECT_EQ(config.rule().max_predicted_steps, 3);
@@ -147,4 +147,12 @@ TEST(PredictionConfig, MakesTheBaselinesOnlyWithAHorizonAndNeedsAModelFile) {
 }
 
 }  // namespace
+TEST(PredictionConfig, SchemaReadsBackChecksEveryBoundAndAlphaIsThePolicys) {
+  PredictionConfig config;
+  config.sigma_image2 = 0.001;
+  pickahead::test::expect_consistent_schema(PredictionConfig::schema(), config, "prediction");
+  // The lower confidence bound's alpha is the learned policy's: a prediction config does not hold it.
+  EXPECT_THROW(read_config<PredictionConfig>(nlohmann::json::parse(R"({"lcb_alpha": 1})"), "prediction"), ConfigError);
+}
+
 }  // namespace pickahead

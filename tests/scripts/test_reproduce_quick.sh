@@ -10,9 +10,16 @@ run() { QUICK=1 OUT="$out" PICKAHEAD="$binary" "$root/scripts/reproduce" > "$out
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 run
-for experiment in box-and-blocks grasp-rate-vs-step transition planning calibration generalisation timing learning-curve reproduce; do
+# Every experiment the registry gives a reproduce stage, with the fields the registry says it has.
+stages=$("$binary" experiment list --reproduce | cut -f1)
+[ "$(echo "$stages" | wc -l)" -ge 8 ] || fail "the registry gives fewer than 8 experiment stages: $stages"
+for experiment in $(echo "$stages" | sed 's/^exp-//') reproduce; do
   [ -s "$out/results/$experiment/result.json" ] || fail "no result.json for $experiment"
   grep -q "\"experiment\": *\"$experiment\"" "$out/results/$experiment/result.json" || fail "$experiment: wrong experiment name"
+  fields=$("$binary" experiment list --fields | awk -F'\t' -v name="$experiment" '$1 == name {print $2}')
+  for field in $fields; do
+    grep -q "^ *\"$field\":" "$out/results/$experiment/result.json" || fail "$experiment: result.json has no $field"
+  done
 done
 for model in manipulation.pt manipulation-multiple.pt transition-bicycle.pt transition-pix2pix.pt transition-vae.pt prediction.json; do
   [ -s "$out/models/$model" ] || fail "no model $model"

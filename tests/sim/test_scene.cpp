@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sim_test_util.hpp"
+#include "config_schema_checks.hpp"
 
 namespace pickahead::sim {
 namespace {
@@ -260,4 +261,12 @@ TEST(SimScene, BinLayout) {
 }
 
 }  // namespace
+TEST(SimConfigJson, SchemaReadsBackAndChecksEveryBound) {
+  pickahead::test::expect_consistent_schema(SimConfig::schema(), SimConfig{}, "sim");
+  EXPECT_EQ(SimConfig::from_json(SimConfig{}.to_json()).to_json(), SimConfig{}.to_json());
+  // The bin's size has its defaults in one place, BinGeometry.
+  EXPECT_EQ(SceneConfig{}.bin_inner_size_x_m, BinGeometry{}.inner_size_x_m);
+  EXPECT_EQ(SceneConfig{}.bin_wall_height_m, BinGeometry{}.wall_height_m);
+}
+
 }  // namespace pickahead::sim

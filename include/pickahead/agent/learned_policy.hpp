@@ -40,7 +40,7 @@
 
 #include "pickahead/agent/policy.hpp"
 #include "pickahead/rewards/reward_maps.hpp"
-#include "pickahead/core/config.hpp"
+#include "pickahead/core/config_schema.hpp"
 #include "pickahead/models/manipulation_model_handle.hpp"
 #include "pickahead/robot/action_height.hpp"
 #include "pickahead/robot/robot.hpp"
@@ -51,6 +51,9 @@ enum class GraspObjective : std::uint8_t { single, multiple };
 enum class ActionSelection : std::uint8_t { greedy, top_n, epsilon_greedy };
 enum class NeighbourhoodStatistic : std::uint8_t { mean, min };
 
+const NamedValues<GraspObjective>& grasp_objective_names();
+const NamedValues<ActionSelection>& action_selection_names();
+const NamedValues<NeighbourhoodStatistic>& neighbourhood_statistic_names();
 std::string to_string(GraspObjective objective);
 std::string to_string(ActionSelection selection);
 std::string to_string(NeighbourhoodStatistic statistic);
@@ -91,9 +94,9 @@ struct LearnedPolicyConfig {
   RewardMapConfig maps;
   ActionHeightRule height;  // the robot's rule for z (action_height.hpp); JSON "height" with its fields
 
-  // Fields: objective ("single" | "multiple"), selection ("greedy" | "top_n" | "epsilon_greedy"), the
-  // numbers above by name, "maps" (RewardMapConfig) and "height" (ActionHeightRule).
+  static const ConfigSchema<LearnedPolicyConfig>& schema();  // every field with its JSON name, range and comment
   void read(ConfigReader& reader);
+  nlohmann::json to_json() const;
 };
 
 struct PolicyDecision {

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "pickahead/agent/policy.hpp"
 
 namespace pickahead {
@@ -15,7 +17,9 @@ namespace pickahead {
 struct PolicySpec {
   std::string model_path;          // manipulation model file (learned policies only)
   std::string policy_config_path;  // LearnedPolicyConfig JSON (learned policies only, optional)
-  std::optional<double> lcb_alpha; // overrides the config's lcb_alpha (learned policies; baselines ignore it)
+  // Fields read over the file's (e.g. {"lcb_alpha": 2} from the command line), by the config's schema
+  // (learned policies; baselines ignore them).
+  nlohmann::json policy_overrides = nlohmann::json::object();
 };
 
 // The names make_policy knows, baselines first.

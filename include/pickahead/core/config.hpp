@@ -42,6 +42,8 @@ class ConfigReader {
   }
   // A field that holds a nested object, read by `read_object`.
   void read_object(const char* field, const std::function<void(ConfigReader&)>& read_object);
+  // Whether the object has the field (without reading it).
+  bool has(const char* field) const { return object_.contains(field); }
   // Throws for any field in the object that was not read: catches typos such as "pixel_densty".
   void reject_unknown_fields() const;
 

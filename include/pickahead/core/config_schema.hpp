@@ -14,6 +14,7 @@
 // A member may also be given as a callable that returns a reference to it, for both a const and a
 // non-const config (e.g. [](auto& c) -> auto& { return c.channels[2]; }).
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -28,6 +29,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pickahead/core/config.hpp"
+#include "pickahead/core/named_values.hpp"
 
 namespace pickahead {
 
@@ -50,6 +52,7 @@ struct FieldInfo {
   std::vector<std::string> choices;  // FieldType::choice: the accepted names
   std::string comment;
   std::vector<FieldInfo> nested;     // FieldType::object: its fields
+  bool optional = false;             // absent means off (ConfigSchema::threshold)
 };
 
 // The field at a dotted path ("conv_channels.conv3") among `fields`; throws std::out_of_range naming it.
@@ -64,9 +67,6 @@ class ConfigSchema {
   using member_type = std::remove_cvref_t<std::invoke_result_t<Member, Config&>>;
 
  public:
-  template <typename T>
-  using Choices = std::vector<std::pair<T, std::string>>;
-
   // A number: int, std::uint64_t or double, within [min, max].
   template <typename Member, typename T = member_type<Member>>
   ConfigSchema& field(std::string name, Member member, std::type_identity_t<T> min, std::type_identity_t<T> max,
@@ -92,22 +92,52 @@ class ConfigSchema {
     return *this;
   }
 
-  // An enum written as one of `choices`' names.
+  // An enum written as one of its names (named_values.hpp); `names` must outlive the schema (a static).
+  // Aliases are read too; the canonical name is written.
   template <typename Member, typename T = member_type<Member>>
-  ConfigSchema& choice(std::string name, Member member, Choices<T> choices, std::string comment) {
-    FieldInfo info{std::move(name), FieldType::choice, {}, {}, std::move(comment), {}};
-    for (const auto& entry : choices) info.choices.push_back(entry.second);
-    const auto names = std::make_shared<const Choices<T>>(std::move(choices));
+  ConfigSchema& choice(std::string name, Member member, const NamedValues<T>& names, std::string comment) {
+    FieldInfo info{std::move(name), FieldType::choice, {}, names.names(), std::move(comment), {}};
     fields_.push_back({std::move(info),
-                       [member, names](ConfigReader& reader, const char* key, Config& config) {
+                       [member, &names](ConfigReader& reader, const char* key, Config& config) {
                          T& value = access(member, config);
-                         std::string text = name_of(*names, value);
+                         std::string text = names.name(value);
                          reader.read(key, text);
-                         value = value_of(*names, text, reader.field_path(key));
+                         if (!names.contains(text)) {
+                           throw ConfigError(reader.field_path(key) + " = \"" + text + "\" is not one of " +
+                                             names.listed());
+                         }
+                         value = names.parse(text);
                        },
-                       [member, names](const Config& config) -> nlohmann::json {
-                         return name_of(*names, access(member, config));
+                       [member, &names](const Config& config) -> nlohmann::json {
+                         return names.name(access(member, config));
                        }});
+    return *this;
+  }
+
+  // A threshold that is off (infinite) unless given: read within [min, max] when present, left as it is
+  // when absent, and written only while finite.
+  template <typename Member>
+  ConfigSchema& threshold(std::string name, Member member, double min, double max, std::string comment) {
+    static_assert(std::is_same_v<member_type<Member>, double>, "a threshold is a double");
+    FieldInfo info{std::move(name), FieldType::number, FieldRange<double>{min, max}, {}, std::move(comment), {}};
+    info.optional = true;
+    fields_.push_back({std::move(info),
+                       [member, min, max](ConfigReader& reader, const char* key, Config& config) {
+                         double& value = access(member, config);
+                         if (!reader.has(key)) return;
+                         reader.read(key, value, min, max);
+                       },
+                       [member](const Config& config) -> nlohmann::json {
+                         const double value = access(member, config);
+                         return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json();
+                       }});
+    return *this;
+  }
+
+  // A rule over several fields, checked after reading (e.g. candidates >= branching): `check` throws
+  // ConfigError, naming fields through the path function it is given.
+  ConfigSchema& rule(std::function<void(const Config&, const std::function<std::string(const char*)>& path)> check) {
+    rules_.push_back(std::move(check));
     return *this;
   }
 
@@ -126,6 +156,7 @@ class ConfigSchema {
   // caller's to reject (reader.reject_unknown_fields()), so that a struct can read more fields itself.
   void read(ConfigReader& reader, Config& config) const {
     for (const auto& entry : fields_) entry.read(reader, entry.info.name.c_str(), config);
+    for (const auto& check : rules_) check(config, [&](const char* field) { return reader.field_path(field); });
   }
   // A default config with the fields of `json` read and unknown fields rejected.
   Config from_json(const nlohmann::json& json, const std::string& path) const {
@@ -137,7 +168,10 @@ class ConfigSchema {
   }
   nlohmann::json to_json(const Config& config) const {
     nlohmann::json json = nlohmann::json::object();
-    for (const auto& entry : fields_) json[entry.info.name] = entry.write(config);
+    for (const auto& entry : fields_) {
+      nlohmann::json value = entry.write(config);
+      if (!value.is_null()) json[entry.info.name] = std::move(value);
+    }
     return json;
   }
   // Throws ConfigError, as reading would, when a value set in code is outside its field's range: a valid
@@ -190,25 +224,8 @@ class ConfigSchema {
     return FieldType::number;
   }
 
-  template <typename T>
-  static std::string name_of(const Choices<T>& choices, const T& value) {
-    for (const auto& [v, name] : choices) {
-      if (v == value) return name;
-    }
-    throw std::logic_error("a config choice without a name");
-  }
-
-  template <typename T>
-  static T value_of(const Choices<T>& choices, const std::string& name, const std::string& path) {
-    std::string names;
-    for (const auto& [v, n] : choices) {
-      if (n == name) return v;
-      names += (names.empty() ? "" : ", ") + n;
-    }
-    throw ConfigError(path + " = \"" + name + "\" is not one of " + names);
-  }
-
   std::vector<Entry> fields_;
+  std::vector<std::function<void(const Config&, const std::function<std::string(const char*)>&)>> rules_;
 };
 
 }  // namespace pickahead

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pickahead/core/named_values.hpp"
 #include "pickahead/agent/learned_policy.hpp"
 #include "pickahead/planning/planner.hpp"
 #include "pickahead/prediction/prediction_config.hpp"
@@ -24,6 +25,7 @@ namespace pickahead {
 
 // How each decision is made.
 enum class PlanningVariant : std::uint8_t { greedy, transition, simulator };
+const NamedValues<PlanningVariant>& planning_variant_names();  // greedy, planned, simulator
 std::string to_string(PlanningVariant variant);
 
 // One plan made from the robot's current scene and its best path executed on a saved copy of the

@@ -31,6 +31,7 @@ inline constexpr double transition_window_side_m = 0.128;
 inline constexpr int transition_condition_size = primitive_count + 1;
 
 enum class TransitionArchitecture { bicycle, pix2pix, vae };
+const NamedValues<TransitionArchitecture>& transition_architecture_names();
 std::string to_string(TransitionArchitecture architecture);
 // Throws ConfigError naming the value and the accepted names.
 TransitionArchitecture transition_architecture_from_string(const std::string& name);

@@ -44,7 +44,7 @@
 
 #include "pickahead/agent/observation.hpp"
 #include "pickahead/agent/policy.hpp"
-#include "pickahead/core/config.hpp"
+#include "pickahead/core/config_schema.hpp"
 #include "pickahead/robot/robot.hpp"
 
 namespace pickahead {
@@ -53,6 +53,8 @@ enum class PlanObjective : std::uint8_t { fewest_actions, pph, most_objects };
 // T's condition inside the tree (header comment).
 enum class OutcomeBranching : std::uint8_t { expected_reward, success_and_failure };
 
+const NamedValues<PlanObjective>& plan_objective_names();
+const NamedValues<OutcomeBranching>& outcome_branching_names();
 std::string to_string(PlanObjective objective);
 std::string to_string(OutcomeBranching branching);
 // Throw std::invalid_argument naming the value and the known names.
@@ -76,8 +78,7 @@ struct PlannerConfig {
   // 1 / p of a grasp is at most 1 / min_success_probability (fewest_actions on an expected-reward tree).
   double min_success_probability = 0.05;
 
-  // Fields by the names above ("objective": "fewest_actions" | "pph" | "most_objects", "outcomes":
-  // "expected_reward" | "success_and_failure").
+  static const ConfigSchema<PlannerConfig>& schema();  // every field with its JSON name, range and comment
   void read(ConfigReader& reader);
   nlohmann::json to_json() const;
 };

@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include "pickahead/core/named_values.hpp"
 #include "pickahead/agent/acting_loop.hpp"
 #include "pickahead/prediction/prediction_rule.hpp"
 
@@ -19,6 +20,7 @@ namespace pickahead {
 enum class BaselinePrediction : std::uint8_t { nothing_changes, object_removed };
 
 // "nothing" and "removed" (the CLI's --transition names); throw std::invalid_argument naming the value.
+const NamedValues<BaselinePrediction>& baseline_prediction_names();
 std::string to_string(BaselinePrediction prediction);
 BaselinePrediction baseline_prediction_from_string(const std::string& name);
 bool is_baseline_prediction_name(const std::string& name);

@@ -10,7 +10,7 @@
 
 #include "pickahead/agent/acting_loop.hpp"
 #include "pickahead/prediction/prediction_rule.hpp"
-#include "pickahead/core/config.hpp"
+#include "pickahead/core/config_schema.hpp"
 
 namespace pickahead {
 
@@ -19,7 +19,6 @@ struct PredictionConfig {
   // (baseline_predictors.hpp). A relative file name in a config file is relative to that file.
   std::string transition = "transition-bicycle.pt";
   int samples = 20;            // N latent samples of T (eq. 5; the paper's 20)
-  double lcb_alpha = 1.0;      // alpha of the lower confidence bound psi - alpha sigma_a (eq. 8)
   // A new image when the chosen action's sigma_a^2 (reward^2) exceeds this (the paper's sigma_image^2).
   double sigma_image2 = std::numeric_limits<double>::infinity();
   // At most this many actions on predicted states after each image (the fixed horizon K); 0: no limit
@@ -31,7 +30,9 @@ struct PredictionConfig {
   bool image_after_failed_blind_grasp = true;
   std::uint64_t seed = 0;                       // of T's latent samples (the run's seed is mixed in)
 
-  // Fields by the names above; an absent sigma_image2 means no threshold (to_json leaves it out then).
+  // The fields above; an absent sigma_image2 means no threshold (to_json leaves it out then). The lower
+  // confidence bound's alpha is the learned policy's (LearnedPolicyConfig::lcb_alpha).
+  static const ConfigSchema<PredictionConfig>& schema();
   void read(ConfigReader& reader);
   nlohmann::json to_json() const;
   PredictionRule rule() const;

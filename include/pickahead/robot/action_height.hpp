@@ -2,6 +2,7 @@
 // Height of an action from the depth image, the rule of the original implementation (docs/architecture.md,
 // "Action height").
 
+#include "pickahead/core/config_schema.hpp"
 #include "pickahead/core/types.hpp"
 #include "pickahead/image/orthographic_image.hpp"
 
@@ -23,6 +24,9 @@ struct ActionHeightRule {
   double grasp_above_jaw_m = 0.0;
   double shift_above_deepest_m = 0.007; // shift: finger tips this far above the deepest centre point
   double min_height_m = 0.002;          // never below the floor
+
+  // The four offsets above (the patch sizes are the gripper's, not settings).
+  static const ConfigSchema<ActionHeightRule>& schema();
 };
 
 // Statistic of the depth (meters from the camera) over a rectangle of the gripper frame centred at

@@ -5,13 +5,14 @@
 #include <string>
 #include <string_view>
 
-#include "pickahead/core/config.hpp"
+#include "pickahead/core/config_schema.hpp"
 #include "pickahead/robot/robot.hpp"
 
 namespace pickahead::sim {
 
 enum class ObjectSet { blocks, mixed, novel };
-ObjectSet object_set_from_string(const std::string& name);  // throws naming the value
+const NamedValues<ObjectSet>& object_set_names();
+ObjectSet object_set_from_string(const std::string& name);  // throws ConfigError naming the value
 std::string to_string(ObjectSet set);
 // The arranged scene of the paper's IV-D (arranged_scenes.hpp), named in place of an object set.
 inline constexpr std::string_view row3_scene_name = "row3";
@@ -20,13 +21,16 @@ struct SceneConfig {
   std::string object_set = "blocks";  // or an arranged scene: row3_scene_name
   int object_count = 40;      // dropped into bin 0 at reset; ignored by an arranged scene
   int bin_count = 2;
-  double bin_inner_size_x_m = 0.172;
-  double bin_inner_size_y_m = 0.281;
-  double bin_wall_height_m = 0.068;
-  double bin_wall_thickness_m = 0.01;
+  // The bin's size: BinGeometry's defaults (robot.hpp), the one place they are defined.
+  double bin_inner_size_x_m = BinGeometry{}.inner_size_x_m;
+  double bin_inner_size_y_m = BinGeometry{}.inner_size_y_m;
+  double bin_wall_height_m = BinGeometry{}.wall_height_m;
+  double bin_wall_thickness_m = BinGeometry{}.wall_thickness_m;
   double bin_gap_m = 0.03;  // free space between the outer walls of neighbouring bins (along x)
   // At most this fraction of a bin's inner volume may be taken by the objects' bounding boxes.
   double max_fill_fraction = 0.5;
+
+  static const ConfigSchema<SceneConfig>& schema();
 };
 
 struct CameraConfig {
@@ -40,6 +44,8 @@ struct CameraConfig {
   double depth_noise_m = 0.0008;
   double edge_threshold_m = 0.008;      // neighbour depth jump that counts as a steep edge
   double edge_missing_probability = 0.5;
+
+  static const ConfigSchema<CameraConfig>& schema();
 };
 
 struct PhysicsConfig {
@@ -78,6 +84,8 @@ struct PhysicsConfig {
   // Objects at rest farther than this from the action (and from a grasp's drop point) sleep until
   // something moving touches them: a pile far from the gripper costs no simulation time.
   double awake_radius_m = 0.06;
+
+  static const ConfigSchema<PhysicsConfig>& schema();
 };
 
 struct SimConfig {
@@ -90,6 +98,9 @@ struct SimConfig {
   // Reads a JSON object; absent fields keep their defaults, unknown or bad fields throw ConfigError
   // naming the field.
   static SimConfig from_json(const nlohmann::json& json);
+  nlohmann::json to_json() const;
+  static const ConfigSchema<SimConfig>& schema();  // every field with its JSON name, range and comment
+  // The rules across fields (depth range, lift height over the walls, names of cone, solver, object set).
   void validate() const;
 };
 

@@ -1,0 +1,62 @@
+// The experiments' registry: one entry per experiment, each complete, the reproduce stages a pipeline.
+#include <gtest/gtest.h>
+
+#include <set>
+#include <string>
+
+#include "pickahead/experiments/registry.hpp"
+#include "pickahead/experiments/table_one.hpp"
+
+namespace pickahead {
+namespace {
+
+TEST(ExperimentRegistry, EveryEntryIsCompleteAndNamedOnce) {
+  std::set<std::string> names;
+  for (const ExperimentEntry& entry : experiment_registry()) {
+    EXPECT_TRUE(names.insert(entry.name).second) << entry.name << " is registered twice";
+    EXPECT_FALSE(entry.title.empty()) << entry.name;
+    EXPECT_FALSE(entry.what.empty()) << entry.name;
+    EXPECT_FALSE(entry.paper.empty()) << entry.name;
+    EXPECT_FALSE(entry.command.empty()) << entry.name;
+    EXPECT_FALSE(entry.result_fields.empty()) << entry.name;
+    EXPECT_EQ(find_experiment(entry.name), &entry);
+    EXPECT_EQ(entry.to_json().at("name"), entry.name);
+  }
+  EXPECT_EQ(find_experiment("no-such-experiment"), nullptr);
+  for (const char* paper : {"box-and-blocks", "grasp-rate-vs-step", "transition", "planning", "generalisation"}) {
+    EXPECT_NE(find_experiment(paper), nullptr) << paper;
+  }
+}
+
+TEST(ExperimentRegistry, ReproduceStagesAreOrderedOnceEachWithFig7BeforeTheRowsThatPredict) {
+  const auto stages = reproduce_stages();
+  ASSERT_GE(stages.size(), 8u);
+  std::set<int> steps;
+  for (std::size_t k = 0; k < stages.size(); ++k) {
+    EXPECT_TRUE(steps.insert(stages[k]->reproduce_step).second) << stages[k]->name;
+    if (k > 0) EXPECT_LT(stages[k - 1]->reproduce_step, stages[k]->reproduce_step);
+    EXPECT_EQ(stages[k]->reproduce_stage(), "exp-" + stages[k]->name);
+    EXPECT_FALSE(stages[k]->reproduce_arguments.empty()) << stages[k]->name;
+  }
+  // Fig. 7 writes the run's prediction config, which Box and Blocks and planning read.
+  EXPECT_LT(find_experiment("grasp-rate-vs-step")->reproduce_step, find_experiment("box-and-blocks")->reproduce_step);
+  EXPECT_LT(find_experiment("grasp-rate-vs-step")->reproduce_step, find_experiment("planning")->reproduce_step);
+}
+
+TEST(TableOne, RowsAreNamedOnceComparedWithAnEarlierRowAndReplacePlaceholders) {
+  std::set<std::string> names;
+  bool ablations = false;
+  for (const TableOneRow& row : table_one_rows()) {
+    EXPECT_TRUE(names.insert(row.name).second) << row.name;
+    if (*row.against) EXPECT_TRUE(names.count(row.against)) << row.name << " is compared with a later row";
+    EXPECT_EQ(row.paper.has_value(), !row.ablation) << row.name << ": the paper's rows carry its figures";
+    ablations = ablations || row.ablation;
+    EXPECT_FALSE(ablations && !row.ablation) << row.name << ": main rows before the ablations";
+  }
+  const TableOneModels models{"m.pt", "mm.pt", "t.pt", "p.pt", "v.pt"};
+  const auto words = table_one_run_words(table_one_rows().at(3), models);  // single-prediction
+  EXPECT_EQ(words, (std::vector<std::string>{"--policy", "single", "--model", "m.pt", "--transition", "t.pt"}));
+}
+
+}  // namespace
+}  // namespace pickahead

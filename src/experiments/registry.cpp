@@ -62,7 +62,7 @@ const std::vector<ExperimentEntry>& experiment_registry() {
        "experiment timing", {"rows", "torch_threads", "seed"}, 8,
        "--model \"$M/manipulation.pt\" --transition \"$M/transition-bicycle.pt\" $timing --seed 1000 --out \"$R/timing\""},
       {"learning-curve", "Learning by itself", "The grasp rate of the self-supervised collection over its actions.",
-       "Fig. 4", "dataset curve", {"points", "block_actions", "db"}, 1,
+       "III-A (self-supervised learning)", "dataset curve", {"points", "block_actions", "db"}, 1,
        "\"$D/m.db\" --block $curve_block --out-dir \"$R/learning-curve\""},
   };
   return entries;

@@ -1,5 +1,5 @@
 # Google Benchmark programs: run build/bench/pickahead_bench (Release build).
-add_executable(pickahead_bench bench_sim.cpp bench_reward_uncertainty.cpp bench_transition.cpp
+add_executable(pickahead_bench bench_sim.cpp bench_image.cpp bench_reward_uncertainty.cpp bench_transition.cpp
                                bench_manipulation.cpp bench_planning.cpp)
 target_link_libraries(pickahead_bench PRIVATE benchmark::benchmark pickahead::sim pickahead::agent_learned
                                               pickahead_warnings)

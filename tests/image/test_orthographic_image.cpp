@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -361,27 +360,32 @@ TEST(CropWindow, PartIsTheSamePixelsOfTheWholeWindow) {
   EXPECT_THROW(crop_window_part(image, pose, 0.05, 20, 5, 4, 0, 1), std::invalid_argument);
 }
 
-TEST(CropWindow, SixtyFourPixelCropIsFast) {
-#ifndef NDEBUG
-  GTEST_SKIP() << "timing is only meaningful in an optimised build";
-#endif
-  std::mt19937 gen(42);
-  std::uniform_real_distribution<float> depth(0.25f, 0.35f);
-  OrthographicImage image(200, 300, 2000, 0.2, 0.5);
-  for (float& d : image.data()) d = depth(gen);
-  for (const double side_m : {0.032, 0.1}) {  // native density (k = 1) and downsampling (k = 4)
-    double best_ms = 1e9;
-    for (int batch = 0; batch < 5; ++batch) {
-      const auto start = std::chrono::steady_clock::now();
-      float checksum = 0.0f;
-      constexpr int repetitions = 50;
-      for (int r = 0; r < repetitions; ++r)
-        checksum += crop_window(image, {{0.0001 * r, 0.0}, 0.7}, side_m, 64)[32 * 64 + 32];
-      const auto end = std::chrono::steady_clock::now();
-      EXPECT_GT(checksum, 0.0f);
-      best_ms = std::min(best_ms, std::chrono::duration<double, std::milli>(end - start).count() / repetitions);
+// The 64-pixel crop the policies cut from a 2000 px/m image (its cost: BM_CropWindow in bench/), at the
+// native density (k = 1) and downsampled (k = 4): every window pixel is the plane at the point the
+// header's formula gives, also off-centre and rotated.
+TEST(CropWindow, SixtyFourPixelCropSamplesAPlaneAtNativeAndDownsampledDensity) {
+  const auto plane = [](double x, double y) { return 0.3 + 0.4 * x - 0.7 * y; };
+  const OrthographicImage image = make_image(400, 400, 2000, plane);  // 0.2 m: the rotated windows stay inside
+  constexpr int size_px = 64;
+  for (const double side_m : {0.032, 0.1}) {
+    const bool single_sample = side_m / size_px * image.pixel_density() <= 1.0;
+    EXPECT_EQ(single_sample, side_m == 0.032);
+    // Bilinear samples are exact on a plane; nearest-pixel samples (k > 1) are off by up to half a pixel
+    // diagonal times the gradient.
+    const double tolerance = single_sample ? 2e-6 : 0.5 * std::sqrt(2.0) / 2000 * std::hypot(0.4, 0.7);
+    for (int r = 0; r < 50; r += 7) {
+      const WindowPose pose{{0.0001 * r, -0.0002 * r}, 0.7};
+      const std::vector<float> window = crop_window(image, pose, side_m, size_px);
+      ASSERT_EQ(window.size(), static_cast<std::size_t>(size_px * size_px));
+      for (int j = 0; j < size_px; ++j) {
+        for (int i = 0; i < size_px; ++i) {
+          const ImagePoint p = window_point(pose, window_offset_of_index(i, side_m, size_px),
+                                            window_offset_of_index(j, side_m, size_px));
+          ASSERT_NEAR(window[j * size_px + i], plane(p.x, p.y), tolerance)
+              << "side " << side_m << " shift " << r << " pixel " << i << ", " << j;
+        }
+      }
     }
-    EXPECT_LT(best_ms, 1.0) << "side " << side_m;
   }
 }
 

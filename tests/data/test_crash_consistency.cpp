@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -33,7 +34,10 @@ INSTANTIATE_TEST_SUITE_P(Engines, CrashConsistencyAnyEngine, test::engine_values
 // The child: records actions as fast as it can until it is killed. It opens its own connection (SQLite
 // connections must not cross fork) and never returns into GoogleTest.
 // `images`: a few distinct images, made before fork so that the child starts writing at once.
-[[noreturn]] void record_until_killed(const std::string& file, const std::vector<OrthographicImage>& images) {
+// `committed_fd` (optional): once record_action has returned for the `signal_after`-th time, one byte
+// is written there (the action is committed), and the child goes on recording.
+[[noreturn]] void record_until_killed(const std::string& file, const std::vector<OrthographicImage>& images,
+                                      int committed_fd = -1, int signal_after = 0) {
   try {
     Dataset dataset = Dataset::open(file, OpenMode::create_or_open);
     const std::int64_t episode = dataset.begin_episode(make_episode_info());
@@ -44,10 +48,21 @@ INSTANTIATE_TEST_SUITE_P(Engines, CrashConsistencyAnyEngine, test::engine_values
       const RecordedIds ids = step == 0 ? dataset.record_action(record, images.back(), after)
                                         : dataset.record_action(record, previous_after, after);
       previous_after = ids.image_after_id;
+      if (committed_fd >= 0 && step + 1 == signal_after && write(committed_fd, "c", 1) != 1) break;
     }
   } catch (...) {
   }
   _exit(3);  // only reached on an error: the parent sees an exit instead of SIGKILL
+}
+
+// Blocks until the child writes its byte to `fd`; false when it ended (closed its end) before.
+bool wait_for_signal(int fd) {
+  char byte = 0;
+  for (;;) {
+    const ssize_t n = read(fd, &byte, 1);
+    if (n == 1) return true;
+    if (n == 0 || errno != EINTR) return false;
+  }
 }
 
 // Waits for the child and fails unless SIGKILL ended it (any other end means it failed to record).
@@ -103,16 +118,27 @@ TEST_P(CrashConsistencyAnyEngine, KilledWriterNeverLeavesAnActionWithoutItsImage
   std::int64_t previous_actions = 0;
   constexpr int rounds = 3;
   for (int round = 0; round < rounds; ++round) {
+    // The kill follows the child's k-th committed action (k = 1, 4, 7): it lands wherever the child is
+    // in the action after, whatever the machine's speed.
+    const int committed_before_kill = 1 + 3 * round;
+    int committed[2];
+    ASSERT_EQ(pipe(committed), 0);
     const pid_t child = fork();
     ASSERT_GE(child, 0) << "fork failed";
-    if (child == 0) record_until_killed(file, images);
-
-    // Different delays so that the kills land at different points of the write cycle.
-    std::this_thread::sleep_for(std::chrono::milliseconds(300 + 41 * round));
+    if (child == 0) {
+      close(committed[0]);
+      record_until_killed(file, images, committed[1], committed_before_kill);
+    }
+    close(committed[1]);
+    const bool signalled = wait_for_signal(committed[0]);
+    close(committed[0]);
     ASSERT_EQ(kill(child, SIGKILL), 0);
     expect_killed(child);
+    ASSERT_TRUE(signalled) << "round " << round << ": the child ended before its " << committed_before_kill
+                           << "-th action";
     const std::int64_t actions = check_consistent(file);
-    EXPECT_GT(actions, previous_actions) << "round " << round << ": the child recorded nothing in time";
+    EXPECT_GE(actions, previous_actions + committed_before_kill)
+        << "round " << round << ": an action the child had committed is gone";
     previous_actions = actions;
   }
   const DatasetStats stats = Dataset::open(file, OpenMode::read_only).stats();

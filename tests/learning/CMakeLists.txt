@@ -4,7 +4,7 @@ add_executable(test_learning test_learning.cpp test_transition_training.cpp test
 # The checks every config schema must pass.
 target_include_directories(test_learning PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
 target_link_libraries(test_learning PRIVATE GTest::gtest_main pickahead::learning pickahead::experiments_learned pickahead::sim
-                                            pickahead_warnings)
+                                            pickahead_test_common pickahead_warnings)
 target_compile_definitions(test_learning PRIVATE PICKAHEAD_EXECUTABLE="$<TARGET_FILE:pickahead>"
                                                  DATA_PARALLEL_WORKER="$<TARGET_FILE:data_parallel_worker>")
 add_dependencies(test_learning pickahead data_parallel_worker)

@@ -2,17 +2,14 @@
 // subprocess of the pickahead executable).
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <set>
-#include <thread>
 
+#include "child_processes.hpp"
 #include "learning_test_util.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/learning/collector.hpp"
@@ -306,27 +303,20 @@ TEST(Collect, ResumesAfterSigkillOfTheCommand) {
                               " collect --objects blocks --count 6 --actions 40 --retrain-every 8 --episode-actions 12"
                               " --epochs 2 --rotations 4 --seed 5 --no-sensor-model --model-config " +
                               (dir / "tiny.json").string() + " --db " + db;
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    execl("/bin/sh", "sh", "-c", ("exec " + command + " > /dev/null 2>&1").c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  // Kill it once it has written some actions, well before it is done.
-  std::int64_t seen = 0;
-  for (int i = 0; i < 600 && seen < 10; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    if (!std::filesystem::exists(db)) continue;
+  const pid_t child = test::start_shell(command + " > /dev/null 2>&1");
+  ASSERT_GT(child, 0);
+  // Kill it as soon as it has written 10 actions, well before it is done.
+  const bool ten_written = test::wait_until([&] {
+    if (!std::filesystem::exists(db)) return false;
     try {
-      seen = Dataset::open(db, OpenMode::read_only).action_count();
+      return Dataset::open(db, OpenMode::read_only).action_count() >= 10;
     } catch (const std::exception&) {
-      // the schema may not be there yet
+      return false;  // the schema may not be there yet
     }
-  }
+  });
   ASSERT_EQ(kill(child, SIGKILL), 0);
-  int status = 0;
-  waitpid(child, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status));
+  ASSERT_EQ(test::wait_for_exit(child), 128 + SIGKILL) << "the collection ended before it was killed";
+  ASSERT_TRUE(ten_written) << "fewer than 10 actions within " << test::hang_guard_s << " s";
   const std::int64_t at_kill = Dataset::open(db, OpenMode::read_only).action_count();
   ASSERT_GE(at_kill, 10);
   ASSERT_LT(at_kill, 40);

@@ -2,19 +2,18 @@
 // to remove grasped objects, and resume after SIGKILL of `pickahead train transition`.
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
+#include <torch/serialize.h>
 
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <set>
-#include <thread>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
 #include "pickahead/agent/transition_predictor.hpp"
+#include "child_processes.hpp"
 #include "learning_test_util.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/experiments/prediction_sequence.hpp"
@@ -298,37 +297,41 @@ TEST(EvalTransition, AllPairsOfSeveralDatabases) {
   EXPECT_LT(nlohmann::json::parse(in2).at("pairs").get<int>(), 6);
 }
 
+// The epoch in progress (from 1) stored in a transition training checkpoint (training_checkpoint.hpp).
+int checkpoint_epoch(const std::string& path) {
+  torch::serialize::InputArchive archive;
+  archive.load_from(path);
+  c10::IValue state;
+  if (!archive.try_read("state", state) || !state.isString()) throw std::runtime_error(path + ": no state");
+  return nlohmann::json::parse(state.toStringRef()).at("epoch").get<int>();
+}
+
 TEST(TrainTransition, ResumesAfterSigkillOfTheCommandAndEndsAsAnUninterruptedRun) {
   const auto dir = fresh_dir("kill");
   const std::string db = (dir / "d.db").string();
   write_dataset(db, 24, 4);
   std::ofstream(dir / "tiny.json") << TransitionModelConfig::tiny(TransitionArchitecture::bicycle).to_json().dump();
-  const auto command = [&](const std::string& out) {
+  const auto command = [&](const std::string& out, int epochs) {
     return "PICKAHEAD_TORCH_THREADS=1 " + std::string(PICKAHEAD_EXECUTABLE) + " train transition --model bicycle --db " +
-           db + " --epochs 40 --batch 4 --seed 3 --grids " + (dir / "grids").string() + " --model-config " +
-           (dir / "tiny.json").string() + " --out " + out + " > /dev/null 2>&1";
+           db + " --epochs " + std::to_string(epochs) + " --batch 4 --seed 3 --grids " + (dir / "grids").string() +
+           " --model-config " + (dir / "tiny.json").string() + " --out " + out + " > /dev/null 2>&1";
   };
+  // The killed run is given more epochs than it could ever reach (the epochs are not part of a
+  // checkpoint's identity), so that it is still running at its first checkpoint whatever the speed.
   const std::string killed = (dir / "killed.pt").string();
-  const pid_t child = fork();
-  ASSERT_GE(child, 0);
-  if (child == 0) {
-    execl("/bin/sh", "sh", "-c", ("exec env " + command(killed)).c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  // Kill it after its first checkpoint, well before the end.
-  for (int i = 0; i < 1200 && !std::filesystem::exists(killed + ".checkpoint"); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const pid_t child = test::start_shell("env " + command(killed, 1000000));
+  ASSERT_GT(child, 0);
+  const bool checkpointed = test::wait_until([&] { return std::filesystem::exists(killed + ".checkpoint"); });
   ASSERT_EQ(kill(child, SIGKILL), 0);
-  int status = 0;
-  waitpid(child, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was killed: make it longer";
+  ASSERT_EQ(test::wait_for_exit(child), 128 + SIGKILL) << "the run ended before it was killed";
+  ASSERT_TRUE(checkpointed) << "no checkpoint within " << test::hang_guard_s << " s";
   ASSERT_FALSE(std::filesystem::exists(killed));
+  // Resumed to the end of the epoch after the one the checkpoint is in, and the same run uninterrupted.
+  const int epochs = checkpoint_epoch(killed + ".checkpoint") + 1;
 
-  ASSERT_EQ(std::system(command(killed).c_str()), 0);
+  ASSERT_EQ(std::system(command(killed, epochs).c_str()), 0);
   const std::string straight = (dir / "straight.pt").string();
-  ASSERT_EQ(std::system(command(straight).c_str()), 0);
+  ASSERT_EQ(std::system(command(straight, epochs).c_str()), 0);
   const auto a = TransitionModelHandle::load(killed);
   const auto b = TransitionModelHandle::load(straight);
   EXPECT_TRUE(a.metadata().extra.at("training").at("resumed").get<bool>());

@@ -3,16 +3,13 @@
 // server of CTest's fixture `postgres`, with the trainer killed (SIGKILL) half way and restarted.
 #include <gtest/gtest.h>
 #include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <string>
-#include <thread>
 
+#include "child_processes.hpp"
 #include "learning_test_util.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/learning/collector.hpp"
@@ -24,29 +21,8 @@
 namespace pickahead {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-pid_t start_shell(const std::string& command) {
-  const pid_t child = fork();
-  if (child == 0) {
-    execl("/bin/sh", "sh", "-c", ("exec " + command).c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  return child;
-}
-
-// The exit status of the child, or -1 when it did not end within `timeout_s` (it is killed then).
-int wait_for(pid_t child, double timeout_s) {
-  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
-  int status = 0;
-  while (Clock::now() < deadline) {
-    if (waitpid(child, &status, WNOHANG) == child) return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  kill(child, SIGKILL);
-  waitpid(child, &status, 0);
-  return -1;
-}
+using test::start_shell;
+using test::wait_for_exit;
 
 std::string last_line(const std::filesystem::path& file) {
   std::ifstream in(file);
@@ -126,31 +102,51 @@ TEST(FollowTraining, TwoWorkersAndATrainerKilledHalfWayOnOnePostgresDataset) {
            model + " --db " + db + " > " + (dir / ("worker" + std::to_string(k) + ".out")).string() + " 2> " +
            (dir / ("worker" + std::to_string(k) + ".err")).string();
   };
+  const auto action_count = [&]() -> std::int64_t {
+    try {
+      return Dataset::open(db, OpenMode::read_only).action_count();
+    } catch (const std::exception&) {
+      return 0;  // the schema may not be there yet
+    }
+  };
+  const auto latest_published = [&]() -> std::int64_t {
+    const auto latest = Dataset::open(db, OpenMode::read_only).latest_model(published_manipulation_model_name);
+    return latest ? latest->id : 0;
+  };
   // The first worker creates the dataset (with its collection config, whose target the trainer follows).
   const pid_t worker0 = start_shell(worker(0));
   const pid_t worker1 = start_shell(worker(1));
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // The workers are paused once a retraining is due (8 actions), and go on only after the trainer has
+  // published: so the first M is trained half way, and the workers have actions left to pick it up in,
+  // whichever side is faster.
+  const bool first_boundary = test::wait_until([&] { return action_count() >= 8; });
+  ASSERT_EQ(kill(worker0, SIGSTOP), 0);
+  ASSERT_EQ(kill(worker1, SIGSTOP), 0);
+  const auto resume_workers = [&] {
+    kill(worker0, SIGCONT);
+    kill(worker1, SIGCONT);
+  };
+  if (!first_boundary) resume_workers();
+  ASSERT_TRUE(first_boundary) << "the workers recorded fewer than 8 actions within " << test::hang_guard_s << " s: "
+                              << last_line(dir / "worker0.err");
+  const std::int64_t paused_at = action_count();
+  EXPECT_LT(paused_at, target - 2) << "the workers were paused too late to pick up a model";
   pid_t trainer_process = start_shell(trainer + " > /dev/null 2> " + (dir / "trainer-killed.err").string());
 
-  // Kill the trainer once it has published a model, well before the end.
+  // Kill the trainer once it has published a model, well before the end (the workers wait).
   std::int64_t published = 0;
-  for (int i = 0; i < 1200 && published == 0; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    try {
-      const auto latest = Dataset::open(db, OpenMode::read_only).latest_model(published_manipulation_model_name);
-      if (latest) published = latest->id;
-    } catch (const std::exception&) {
-      // the schema may not be there yet
-    }
-  }
-  ASSERT_GT(published, 0) << "the trainer published nothing";
+  test::wait_until([&] { return (published = latest_published()) > 0; });
   ASSERT_EQ(kill(trainer_process, SIGKILL), 0);
-  EXPECT_EQ(wait_for(trainer_process, 10), 128 + SIGKILL);
+  EXPECT_EQ(wait_for_exit(trainer_process), 128 + SIGKILL);
+  resume_workers();
+  ASSERT_GT(published, 0) << "the trainer published nothing: " << last_line(dir / "trainer-killed.err");
+  EXPECT_LE(Dataset::open(db, OpenMode::read_only).latest_model(published_manipulation_model_name)->trained_on_actions,
+            paused_at);
   trainer_process = start_shell(trainer + " > " + (dir / "trainer.out").string() + " 2> " + (dir / "trainer.err").string());
 
-  EXPECT_EQ(wait_for(worker0, 240), 0) << last_line(dir / "worker0.err");
-  EXPECT_EQ(wait_for(worker1, 240), 0) << last_line(dir / "worker1.err");
-  ASSERT_EQ(wait_for(trainer_process, 120), 0) << last_line(dir / "trainer.err");
+  EXPECT_EQ(wait_for_exit(worker0), 0) << last_line(dir / "worker0.err");
+  EXPECT_EQ(wait_for_exit(worker1), 0) << last_line(dir / "worker1.err");
+  ASSERT_EQ(wait_for_exit(trainer_process), 0) << last_line(dir / "trainer.err");
 
   const Dataset dataset = Dataset::open(db, OpenMode::read_only);
   EXPECT_EQ(dataset.integrity_check(), "ok");

@@ -1,7 +1,15 @@
-pickahead_test(test_cli test_cli.cpp)
-target_link_libraries(test_cli PRIVATE pickahead::image nlohmann_json::nlohmann_json)
-target_compile_definitions(test_cli PRIVATE PICKAHEAD_EXECUTABLE="$<TARGET_FILE:pickahead>")
-add_dependencies(test_cli pickahead)
-# The shipped models (the learned policies in the simulation).
-target_compile_definitions(test_cli PRIVATE PICKAHEAD_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
-                                            PICKAHEAD_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")
+# The real `pickahead` executable run as a user would: one test program per subcommand (src/cli), the
+# helpers in cli_test_util.hpp.
+function(pickahead_cli_test name)
+  pickahead_test(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE pickahead::image nlohmann_json::nlohmann_json pickahead_test_common)
+  target_compile_definitions(${name} PRIVATE PICKAHEAD_EXECUTABLE="$<TARGET_FILE:pickahead>"
+                                             # The shipped models (the learned policies in the simulation).
+                                             PICKAHEAD_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+                                             PICKAHEAD_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")
+  add_dependencies(${name} pickahead)
+endfunction()
+
+foreach(subcommand main run eval render dataset train launch planning predict experiment box_and_blocks_experiment)
+  pickahead_cli_test(test_cli_${subcommand})
+endforeach()

@@ -1,13 +1,11 @@
 // `pickahead train`: data-parallel training whose rank is killed, resumed from its checkpoint.
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <cstdint>
 #include <random>
-#include <thread>
 
+#include "child_processes.hpp"
 #include "cli_test_util.hpp"
 
 namespace pickahead::test {
@@ -18,40 +16,35 @@ namespace {
 TEST(CliTrain, TrainingWithAKilledRankResumesFromTheCheckpoint) {
   const auto& [dir, db, model, tiny, collected] = tiny_collection("killed_rank", 16);
   ASSERT_EQ(collected.exit_code, 0) << collected.output;
-  const std::string train = "train manipulation --db " + db + " --model-config " + tiny +
-                            " --epochs 150 --patience 150 --batch 4 --out " + model;
+  const auto train = [&](int epochs) {
+    return "train manipulation --db " + db + " --model-config " + tiny + " --epochs " + std::to_string(epochs) +
+           " --patience 150 --batch 4 --out " + model;
+  };
   std::mt19937 pick(static_cast<std::uint32_t>(::getpid()));
   const std::string store = "tcp://127.0.0.1:" + std::to_string(20000 + pick() % 40000);
+  // The killed ranks are given more epochs than they could reach (the epochs are not part of a
+  // checkpoint's identity): they are still training when rank 1 is killed, whatever the speed.
   const auto start_rank = [&](int rank) {
-    const pid_t child = fork();
-    if (child == 0) {
-      const std::string command = std::string("exec ") + PICKAHEAD_EXECUTABLE + " " + train + " --world-size 2 --rank " +
-                                  std::to_string(rank) + " --store " + store + " > " +
-                                  (dir / ("rank" + std::to_string(rank) + ".log")).string() + " 2>&1";
-      execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
-      _exit(127);
-    }
-    return child;
+    return start_shell(std::string(PICKAHEAD_EXECUTABLE) + " " + train(100000) + " --world-size 2 --rank " +
+                       std::to_string(rank) + " --store " + store + " > " +
+                       (dir / ("rank" + std::to_string(rank) + ".log")).string() + " 2>&1");
   };
   const pid_t rank0 = start_rank(0);
   const pid_t rank1 = start_rank(1);
   // Once rank 0 has written a checkpoint, kill rank 1.
-  for (int i = 0; i < 600 && !std::filesystem::exists(model + ".checkpoint"); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  ASSERT_TRUE(std::filesystem::exists(model + ".checkpoint")) << "rank 0 wrote no checkpoint";
+  const bool checkpointed = wait_until([&] { return std::filesystem::exists(model + ".checkpoint"); });
   ASSERT_EQ(kill(rank1, SIGKILL), 0);
-  int status = 0;
-  waitpid(rank1, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status));
-  // The surviving rank notices the dead peer in its next collective and fails (well within the timeout).
-  const auto killed_at = std::chrono::steady_clock::now();
-  ASSERT_EQ(waitpid(rank0, &status, 0), rank0);
-  const double noticed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed_at).count();
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) != 0) << "rank 0 finished without its peer";
-  EXPECT_LT(noticed_s, 60.0);
+  ASSERT_EQ(wait_for_exit(rank1), 128 + SIGKILL);
+  if (!checkpointed) kill(rank0, SIGKILL);
+  ASSERT_TRUE(checkpointed) << "rank 0 wrote no checkpoint within " << hang_guard_s << " s";
+  // The surviving rank notices the dead peer in its next collective and fails, at the latest when that
+  // collective times out (data_parallel.timeout_s, 600 s by default): only a hang goes beyond.
+  const int rank0_status = wait_for_exit(rank0, 600.0 + hang_guard_s);
+  EXPECT_NE(rank0_status, -1) << "rank 0 still waits for its dead peer: a hang";
+  EXPECT_TRUE(rank0_status > 0 && rank0_status < 128) << "rank 0 finished without its peer (status " << rank0_status
+                                                       << ")";
   EXPECT_FALSE(std::filesystem::exists(model)) << "no model from a broken run";
-  const Result resumed = run("launch -n 2 -- " + train);
+  const Result resumed = run("launch -n 2 -- " + train(150));
   EXPECT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("resumed from " + model + ".checkpoint"), std::string::npos) << resumed.output;
   EXPECT_TRUE(std::filesystem::exists(model));

@@ -368,7 +368,7 @@ TEST(CropWindow, SixtyFourPixelCropSamplesAPlaneAtNativeAndDownsampledDensity) {
   const OrthographicImage image = make_image(400, 400, 2000, plane);  // 0.2 m: the rotated windows stay inside
   constexpr int size_px = 64;
   for (const double side_m : {0.032, 0.1}) {
-    const bool single_sample = side_m / size_px * image.pixel_density() <= 1.0;
+    const bool single_sample = side_m / size_px * image.pixel_density() <= 1.0 + 1e-9;  // as crop_window
     EXPECT_EQ(single_sample, side_m == 0.032);
     // Bilinear samples are exact on a plane; nearest-pixel samples (k > 1) are off by up to half a pixel
     // diagonal times the gradient.

@@ -9,7 +9,8 @@ target_compile_definitions(test_learning PRIVATE PICKAHEAD_EXECUTABLE="$<TARGET_
                                                  DATA_PARALLEL_WORKER="$<TARGET_FILE:data_parallel_worker>")
 add_dependencies(test_learning pickahead data_parallel_worker)
 add_test(NAME learning COMMAND test_learning --gtest_filter=-DataParallel.*)
-set_tests_properties(learning PROPERTIES TIMEOUT 600)
+# A guard against a hang, not a speed bound: on a loaded 2-core machine the suite takes over 10 minutes.
+set_tests_properties(learning PROPERTIES TIMEOUT 1800)
 # Data parallelism on its own: `ctest -R data_parallel` (it starts rank processes on 127.0.0.1).
 add_test(NAME learning_data_parallel COMMAND test_learning --gtest_filter=DataParallel.*)
 set_tests_properties(learning_data_parallel PROPERTIES TIMEOUT 120)

@@ -1,14 +1,17 @@
-pickahead_test(test_cli test_cli.cpp)
-target_link_libraries(test_cli PRIVATE pickahead::image nlohmann_json::nlohmann_json)
-target_compile_definitions(test_cli PRIVATE PICKAHEAD_EXECUTABLE="$<TARGET_FILE:pickahead>")
-add_dependencies(test_cli pickahead)
-# The shipped models (the learned policies in the simulation).
-target_compile_definitions(test_cli PRIVATE PICKAHEAD_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
-                                            PICKAHEAD_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")
+# The real `pickahead` executable run as a user would: one test program per subcommand (src/cli), the
+# helpers in cli_test_util.hpp.
+function(pickahead_cli_test name)
+  pickahead_test(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE pickahead::image nlohmann_json::nlohmann_json pickahead_test_common)
+  target_compile_definitions(${name} PRIVATE PICKAHEAD_EXECUTABLE="$<TARGET_FILE:pickahead>"
+                                             # The shipped models (the learned policies in the simulation).
+                                             PICKAHEAD_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+                                             PICKAHEAD_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs"
+                                             PICKAHEAD_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
+  add_dependencies(${name} pickahead)
+endfunction()
 
-# `pickahead config` and the options generated from the configs' schemas; docs/config.md against them.
-pickahead_test(test_cli_config test_cli_config.cpp)
-target_link_libraries(test_cli_config PRIVATE nlohmann_json::nlohmann_json)
-target_compile_definitions(test_cli_config PRIVATE PICKAHEAD_EXECUTABLE="$<TARGET_FILE:pickahead>"
-                                                   PICKAHEAD_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
-add_dependencies(test_cli_config pickahead)
+# config: `pickahead config`, `experiment list` and the options generated from the configs' schemas.
+foreach(subcommand main run eval render dataset train launch planning predict experiment box_and_blocks_experiment config)
+  pickahead_cli_test(test_cli_${subcommand})
+endforeach()

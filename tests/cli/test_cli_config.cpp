@@ -2,37 +2,21 @@
 // options generated from a schema check the field's range.
 #include <gtest/gtest.h>
 
-#include <array>
-#include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <string>
 
-#include <sys/wait.h>
-
 #include <nlohmann/json.hpp>
+
+#include "cli_test_util.hpp"
 
 namespace {
 
-struct Result {
-  int exit_code = -1;
-  std::string output;
-};
-
-Result run_quietly(const std::string& arguments, bool with_stderr) {
-  const std::string command = std::string(PICKAHEAD_EXECUTABLE) + " " + arguments + (with_stderr ? " 2>&1" : " 2>/dev/null");
-  Result r;
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return r;
-  std::array<char, 4096> buffer{};
-  while (fgets(buffer.data(), buffer.size(), pipe) != nullptr) r.output += buffer.data();
-  const int status = pclose(pipe);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using pickahead::test::Result;
+using pickahead::test::run;
 
 TEST(CliConfig, ReferenceInDocsIsCurrent) {
-  const Result generated = run_quietly("config --markdown", false);
+  const Result generated = run("config --markdown");
   ASSERT_EQ(generated.exit_code, 0);
   std::ifstream in(std::string(PICKAHEAD_DOCS_DIR) + "/config.md");
   const std::string docs((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -45,7 +29,7 @@ TEST(CliConfig, ReferenceInDocsIsCurrent) {
 }
 
 TEST(CliConfig, DescribesEveryConfigWithRangesAndDefaults) {
-  const Result r = run_quietly("config", false);
+  const Result r = run("config");
   ASSERT_EQ(r.exit_code, 0);
   const nlohmann::json all = nlohmann::json::parse(r.output);
   for (const char* name : {"simulation", "learned policy", "prediction", "planner", "manipulation model",
@@ -71,29 +55,29 @@ TEST(CliConfig, OptionsFromASchemaCheckTheFieldsRange) {
   for (const char* command : {"run --policy single --transition nothing --horizon 1 --alpha 101", "run --alpha -1",
                               "run --samples 1", "run --horizon -1", "run --planner pph --depth 0",
                               "run --planner pph --node-budget 0"}) {
-    const Result r = run_quietly(command, true);
+    const Result r = run(command);
     EXPECT_EQ(r.exit_code, 2) << command << "\n" << r.output;
     EXPECT_NE(r.output.find("not in range"), std::string::npos) << command << "\n" << r.output;
   }
-  const Result help = run_quietly("run --help", true);
+  const Result help = run("run --help");
   EXPECT_NE(help.output.find("Models and prediction"), std::string::npos) << help.output;
 }
 
 TEST(CliConfig, EveryRegisteredExperimentHasItsCommandAndExperimentListFeedsReproduce) {
-  const Result list = run_quietly("experiment list --json", false);
+  const Result list = run("experiment list --json");
   ASSERT_EQ(list.exit_code, 0);
   const nlohmann::json entries = nlohmann::json::parse(list.output);
   ASSERT_GE(entries.size(), 8u);
   for (const auto& entry : entries) {
-    const Result help = run_quietly(entry["command"].get<std::string>() + " --help", true);
+    const Result help = run(entry["command"].get<std::string>() + " --help");
     EXPECT_EQ(help.exit_code, 0) << entry["name"] << ": " << help.output;
   }
-  const Result stages = run_quietly("experiment list --reproduce", false);
+  const Result stages = run("experiment list --reproduce");
   ASSERT_EQ(stages.exit_code, 0);
   EXPECT_NE(stages.output.find("exp-box-and-blocks\texperiment box-and-blocks --model \"$M/manipulation.pt\""), std::string::npos)
       << stages.output;
   // The subcommand's help is the registry's text.
-  const Result help = run_quietly("experiment --help", true);
+  const Result help = run("experiment --help");
   EXPECT_NE(help.output.find("Box and Blocks with prediction (Table I)"), std::string::npos) << help.output;
 }
 

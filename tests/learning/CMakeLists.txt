@@ -4,12 +4,13 @@ add_executable(test_learning test_learning.cpp test_transition_training.cpp test
 # The checks every config schema must pass.
 target_include_directories(test_learning PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
 target_link_libraries(test_learning PRIVATE GTest::gtest_main pickahead::learning pickahead::experiments_learned pickahead::sim
-                                            pickahead_warnings)
+                                            pickahead_test_common pickahead_warnings)
 target_compile_definitions(test_learning PRIVATE PICKAHEAD_EXECUTABLE="$<TARGET_FILE:pickahead>"
                                                  DATA_PARALLEL_WORKER="$<TARGET_FILE:data_parallel_worker>")
 add_dependencies(test_learning pickahead data_parallel_worker)
 add_test(NAME learning COMMAND test_learning --gtest_filter=-DataParallel.*)
-set_tests_properties(learning PROPERTIES TIMEOUT 600)
+# A guard against a hang, not a speed bound: on a loaded 2-core machine the suite takes over 10 minutes.
+set_tests_properties(learning PROPERTIES TIMEOUT 1800)
 # Data parallelism on its own: `ctest -R data_parallel` (it starts rank processes on 127.0.0.1).
 add_test(NAME learning_data_parallel COMMAND test_learning --gtest_filter=DataParallel.*)
 set_tests_properties(learning_data_parallel PROPERTIES TIMEOUT 120)

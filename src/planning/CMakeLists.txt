@@ -1,6 +1,6 @@
 # Planning ahead (paper III-E end, IV-D). The tree search and the simulator as its model are LibTorch-free
 # (pickahead::planning); M as the proposer and T as the model need LibTorch (pickahead::planning_learned).
-add_library(pickahead_planning planner.cpp simulator_planning_model.cpp)
+add_library(pickahead_planning planner.cpp plan_tree.cpp simulator_planning_model.cpp)
 add_library(pickahead::planning ALIAS pickahead_planning)
 target_link_libraries(pickahead_planning PUBLIC pickahead::agent PRIVATE pickahead_warnings)
 

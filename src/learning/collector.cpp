@@ -5,17 +5,15 @@
 #include <cmath>
 #include <deque>
 #include <filesystem>
-#include <future>
 #include <limits>
-#include <numbers>
 #include <optional>
 #include <stdexcept>
 
-#include "pickahead/rewards/reward_maps.hpp"
+#include "elapsed_timer.hpp"
+#include "exploring_policy.hpp"
+#include "retraining.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/learning/published_models.hpp"
-#include "pickahead/models/torch_runtime.hpp"
-#include "pickahead/robot/gripper.hpp"
 #include "pickahead/agent/acting_loop.hpp"
 
 namespace pickahead {
@@ -92,210 +90,13 @@ nlohmann::json CollectSummary::to_json() const {
             {"retraining", timing.retraining_s}}}};
 }
 
-double shift_reward(const ManipulationModelHandle& model, const OrthographicImage& before,
-                    const OrthographicImage& after, const Action& shift, double radius_m, const RewardMapConfig& maps) {
-  auto best_near = [&](const OrthographicImage& image) {
-    const RewardMaps m = compute_reward_maps(model, image, maps);
-    double best = 0.0;
-    for (int r = 0; r < m.geometry.rotations(); ++r) {
-      for (int v = 0; v < m.geometry.rows; ++v) {
-        for (int u = 0; u < m.geometry.cols; ++u) {
-          const Pose p = m.geometry.pose(image, r, v, u);
-          if (std::abs(p.x - shift.pose.x) > radius_m || std::abs(p.y - shift.pose.y) > radius_m) continue;
-          for (int g = 0; g < grasp_primitive_count; ++g) best = std::max(best, double(m.reward(r, primitive_from_index(g), v, u)));
-        }
-      }
-    }
-    return best;
-  };
-  return std::clamp(best_near(after) - best_near(before), 0.0, 1.0);
-}
-
 namespace {
 
-// A uniformly random action in the bin whose fingers clear the walls (the robot refuses the others).
-Action random_action(const OrthographicImage& image, const BinGeometry& bin, int bin_index, double shift_probability,
-                     std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> unit(-0.5, 0.5);
-  std::bernoulli_distribution shift(shift_probability);
-  std::uniform_int_distribution<int> grasp(0, grasp_primitive_count - 1), shift_kind(0, 1);
-  Action action;
-  for (int attempt = 0; attempt < 100; ++attempt) {
-    action.bin = bin_index;
-    action.primitive = shift(rng) ? primitive_from_index(grasp_primitive_count + shift_kind(rng))
-                                  : primitive_from_index(grasp(rng));
-    action.pose.x = bin.center_x_m + unit(rng) * bin.inner_size_x_m;
-    action.pose.y = bin.center_y_m + unit(rng) * bin.inner_size_y_m;
-    // Grasps are symmetric under a half turn, shifts are not.
-    action.pose.a = unit(rng) * std::numbers::pi * (is_grasp(action.primitive) ? 1.0 : 2.0);
-    action.pose.z = action_height(image, action.pose.x, action.pose.y, action.pose.a, action.primitive);
-    if (!fingers_hit_wall(action, bin)) break;
-  }
-  return action;
-}
-
-void save_checkpoint(const ManipulationModelHandle& model, const CollectConfig& config, std::int64_t actions,
-                     int retrainings, const TrainingReport& report) {
-  ModelMetadata metadata;
-  metadata.config = model.config();
-  metadata.dataset_id = redact_dataset_location(config.db_path);
-  metadata.training_command = "pickahead collect (periodic retraining)";
-  metadata.extra = {{"actions_at_training", actions}, {"retrainings", retrainings}, {"training", report.to_json()},
-                    {"collection", config.to_json()}};
-  // Write then rename: a kill during the write leaves the previous checkpoint intact.
-  const std::string temporary = config.model_path + ".tmp";
-  model.save(temporary, metadata);
-  std::filesystem::rename(temporary, config.model_path);
-}
-
-// The first `count` samples of a training set (the windows of the first `count` actions).
-TrainingSet training_prefix(const TrainingSet& all, std::size_t count) {
-  constexpr auto window_values = static_cast<std::ptrdiff_t>(manipulation_window_px) * manipulation_window_px;
-  const auto n = static_cast<std::ptrdiff_t>(count);
-  TrainingSet prefix;
-  prefix.windows.assign(all.windows.begin(), all.windows.begin() + n * window_values);
-  prefix.primitive.assign(all.primitive.begin(), all.primitive.begin() + n);
-  prefix.reward.assign(all.reward.begin(), all.reward.begin() + n);
-  prefix.type.assign(all.type.begin(), all.type.begin() + n);
-  prefix.episode.assign(all.episode.begin(), all.episode.begin() + n);
-  return prefix;
-}
-
-// Adds the seconds of its lifetime to `total`.
-struct AddElapsed {
-  double& total;
-  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
-  ~AddElapsed() { total += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
-};
-
-// One retraining of M: on a copy of the model and of the first `actions` windows, in a second thread
-// (background) or right away.
-class Retraining {
- public:
-  struct Result {
-    ManipulationModelHandle model;
-    TrainingReport report;
-    std::int64_t actions = 0;  // windows it was trained on
-  };
-
-  // Trains on `extra` (CollectConfig::also_train_on) and the first `actions` windows of `all`.
-  Retraining(const ManipulationModelHandle& acting, const TrainingSet& extra, const TrainingSet& all,
-             std::int64_t actions, ManipulationTrainingConfig config, bool background) {
-    config.seed += static_cast<std::uint64_t>(actions);
-    TrainingSet windows = extra;
-    windows.append_set(training_prefix(all, static_cast<std::size_t>(actions)));
-    auto work = [model = acting.clone(), data = std::move(windows), config, actions]() {
-      Result result{model, train_manipulation(model, data, config), actions};
-      return result;
-    };
-    if (background) {
-      future_ = std::async(std::launch::async, std::move(work));
-    } else {
-      std::promise<Result> done;
-      try {
-        done.set_value(work());
-      } catch (...) {
-        done.set_exception(std::current_exception());
-      }
-      future_ = done.get_future();
-    }
-  }
-  ~Retraining() {
-    if (future_.valid()) future_.wait();  // never leave the thread running past its inputs
-  }
-  Retraining(const Retraining&) = delete;
-  Retraining& operator=(const Retraining&) = delete;
-
-  Result finish() { return future_.get(); }  // waits; rethrows what the training threw
-
- private:
-  std::future<Result> future_;
-};
-
-// Halves LibTorch's threads for the lifetime of the object (both collection threads then get their share).
-class SharedTorchThreads {
- public:
-  explicit SharedTorchThreads(bool share) : previous_(torch_threads()) {
-    if (share) configure_torch_threads(std::max(1, previous_ / 2));
-  }
-  ~SharedTorchThreads() { configure_torch_threads(previous_); }
-  // All threads again, e.g. for the last retraining, which nothing runs beside.
-  void unshare() { configure_torch_threads(previous_); }
-  SharedTorchThreads(const SharedTorchThreads&) = delete;
-  SharedTorchThreads& operator=(const SharedTorchThreads&) = delete;
-
- private:
-  int previous_ = 1;
-};
-
-// Restricts a learned policy's config to one primitive (a grasp opening or a shift direction), tried
-// whatever M thinks of it (no shift or "empty" threshold), for the lifetime of this object.
-class ExploringPrimitive {
- public:
-  ExploringPrimitive(LearnedPolicyConfig& config, int primitive) : config_(config), saved_(config) {
-    config_.only_primitive = primitive;
-    config_.shift_below_grasp_reward = 0.0;
-    config_.empty_below_reward = 0.0;
-  }
-  ~ExploringPrimitive() { config_ = saved_; }
-  ExploringPrimitive(const ExploringPrimitive&) = delete;
-  ExploringPrimitive& operator=(const ExploringPrimitive&) = delete;
-
- private:
-  LearnedPolicyConfig& config_;
-  const LearnedPolicyConfig saved_;
-};
-
-// epsilon-greedy around the greedy learned policy, with the collection's own random actions (over the
-// whole bin, shifts among them), epsilon from the schedule at the current action count.
-class ExploringPolicy final : public Policy {
- public:
-  ExploringPolicy(LearnedPolicy& greedy, const CollectConfig& config, const std::int64_t& actions, double& policy_s)
-      : greedy_(greedy), config_(config), actions_(actions), policy_s_(policy_s) {}
-  std::string name() const override { return "epsilon_greedy"; }
-  std::optional<Choice> decide(const Observation& observation, std::mt19937_64& rng) override {
-    // Workers: the others may have reached the target meanwhile; no action ends the episode. Each
-    // worker's action in flight may still land, so a collection of W workers ends within W - 1 above it.
-    if (actions_ >= config_.actions) return std::nullopt;
-    std::uniform_real_distribution<double> unit(0.0, 1.0);
-    last_was_random_ = unit(rng) < epsilon();
-    last_explored_primitive_ = false;
-    if (last_was_random_) {
-      return Choice{random_action(observation.image, observation.bin_geometry, observation.bin,
-                                  config_.random_shift_probability, rng),
-                    std::nullopt, std::nullopt};
-    }
-    const AddElapsed timer(policy_s_);
-    // Drawn only when exploring is on, so that a collection without it draws as before.
-    if (config_.primitive_epsilon > 0.0 && unit(rng) < config_.primitive_epsilon) {
-      // Shifts too: a greedy M almost never shifts, so without this its shift channels learn nothing.
-      std::uniform_int_distribution<int> primitive(0, primitive_count - 1);
-      // The greedy policy itself, briefly restricted, so that its reward maps (cached per bin) serve both.
-      const ExploringPrimitive restricted(greedy_.config(), primitive(rng));
-      const std::optional<Choice> choice = greedy_.decide(observation, rng);
-      if (choice) {
-        last_explored_primitive_ = true;
-        return choice;
-      }
-    }
-    return greedy_.decide(observation, rng);
-  }
-  // Random actions too: a failed grasp is not repeated by the greedy one (learned_policy.hpp).
-  void observe(const Action& action, const Outcome& outcome) override { greedy_.observe(action, outcome); }
-  void reset() override { greedy_.reset(); }
-
-  double epsilon() const { return config_.epsilon_at(actions_); }
-  bool last_was_random() const { return last_was_random_; }
-  bool last_explored_primitive() const { return last_explored_primitive_; }
-
- private:
-  LearnedPolicy& greedy_;
-  const CollectConfig& config_;
-  const std::int64_t& actions_;
-  double& policy_s_;
-  bool last_was_random_ = false;
-  bool last_explored_primitive_ = false;
-};
+using collection::AddElapsed;
+using collection::ExploringPolicy;
+using collection::Retraining;
+using collection::SharedTorchThreads;
+using collection::save_checkpoint;
 
 }  // namespace
 

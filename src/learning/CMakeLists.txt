@@ -1,6 +1,7 @@
 add_library(pickahead_learning training_set.cpp manipulation_training.cpp collector.cpp exploring_policy.cpp retraining.cpp
                                shift_reward.cpp transition_pairs.cpp published_models.cpp follow_training.cpp
-                               transition_training.cpp data_parallel.cpp)
+                               transition_training.cpp transition_trainer.cpp transition_checkpoint.cpp
+                               transition_validation.cpp data_parallel.cpp)
 add_library(pickahead::learning ALIAS pickahead_learning)
 target_link_libraries(pickahead_learning PUBLIC pickahead::agent_learned pickahead::prediction_learned pickahead::data pickahead::models
                                          PRIVATE pickahead_warnings)

@@ -36,6 +36,7 @@ add_library(pickahead_test_common INTERFACE)
 target_include_directories(pickahead_test_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 
 add_subdirectory(core)
+add_subdirectory(stats)
 add_subdirectory(image)
 add_subdirectory(robot)
 add_subdirectory(sim)

@@ -16,6 +16,7 @@
 #include "command.hpp"
 #include "options.hpp"
 #include "pickahead/experiments/box_and_blocks.hpp"
+#include "pickahead/stats/summary.hpp"
 #include "pickahead/report/report.hpp"
 #include "subprocess.hpp"
 
@@ -159,7 +160,7 @@ nlohmann::json table_json(const std::vector<const TableRow*>& rows, const std::m
         throw std::runtime_error(std::string("box-and-blocks: rows ") + row->name + " and " + row->against +
                                  " ran on different seeds (remove one of their rows/*.json to run it again)");
       }
-      nlohmann::json gain = paired_difference(base, pph).to_json();
+      nlohmann::json gain = to_json(stats::paired_difference(base, pph));
       gain["against"] = row->against;
       gain["images_saved"] = against->second.value("images", 0.0) - summary.value("images", 0.0);  // per episode
       j["gain"] = gain;

@@ -1,9 +1,7 @@
 #include "pickahead/experiments/box_and_blocks.hpp"
 
 #include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <limits>
 #include <stdexcept>
 #include <sstream>
 
@@ -85,52 +83,8 @@ nlohmann::json grasp_rate_by_step_json(const std::vector<EpisodeResult>& episode
   return rates;
 }
 
-MeanStderr mean_stderr(const std::vector<double>& values) {
-  MeanStderr m;
-  if (values.empty()) return m;
-  for (const double v : values) m.mean += v;
-  m.mean /= static_cast<double>(values.size());
-  if (values.size() < 2) return m;
-  double var = 0.0;
-  for (const double v : values) var += (v - m.mean) * (v - m.mean);
-  var /= static_cast<double>(values.size() - 1);
-  m.stderr_ = std::sqrt(var / static_cast<double>(values.size()));
-  return m;
-}
-
-nlohmann::json PairedDifference::to_json() const {
-  return {{"pairs", pairs}, {"mean", mean}, {"stderr", stderr_}, {"ci95", {ci95_low, ci95_high}}};
-}
-
-double student_t95(int degrees_of_freedom) {
-  // Two-sided 95 % quantiles for 1..30 degrees of freedom, then a few more.
-  static constexpr double table[] = {12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
-                                     2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
-                                     2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
-  if (degrees_of_freedom < 1) return std::numeric_limits<double>::infinity();
-  if (degrees_of_freedom <= 30) return table[degrees_of_freedom - 1];
-  if (degrees_of_freedom <= 40) return 2.021;
-  if (degrees_of_freedom <= 60) return 2.000;
-  if (degrees_of_freedom <= 120) return 1.980;
-  return 1.960;
-}
-
-PairedDifference paired_difference(const std::vector<double>& a, const std::vector<double>& b) {
-  if (a.size() != b.size()) {
-    throw std::invalid_argument("paired_difference: " + std::to_string(a.size()) + " values against " +
-                                std::to_string(b.size()));
-  }
-  std::vector<double> differences;
-  for (std::size_t k = 0; k < a.size(); ++k) differences.push_back(b[k] - a[k]);
-  const MeanStderr m = mean_stderr(differences);
-  PairedDifference d;
-  d.pairs = static_cast<int>(a.size());
-  d.mean = m.mean;
-  d.stderr_ = m.stderr_;
-  const double half = d.pairs > 1 ? student_t95(d.pairs - 1) * m.stderr_ : std::numeric_limits<double>::infinity();
-  d.ci95_low = d.mean - half;
-  d.ci95_high = d.mean + half;
-  return d;
+nlohmann::json to_json(const stats::PairedDifference& d) {
+  return {{"pairs", d.pairs}, {"mean", d.mean}, {"stderr", d.stderr_}, {"ci95", {d.ci95_low, d.ci95_high}}};
 }
 
 namespace {
@@ -164,8 +118,9 @@ std::string summary_table(const std::vector<EpisodeResult>& episodes) {
     out << line;
   }
   if (episodes.size() > 1) {
-    const auto rate = mean_stderr(field(episodes, get_rate)), picks = mean_stderr(field(episodes, get_picks)),
-               pph = mean_stderr(field(episodes, get_pph));
+    const auto rate = stats::mean_stderr(field(episodes, get_rate));
+    const auto picks = stats::mean_stderr(field(episodes, get_picks));
+    const auto pph = stats::mean_stderr(field(episodes, get_pph));
     std::snprintf(line, sizeof line,
                   "mean +- standard error over %zu episodes: grasp rate %.1f +- %.1f %%, picks %.1f +- %.1f, "
                   "%.0f +- %.0f PPH\n",
@@ -201,7 +156,7 @@ nlohmann::json summary_json(const std::vector<EpisodeResult>& episodes) {
       {"grasp_attempts", get_attempts}, {"images", get_images}, {"blind_grasps", get_blind},
       {"wall_time_s", get_wall}};
   for (const auto& [name, get] : fields) {
-    const auto m = mean_stderr(field(episodes, get));
+    const auto m = stats::mean_stderr(field(episodes, get));
     j[name] = m.mean;
     j[std::string(name) + "_stderr"] = m.stderr_;
   }
@@ -240,8 +195,8 @@ std::string prediction_gain_table(const std::vector<EpisodeResult>& without, con
                   100 * b.grasp_rate(), b.images, b.blind_grasps, b.pph() - a.pph());
     out << line;
   }
-  const auto a = mean_stderr(field(without, get_pph)), b = mean_stderr(field(with, get_pph));
-  const PairedDifference gain = paired_difference(field(without, get_pph), field(with, get_pph));
+  const auto a = stats::mean_stderr(field(without, get_pph)), b = stats::mean_stderr(field(with, get_pph));
+  const stats::PairedDifference gain = stats::paired_difference(field(without, get_pph), field(with, get_pph));
   std::snprintf(line, sizeof line,
                 "PPH %.0f +- %.0f without, %.0f +- %.0f with prediction: gain %+.0f +- %.0f PPH (paired, 95 %% CI "
                 "[%+.0f, %+.0f], %d seeds)\n",
@@ -254,9 +209,9 @@ nlohmann::json prediction_gain_json(const std::vector<EpisodeResult>& without, c
   check_same_seeds(without, with);
   return {{"without", summary_json(without)},
           {"with", summary_json(with)},
-          {"pph_gain", paired_difference(field(without, get_pph), field(with, get_pph)).to_json()},
-          {"grasp_rate_change", paired_difference(field(without, get_rate), field(with, get_rate)).to_json()},
-          {"images_saved", paired_difference(field(with, get_images), field(without, get_images)).to_json()}};
+          {"pph_gain", to_json(stats::paired_difference(field(without, get_pph), field(with, get_pph)))},
+          {"grasp_rate_change", to_json(stats::paired_difference(field(without, get_rate), field(with, get_rate)))},
+          {"images_saved", to_json(stats::paired_difference(field(with, get_images), field(without, get_images)))}};
 }
 
 }  // namespace pickahead

@@ -4,9 +4,9 @@
 #include <cmath>
 
 #include "pickahead/agent/acting_loop.hpp"
-#include "pickahead/experiments/box_and_blocks.hpp"
 #include "pickahead/image/colormap.hpp"
 #include "pickahead/robot/gripper.hpp"
+#include "pickahead/stats/summary.hpp"
 
 namespace pickahead {
 
@@ -32,7 +32,7 @@ nlohmann::json GraspRateResult::to_json() const {
     runs.push_back({{"seed", e.seed}, {"attempts", e.attempts}, {"successes", e.successes}, {"shifts", e.shifts},
                     {"picks", e.picks}, {"physics_resets", e.physics_resets}, {"grasp_rate", e.grasp_rate()}});
   }
-  const MeanStderr m = mean_stderr(rates);
+  const stats::MeanStderr m = stats::mean_stderr(rates);
   return {{"policy", policy},       {"episodes", episodes.size()},      {"attempts", attempts()},
           {"successes", successes()}, {"grasp_rate", grasp_rate()},     {"grasp_rate_episode_mean", m.mean},
           {"grasp_rate_stderr", m.stderr_}, {"runs", runs}};

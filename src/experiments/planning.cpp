@@ -12,7 +12,6 @@
 #include "depth_difference.hpp"
 #include "pickahead/agent/acting_loop.hpp"
 #include "pickahead/planning/planning_models.hpp"
-#include "pickahead/experiments/box_and_blocks.hpp"
 #include "pickahead/image/colormap.hpp"
 
 namespace pickahead {
@@ -201,12 +200,12 @@ PlanningEpisode PlanningEpisode::from_json(const nlohmann::json& j) {
   return e;
 }
 
-MeanStderr PlanningVariantResult::emptied_actions() const {
+stats::MeanStderr PlanningVariantResult::emptied_actions() const {
   std::vector<double> actions;
   for (const auto& e : episodes) {
     if (e.emptied) actions.push_back(e.actions);
   }
-  return mean_stderr(actions);
+  return stats::mean_stderr(actions);
 }
 
 double PlanningVariantResult::mean_actions() const { return emptied_actions().mean; }

@@ -4,11 +4,12 @@
 #include <cstdio>
 #include <cmath>
 #include <numeric>
-#include <set>
 #include <stdexcept>
 #include <string>
 
 #include "pickahead/experiments/plot.hpp"
+#include "pickahead/stats/polynomial.hpp"
+#include "pickahead/stats/summary.hpp"
 
 namespace pickahead {
 
@@ -19,17 +20,7 @@ constexpr int golden_iterations = 100;    // then ~1e-21 of a grid interval: to 
 constexpr double seconds_per_hour = 3600.0;
 constexpr int fit_curve_points = 200;   // of the fitted curves in the plot
 
-double mean(const std::vector<double>& v) {
-  return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-}
-
-double stderr_of_mean(const std::vector<double>& v) {
-  if (v.size() < 2) return 0.0;
-  const double m = mean(v);
-  double ss = 0.0;
-  for (const double x : v) ss += (x - m) * (x - m);
-  return std::sqrt(ss / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()));
-}
+using stats::mean;
 
 double pearson(const std::vector<double>& a, const std::vector<double>& b) {
   const double ma = mean(a), mb = mean(b);
@@ -90,62 +81,8 @@ nlohmann::json to_json(const SigmaFormCorrelation& c) {
 
 }  // namespace
 
-std::vector<double> fit_polynomial(const std::vector<double>& x, const std::vector<double>& y,
-                                   const std::vector<double>& weights, int degree) {
-  if (x.size() != y.size() || x.size() != weights.size()) {
-    throw std::invalid_argument("fit_polynomial: " + std::to_string(x.size()) + " x, " + std::to_string(y.size()) +
-                                " y and " + std::to_string(weights.size()) + " weights");
-  }
-  if (degree < 0) throw std::invalid_argument("fit_polynomial: degree " + std::to_string(degree) + " < 0");
-  std::set<double> distinct;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    if (!(weights[i] >= 0.0)) {
-      throw std::invalid_argument("fit_polynomial: weight " + std::to_string(i) + " is " + std::to_string(weights[i]));
-    }
-    if (weights[i] > 0.0) distinct.insert(x[i]);
-  }
-  const auto n = static_cast<std::size_t>(degree) + 1;
-  if (distinct.size() < n) {
-    throw std::invalid_argument("fit_polynomial: " + std::to_string(distinct.size()) +
-                                " distinct x with a positive weight, a degree-" + std::to_string(degree) +
-                                " fit needs " + std::to_string(n));
-  }
-  // Normal equations A c = b with A = X^T W X, b = X^T W y, solved by Gaussian elimination with
-  // partial pivoting (n is 3 here: well conditioned for t up to tens).
-  std::vector<std::vector<double>> a(n, std::vector<double>(n + 1, 0.0));
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    std::vector<double> powers(2 * n - 1, 1.0);
-    for (std::size_t k = 1; k < powers.size(); ++k) powers[k] = powers[k - 1] * x[i];
-    for (std::size_t r = 0; r < n; ++r) {
-      for (std::size_t c = 0; c < n; ++c) a[r][c] += weights[i] * powers[r + c];
-      a[r][n] += weights[i] * powers[r] * y[i];
-    }
-  }
-  for (std::size_t col = 0; col < n; ++col) {
-    std::size_t pivot = col;
-    for (std::size_t r = col + 1; r < n; ++r) {
-      if (std::abs(a[r][col]) > std::abs(a[pivot][col])) pivot = r;
-    }
-    std::swap(a[col], a[pivot]);
-    for (std::size_t r = 0; r < n; ++r) {
-      if (r == col) continue;
-      const double factor = a[r][col] / a[col][col];
-      for (std::size_t c = col; c <= n; ++c) a[r][c] -= factor * a[col][c];
-    }
-  }
-  std::vector<double> coefficients(n);
-  for (std::size_t r = 0; r < n; ++r) coefficients[r] = a[r][n] / a[r][r];
-  return coefficients;
-}
-
-double evaluate_polynomial(const std::vector<double>& coefficients, double x) {
-  double value = 0.0;
-  for (auto it = coefficients.rbegin(); it != coefficients.rend(); ++it) value = value * x + *it;
-  return value;
-}
-
 double picks_per_hour(const std::vector<double>& rate, double t, double grasp_s, double image_s) {
-  return seconds_per_hour * evaluate_polynomial(rate, t) / (grasp_s + image_s / t);
+  return seconds_per_hour * stats::evaluate_polynomial(rate, t) / (grasp_s + image_s / t);
 }
 
 double optimal_prediction_step(const std::vector<double>& rate, double grasp_s, double image_s, double t_max) {
@@ -373,7 +310,7 @@ PredictionStepAnalysis analyse_prediction_steps(const std::vector<StepRecord>& r
       s.grasp_rate = p;
       s.grasp_rate_stderr = std::sqrt(p * (1.0 - p) / s.attempts);
       s.sigma_a2_mean = mean(sigma2);
-      s.sigma_a2_stderr = stderr_of_mean(sigma2);
+      s.sigma_a2_stderr = stats::standard_error(sigma2);
       s.objects_left_mean = mean(objects);
       s.estimated_reward_mean = mean(psi);
       s.lower_bound_mean = mean(bound);
@@ -393,7 +330,7 @@ PredictionStepAnalysis analyse_prediction_steps(const std::vector<StepRecord>& r
 
   // Quadratic fits need three steps with grasps; with fewer, the degree the steps allow.
   const int degree = std::min(2, static_cast<int>(fit_t.size()) - 1);
-  out.fit = fit_polynomial(fit_t, fit_rate, fit_weight, degree);
+  out.fit = stats::fit_polynomial(fit_t, fit_rate, fit_weight, degree);
   std::vector<double> log_t, log_sigma2, log_weight;
   for (std::size_t k = 0; k < fit_t.size(); ++k) {
     if (fit_t[k] < 1.0 || fit_sigma2[k] <= 0.0) continue;
@@ -407,7 +344,7 @@ PredictionStepAnalysis analyse_prediction_steps(const std::vector<StepRecord>& r
   out.t_star_at_boundary = out.t_star >= t_max;
   out.pph_at_t_star = picks_per_hour(out.fit, out.t_star, config.grasp_s, config.image_s);
   if (log_t.size() >= 2) {
-    const std::vector<double> line = fit_polynomial(log_t, log_sigma2, log_weight, 1);
+    const std::vector<double> line = stats::fit_polynomial(log_t, log_sigma2, log_weight, 1);
     out.sigma_a2_power_a = std::exp(line[0]);
     out.sigma_a2_power_b = line[1];
     out.sigma_image2 = out.sigma_a2_power_a * std::pow(out.t_star, out.sigma_a2_power_b);
@@ -532,7 +469,7 @@ std::string prediction_step_svg(const PredictionStepAnalysis& a, const std::stri
   for (int k = 0; k <= fit_curve_points; ++k) {
     const double t = t_max * k / fit_curve_points;
     rate_fit.x.push_back(t);
-    rate_fit.y.push_back(evaluate_polynomial(a.fit, t));
+    rate_fit.y.push_back(stats::evaluate_polynomial(a.fit, t));
     sigma_fit.x.push_back(t);
     sigma_fit.y.push_back(a.sigma_a2_power_a * std::pow(t, a.sigma_a2_power_b));
   }

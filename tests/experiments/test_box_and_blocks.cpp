@@ -134,14 +134,6 @@ TEST(RunEpisode, PicksAreTheObjectsInTheOtherBinOfTheSimulation) {
   EXPECT_LE(r.robot_time_s, limits.duration_s);
 }
 
-TEST(MeanStderr, KnownAnswers) {
-  const auto m = mean_stderr({1.0, 2.0, 3.0, 4.0});
-  EXPECT_DOUBLE_EQ(m.mean, 2.5);
-  // sample standard deviation sqrt(5/3), divided by sqrt(4)
-  EXPECT_NEAR(m.stderr_, std::sqrt(5.0 / 3.0) / 2.0, 1e-12);
-  EXPECT_DOUBLE_EQ(mean_stderr({7.0}).stderr_, 0.0);
-}
-
 TEST(SummaryJson, HasTheFieldsScriptsReadAndAggregates) {
   EpisodeResult a, b;
   a.policy = b.policy = "heuristic";

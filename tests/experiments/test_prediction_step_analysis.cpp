@@ -32,30 +32,6 @@ TEST(PredictionStepAnalysis, PaperCoefficientsGiveTStarOf2Point7ByEquation9AsWri
   EXPECT_THROW(optimal_prediction_step(paper_fit, 0.0, 2.5, 5.0), std::invalid_argument);
 }
 
-TEST(PredictionStepAnalysis, WeightedPolynomialFit) {
-  // Exact data: the fit recovers the coefficients.
-  std::vector<double> x, y, w;
-  for (int t = 0; t <= 6; ++t) {
-    x.push_back(t);
-    y.push_back(evaluate_polynomial(paper_fit, t));
-    w.push_back(1 + t % 3);
-  }
-  const auto c = fit_polynomial(x, y, w, 2);
-  ASSERT_EQ(c.size(), 3u);
-  for (int k = 0; k < 3; ++k) EXPECT_NEAR(c[static_cast<std::size_t>(k)], paper_fit[static_cast<std::size_t>(k)], 1e-12);
-  // A weight of 3 is the point counted three times.
-  const std::vector<double> xs = {0, 1, 2, 3}, ys = {1.0, 0.2, 0.9, 0.4};
-  const auto weighted = fit_polynomial(xs, ys, {1, 3, 1, 2}, 1);
-  const auto repeated = fit_polynomial({0, 1, 1, 1, 2, 3, 3}, {1.0, 0.2, 0.2, 0.2, 0.9, 0.4, 0.4}, std::vector<double>(7, 1.0), 1);
-  EXPECT_NEAR(weighted[0], repeated[0], 1e-12);
-  EXPECT_NEAR(weighted[1], repeated[1], 1e-12);
-  // Unweighted, the slope differs: the weights matter.
-  EXPECT_GT(std::abs(fit_polynomial(xs, ys, {1, 1, 1, 1}, 1)[1] - weighted[1]), 1e-3);
-  EXPECT_THROW(fit_polynomial({0, 1}, {1, 1}, {1, 1}, 2), std::invalid_argument);
-  EXPECT_THROW(fit_polynomial({0, 1, 2}, {1, 1, 1}, {1, 0, 1}, 2), std::invalid_argument);  // two weighted x
-  EXPECT_THROW(fit_polynomial({0, 1, 2}, {1, 1}, {1, 1, 1}, 1), std::invalid_argument);
-}
-
 TEST(PredictionStepAnalysis, ReliabilityTableOnHandMadeData) {
   // 10 bins: bin 0 {0.05 -> 0, -0.2 -> 1 (clamped to 0)}, bin 1 {0.15 -> 0, 0.15 -> 1}, bin 9 {0.95 x 3 -> 1,
   // 1.0 -> 0}.

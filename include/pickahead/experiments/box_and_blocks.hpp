@@ -14,6 +14,7 @@
 #include "pickahead/agent/acting_loop.hpp"
 #include "pickahead/agent/policy.hpp"
 #include "pickahead/robot/robot.hpp"
+#include "pickahead/stats/summary.hpp"
 
 namespace pickahead {
 
@@ -63,27 +64,8 @@ EpisodeResult run_episode(Robot& robot, Policy& policy, const EpisodeLimits& lim
 // Grasp rate by prediction step over episodes (pooled: successes / attempts per step; null for no attempts).
 nlohmann::json grasp_rate_by_step_json(const std::vector<EpisodeResult>& episodes);
 
-// Mean and standard error of the mean over episodes.
-struct MeanStderr {
-  double mean = 0.0;
-  double stderr_ = 0.0;
-};
-MeanStderr mean_stderr(const std::vector<double>& values);
-
-// The paired, same-seed difference b - a of two runs over the same seeds: mean, standard error and the
-// two-sided 95 % confidence interval (Student's t with n - 1 degrees of freedom).
-struct PairedDifference {
-  int pairs = 0;
-  double mean = 0.0;
-  double stderr_ = 0.0;
-  double ci95_low = 0.0;
-  double ci95_high = 0.0;
-  nlohmann::json to_json() const;
-};
-// Throws std::invalid_argument naming the sizes when a and b differ in length.
-PairedDifference paired_difference(const std::vector<double>& a, const std::vector<double>& b);
-// The two-sided 95 % quantile of Student's t distribution (exact to 3 decimals; the normal 1.96 above 120).
-double student_t95(int degrees_of_freedom);
+// The JSON of a paired difference: {"pairs", "mean", "stderr", "ci95": [low, high]}.
+nlohmann::json to_json(const stats::PairedDifference& difference);
 
 // Episodes without and with prediction on the same seeds (in the same order): a table of both and the
 // paired PPH gain, for people; and as JSON ("without", "with", "pph_gain", "grasp_rate_change", "images_saved").

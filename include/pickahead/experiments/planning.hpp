@@ -15,10 +15,10 @@
 #include "pickahead/agent/learned_policy.hpp"
 #include "pickahead/planning/planner.hpp"
 #include "pickahead/prediction/prediction_config.hpp"
-#include "pickahead/experiments/box_and_blocks.hpp"
 #include "pickahead/image/rgb_image.hpp"
 #include "pickahead/models/manipulation_model_handle.hpp"
 #include "pickahead/robot/robot.hpp"
+#include "pickahead/stats/summary.hpp"
 
 namespace pickahead {
 
@@ -72,7 +72,7 @@ struct PlanningVariantResult {
   nlohmann::json to_json() const;  // the fields, the histogram and the episodes
 
  private:
-  MeanStderr emptied_actions() const;
+  stats::MeanStderr emptied_actions() const;
 };
 
 struct PlanningExperimentConfig {

@@ -17,13 +17,7 @@
 
 namespace pickahead {
 
-// ---- fits and eq. 9 ----
-
-// Weighted least squares polynomial c0 + c1 x + ... + c_d x^d (d = degree). Throws std::invalid_argument
-// for sizes that differ, a negative weight, or fewer distinct x with positive weight than degree + 1.
-std::vector<double> fit_polynomial(const std::vector<double>& x, const std::vector<double>& y,
-                                   const std::vector<double>& weights, int degree);
-double evaluate_polynomial(const std::vector<double>& coefficients, double x);
+// ---- eq. 9 (the polynomial fits: stats/polynomial.hpp) ----
 
 // Eq. 9 as the paper writes it: PPH(t) = rate(t) / (t_G + t_I / t) * 3600 (rate the polynomial), t > 0.
 double picks_per_hour(const std::vector<double>& rate, double t, double grasp_s, double image_s);

@@ -1,6 +1,7 @@
 # One library per module; each links only the modules below it (see docs/architecture.md).
 add_subdirectory(core)
 add_subdirectory(stats)
+add_subdirectory(plot)
 add_subdirectory(image)
 add_subdirectory(robot)
 add_subdirectory(sim)

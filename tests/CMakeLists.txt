@@ -37,6 +37,7 @@ target_include_directories(pickahead_test_common INTERFACE ${CMAKE_CURRENT_SOURC
 
 add_subdirectory(core)
 add_subdirectory(stats)
+add_subdirectory(plot)
 add_subdirectory(image)
 add_subdirectory(robot)
 add_subdirectory(sim)

@@ -1,7 +1,7 @@
-add_library(pickahead_experiments box_and_blocks.cpp grasp_rate.cpp failure_log.cpp plot.cpp learning_curve.cpp
+add_library(pickahead_experiments box_and_blocks.cpp grasp_rate.cpp failure_log.cpp learning_curve.cpp
                                   transition_metrics.cpp prediction_step_analysis.cpp random_horizon.cpp)
 add_library(pickahead::experiments ALIAS pickahead_experiments)
-target_link_libraries(pickahead_experiments PUBLIC pickahead::agent pickahead::prediction pickahead::data pickahead::stats nlohmann_json::nlohmann_json
+target_link_libraries(pickahead_experiments PUBLIC pickahead::agent pickahead::prediction pickahead::data pickahead::stats pickahead::plot nlohmann_json::nlohmann_json
                                             PRIVATE pickahead_warnings)
 
 # Experiments with learned models (LibTorch through agent_learned and learning): a target of their own, so

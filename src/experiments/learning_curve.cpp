@@ -1,6 +1,6 @@
 #include "pickahead/experiments/learning_curve.hpp"
 
-#include "pickahead/experiments/plot.hpp"
+#include "pickahead/plot/plot.hpp"
 
 namespace pickahead {
 

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "pickahead/experiments/plot.hpp"
+#include "pickahead/plot/plot.hpp"
 #include "pickahead/stats/polynomial.hpp"
 #include "pickahead/stats/summary.hpp"
 

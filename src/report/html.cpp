@@ -8,21 +8,6 @@
 
 namespace pickahead::report {
 
-std::string escape(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 std::string base64(std::string_view bytes) {
   static constexpr char alphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
@@ -88,7 +73,7 @@ std::string cell_text(const nlohmann::json& value) {
 }
 
 void Page::heading(int level, const std::string& text, const std::string& id) {
-  out_ << "<h" << level << (id.empty() ? "" : " id=\"" + escape(id) + "\"") << ">" << escape(text) << "</h" << level
+  out_ << "<h" << level << (id.empty() ? "" : " id=\"" + escape_xml(id) + "\"") << ">" << escape_xml(text) << "</h" << level
        << ">\n";
 }
 
@@ -97,9 +82,9 @@ void Page::paragraph_html(const std::string& html) { out_ << "<p>" << html << "<
 void Page::table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
                  const std::string& caption) {
   out_ << "<table>\n";
-  if (!caption.empty()) out_ << "<caption>" << escape(caption) << "</caption>\n";
+  if (!caption.empty()) out_ << "<caption>" << escape_xml(caption) << "</caption>\n";
   out_ << "<tr>";
-  for (const std::string& h : header) out_ << "<th>" << escape(h) << "</th>";
+  for (const std::string& h : header) out_ << "<th>" << escape_xml(h) << "</th>";
   out_ << "</tr>\n";
   for (const auto& row : rows) {
     out_ << "<tr>";
@@ -110,7 +95,7 @@ void Page::table(const std::vector<std::string>& header, const std::vector<std::
 }
 
 void Page::figure(const std::string& uri, const std::string& caption, const std::string& alt) {
-  out_ << "<figure><img src=\"" << uri << "\" alt=\"" << escape(alt) << "\"><figcaption>" << escape(caption)
+  out_ << "<figure><img src=\"" << uri << "\" alt=\"" << escape_xml(alt) << "\"><figcaption>" << escape_xml(caption)
        << "</figcaption></figure>\n";
 }
 

@@ -1,6 +1,6 @@
 #pragma once
-// Building blocks of the report's HTML (internal to the report module): escaping, embedded pictures,
-// numbers with their standard error, tables.
+// Building blocks of the report's HTML (internal to the report module): embedded pictures, numbers with
+// their standard error, tables (escaping: core/text.hpp).
 
 #include <filesystem>
 #include <optional>
@@ -11,9 +11,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pickahead/core/text.hpp"
+
 namespace pickahead::report {
 
-std::string escape(std::string_view text);
 std::string base64(std::string_view bytes);
 // A data URI of an .svg or .png file (its bytes as they are). Throws std::runtime_error naming the file
 // when it cannot be read.
@@ -34,7 +35,7 @@ class Page {
  public:
   void heading(int level, const std::string& text, const std::string& id = "");
   void paragraph_html(const std::string& html);
-  void paragraph(const std::string& text) { paragraph_html(escape(text)); }
+  void paragraph(const std::string& text) { paragraph_html(escape_xml(text)); }
   void table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
              const std::string& caption = "");
   // A figure from an image URI (data:), with its caption below.

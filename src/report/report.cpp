@@ -6,14 +6,13 @@
 #include <stdexcept>
 
 #include "html.hpp"
-#include "pickahead/experiments/plot.hpp"
+#include "pickahead/plot/plot.hpp"
 
 namespace pickahead {
 
 namespace {
 
 using report::cell_text;
-using report::escape;
 using report::fixed;
 using report::number_at;
 using report::Page;
@@ -51,7 +50,7 @@ std::string gain_text(const json& gain) {
       gain["ci95"][1].is_number()) {
     text += " [" + fixed(gain["ci95"][0].get<double>(), 0) + ", " + fixed(gain["ci95"][1].get<double>(), 0) + "]";
   }
-  return escape(text);
+  return escape_xml(text);
 }
 
 // Table I: one table of the main rows beside the paper's, one of the ablations, and the PPH bars.
@@ -62,7 +61,7 @@ void box_and_blocks(const ExperimentOutput& o, Page& page) {
     const json s = row.value("summary", json::object());
     const json paper = row.value("paper", json::object());
     const std::string label = row.value("label", row.value("name", std::string("?")));
-    std::vector<std::string> cells = {escape(label),
+    std::vector<std::string> cells = {escape_xml(label),
                                       with_error(s, "grasp_rate", 100.0, 1),
                                       with_error(s, "picks", 1.0, 1),
                                       with_error(s, "images", 1.0, 1),
@@ -141,8 +140,8 @@ void grasp_rate_vs_step(const ExperimentOutput& o, Page& page) {
   const json& r = o.result;
   const json analysis = r.contains("analysis") && r["analysis"].is_object() ? r["analysis"] : r;
   page.paragraph_html("t* = <b>" + fixed(num(analysis, "t_star"), 2) + "</b> (eq. 9), σ<sub>image</sub>² = <b>" +
-                      escape(cell_text(analysis.value("sigma_image2", json()))) + "</b>, " +
-                      escape(cell_text(analysis.value("attempts", json()))) + " grasp attempts, grasp rate " +
+                      escape_xml(cell_text(analysis.value("sigma_image2", json()))) + "</b>, " +
+                      escape_xml(cell_text(analysis.value("attempts", json()))) + " grasp attempts, grasp rate " +
                       fixed(100 * num(analysis, "grasp_rate"), 1) + " %.");
   std::vector<std::vector<std::string>> rows;
   for (const json& s : analysis.value("steps", json::array())) {
@@ -163,7 +162,7 @@ void transition(const ExperimentOutput& o, Page& page) {
   const json models = o.result.value("models", json::object());
   std::vector<std::vector<std::string>> rows;
   for (const auto& [name, m] : models.items()) {
-    rows.push_back({escape(name), cell_text(m.value("l1_mm_changed", json())), cell_text(m.value("rmse_mm_changed", json())),
+    rows.push_back({escape_xml(name), cell_text(m.value("l1_mm_changed", json())), cell_text(m.value("rmse_mm_changed", json())),
                     cell_text(m.value("l1_mm_window", json())), cell_text(m.value("within_1sigma", json())),
                     cell_text(m.value("within_2sigma", json())), cell_text(m.value("spearman_sigma_error", json())),
                     cell_text(m.value("nll", json())), cell_text(m.value("ms_per_prediction", json()))});
@@ -250,7 +249,7 @@ void calibration(const ExperimentOutput& o, Page& page) {
   if (num(sigma, "count") > 0) {
     std::vector<std::vector<std::string>> sigma_rows;
     const auto add = [&](const std::string& name, const json& g) {
-      sigma_rows.push_back({escape(name), cell_text(g.value("count", json())), fixed(num(g, "rms_sigma_a"), 4),
+      sigma_rows.push_back({escape_xml(name), cell_text(g.value("count", json())), fixed(num(g, "rms_sigma_a"), 4),
                             fixed(num(g, "rms_error"), 4), fixed(num(g, "mean_abs_error"), 4),
                             fixed(num(g, "within_1sigma"), 3), fixed(num(g, "within_2sigma"), 3)});
     };
@@ -274,7 +273,7 @@ bool is_bookkeeping(const std::string& key) {
 // A field as a cell: a real number with its standard error where there is one, anything else as it is.
 std::string number_cell(const json& object, const std::string& key) {
   const json value = object.value(key, json());
-  return value.is_number_float() ? with_error(object, key, 1.0, 3) : escape(cell_text(value));
+  return value.is_number_float() ? with_error(object, key, 1.0, 3) : escape_xml(cell_text(value));
 }
 
 // Any result: its numbers (one level of nesting flattened), its lists of objects as tables, its pictures.
@@ -284,11 +283,11 @@ void generic(const ExperimentOutput& o, Page& page) {
   for (const auto& [key, value] : o.result.items()) {
     if (is_bookkeeping(key) || key.ends_with("_stderr")) continue;
     if (is_scalar(value)) {
-      numbers.push_back({escape(key), number_cell(o.result, key)});
+      numbers.push_back({escape_xml(key), number_cell(o.result, key)});
     } else if (value.is_object()) {
       for (const auto& [inner, v] : value.items()) {
         if (is_scalar(v) && !inner.ends_with("_stderr")) {
-          numbers.push_back({escape(key + "." + inner), number_cell(value, inner)});
+          numbers.push_back({escape_xml(key + "." + inner), number_cell(value, inner)});
         }
       }
     } else if (value.is_array() && !value.empty() && value.front().is_object()) {
@@ -392,11 +391,11 @@ void reproducibility(const std::vector<ExperimentOutput>& outputs, const ReportC
     if (const auto s = number_at(o.result, "wall_time_s").value_or(number_at(p, "wall_time_s").value_or(-1.0)); s >= 0) {
       wall = fixed(s / 60.0, 1) + " min";
     }
-    rows.push_back({escape(o.name), "<code>" + escape(o.result.value("command", std::string("–"))) + "</code>",
-                    escape(cell_text(o.result.value("seed", json()))), wall, escape(p.value("commit", std::string("–"))),
-                    escape(cell_text(machine.value("cpu", json())) + ", " + cell_text(machine.value("cores", json())) +
+    rows.push_back({escape_xml(o.name), "<code>" + escape_xml(o.result.value("command", std::string("–"))) + "</code>",
+                    escape_xml(cell_text(o.result.value("seed", json()))), wall, escape_xml(p.value("commit", std::string("–"))),
+                    escape_xml(cell_text(machine.value("cpu", json())) + ", " + cell_text(machine.value("cores", json())) +
                            " cores, " + cell_text(machine.value("os", json()))),
-                    escape(p.value("time_utc", std::string("–")))});
+                    escape_xml(p.value("time_utc", std::string("–")))});
   }
   page.table({"experiment", "command", "seed", "wall time", "commit", "machine", "finished (UTC)"}, rows);
   const json& p = context.provenance;
@@ -462,7 +461,7 @@ std::vector<ExperimentOutput> read_experiment_outputs(const std::filesystem::pat
 
 std::string render_report_html(const std::vector<ExperimentOutput>& outputs, const ReportContext& context) {
   Page page;
-  page.raw("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + escape(context.title) +
+  page.raw("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + escape_xml(context.title) +
            "</title>\n<style>" + style + "</style></head>\n<body>\n");
   page.heading(1, context.title);
   page.paragraph(
@@ -475,12 +474,12 @@ std::string render_report_html(const std::vector<ExperimentOutput>& outputs, con
       "robot-time model for picks per hour.");
   if (outputs.empty()) page.paragraph("No experiment results were found.");
   page.raw("<nav>");
-  for (const ExperimentOutput& o : outputs) page.raw("<a href=\"#" + escape(id_of(o)) + "\">" + escape(o.name) + "</a>");
+  for (const ExperimentOutput& o : outputs) page.raw("<a href=\"#" + escape_xml(id_of(o)) + "\">" + escape_xml(o.name) + "</a>");
   page.raw("<a href=\"#reproducibility\">reproducibility</a></nav>\n");
   for (const ExperimentOutput& o : outputs) {
     const SectionKind* kind = kind_of(o.name);
     page.heading(2, kind ? kind->title : o.name, id_of(o));
-    if (kind) page.raw("<p class=\"what\">" + escape(kind->what) + "</p>\n");
+    if (kind) page.raw("<p class=\"what\">" + escape_xml(kind->what) + "</p>\n");
     (kind ? kind->render : generic)(o, page);
   }
   reproducibility(outputs, context, page);

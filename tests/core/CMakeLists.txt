@@ -1,2 +1,2 @@
-pickahead_test(test_core test_types.cpp test_config.cpp test_config_schema.cpp test_provenance.cpp)
+pickahead_test(test_core test_types.cpp test_config.cpp test_config_schema.cpp test_provenance.cpp test_text.cpp)
 target_link_libraries(test_core PRIVATE pickahead::core)

@@ -32,7 +32,6 @@ TEST(ReportHtml, NumbersCarryTheirStandardError) {
   EXPECT_EQ(report::with_error(j, "pph", 1.0, 0), "384 ± 13");
   EXPECT_EQ(report::with_error(j, "rate", 100.0, 1), "50.0");
   EXPECT_EQ(report::with_error(j, "missing"), "–");
-  EXPECT_EQ(report::escape("a<b & \"c\">"), "a&lt;b &amp; &quot;c&quot;&gt;");
 }
 
 TEST_F(ReportFolders, KnownExperimentsComeFirstAndUnknownOnesAreKept) {

@@ -1,4 +1,4 @@
-#include "pickahead/experiments/plot.hpp"
+#include "pickahead/plot/plot.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,19 +6,23 @@
 #include <functional>
 #include <sstream>
 
+#include "pickahead/core/text.hpp"
+
 namespace pickahead {
 
 namespace {
 
-std::string escape(const std::string& text) {
-  std::string out;
-  for (const char c : text) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
-  }
-  return out;
+// The SVG element on a white background.
+void svg_begin(std::ostringstream& svg, int width_px, int height_px) {
+  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width_px << "\" height=\"" << height_px
+      << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+}
+
+// svg_begin with the title at the top (line and two-axis plots).
+void svg_begin_with_title(std::ostringstream& svg, int width_px, int height_px, const std::string& title) {
+  svg_begin(svg, width_px, height_px);
+  svg << "<text x=\"" << width_px / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" << escape_xml(title)
+      << "</text>\n";
 }
 
 // A "nice" tick step for a range: 1, 2 or 5 times a power of ten, about `ticks` per range.
@@ -53,9 +57,9 @@ void x_grid_and_frame(std::ostringstream& svg, const PlotArea& a, double x_min, 
   svg << "<rect x=\"" << a.left << "\" y=\"" << a.top << "\" width=\"" << a.width << "\" height=\"" << a.height
       << "\" fill=\"none\" stroke=\"black\"/>\n";
   svg << "<text x=\"" << a.left + a.width / 2 << "\" y=\"" << a.svg_height_px - 12 << "\" text-anchor=\"middle\">"
-      << escape(x_label) << "</text>\n";
+      << escape_xml(x_label) << "</text>\n";
   svg << "<text transform=\"translate(18," << a.top + a.height / 2 << ") rotate(-90)\" text-anchor=\"middle\">"
-      << escape(y_label) << "</text>\n";
+      << escape_xml(y_label) << "</text>\n";
 }
 
 }  // namespace
@@ -77,10 +81,7 @@ std::string line_plot_svg(const std::vector<PlotSeries>& series, const PlotOptio
   auto py = [&](double y) { return top + (1.0 - (y - o.y_min) / (o.y_max - o.y_min)) * h; };
   std::ostringstream svg;
   char buffer[256];
-  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << o.width_px << "\" height=\"" << o.height_px
-      << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  svg << "<text x=\"" << o.width_px / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" << escape(o.title)
-      << "</text>\n";
+  svg_begin_with_title(svg, o.width_px, o.height_px, o.title);
   // Grid and ticks.
   const double ys = tick_step(o.y_max - o.y_min, 5);
   for (double y = o.y_min; y <= o.y_max + 1e-9; y += ys) {
@@ -110,7 +111,7 @@ std::string line_plot_svg(const std::vector<PlotSeries>& series, const PlotOptio
                   "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" stroke-width=\"2\"/><text "
                   "x=\"%.1f\" y=\"%.1f\">",
                   left + 12, ly, left + 36, ly, s.color.c_str(), left + 42, ly + 4);
-    svg << buffer << escape(s.label) << "</text>\n";
+    svg << buffer << escape_xml(s.label) << "</text>\n";
   }
   svg << "</svg>\n";
   return svg.str();
@@ -128,10 +129,7 @@ std::string dual_axis_plot_svg(const std::vector<ErrorBarSeries>& series, const 
   };
   std::ostringstream svg;
   char buffer[320];
-  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << o.width_px << "\" height=\"" << o.height_px
-      << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  svg << "<text x=\"" << o.width_px / 2 << "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\">" << escape(o.title)
-      << "</text>\n";
+  svg_begin_with_title(svg, o.width_px, o.height_px, o.title);
   // Ticks: the left axis with a grid, the right axis with labels only, the x axis with a grid.
   for (const bool right_axis : {false, true}) {
     const double lo = right_axis ? o.y2_min : o.y_min, hi = right_axis ? o.y2_max : o.y_max;
@@ -151,13 +149,13 @@ std::string dual_axis_plot_svg(const std::vector<ErrorBarSeries>& series, const 
   x_grid_and_frame(svg, {left, top, w, h, o.height_px}, o.x_min, o.x_max, tick_step(x_span, 10), px, o.x_label,
                    o.y_label);
   svg << "<text transform=\"translate(" << o.width_px - 14 << "," << top + h / 2
-      << ") rotate(90)\" text-anchor=\"middle\">" << escape(o.y2_label) << "</text>\n";
+      << ") rotate(90)\" text-anchor=\"middle\">" << escape_xml(o.y2_label) << "</text>\n";
   for (const auto& m : o.vertical_markers) {
     std::snprintf(buffer, sizeof buffer,
                   "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#666\" stroke-dasharray=\"6,4\"/>"
                   "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"middle\" fill=\"#444\">",
                   px(m.x), top, px(m.x), top + h, px(m.x), top - 4);
-    svg << buffer << escape(m.label) << "</text>\n";
+    svg << buffer << escape_xml(m.label) << "</text>\n";
   }
   for (std::size_t k = 0; k < series.size(); ++k) {
     const auto& s = series[k];
@@ -189,7 +187,7 @@ std::string dual_axis_plot_svg(const std::vector<ErrorBarSeries>& series, const 
                   "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" stroke-width=\"2\"%s/><text "
                   "x=\"%.1f\" y=\"%.1f\">",
                   lx, ly, lx + 24, ly, s.color.c_str(), dash, lx + 30, ly + 4);
-    svg << buffer << escape(s.label) << "</text>\n";
+    svg << buffer << escape_xml(s.label) << "</text>\n";
   }
   svg << "</svg>\n";
   return svg.str();
@@ -227,10 +225,9 @@ std::string bar_chart_svg(const std::vector<Bar>& bars, const BarChartOptions& o
   a.svg_height_px = static_cast<int>(a.top + a.height + 44 + legend);
   const auto px = [&](double x) { return a.left + (std::clamp(x, o.x_min, x_max) - o.x_min) / (x_max - o.x_min) * a.width; };
   std::ostringstream svg;
-  svg << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << o.width_px << "\" height=\"" << a.svg_height_px
-      << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  svg_begin(svg, o.width_px, a.svg_height_px);
   if (!o.title.empty()) {
-    svg << "<text x=\"" << o.width_px / 2 << "\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">" << escape(o.title)
+    svg << "<text x=\"" << o.width_px / 2 << "\" y=\"20\" text-anchor=\"middle\" font-size=\"14\">" << escape_xml(o.title)
         << "</text>\n";
   }
   x_grid_and_frame(svg, a, o.x_min, x_max, step, px, o.x_label, "");
@@ -241,7 +238,7 @@ std::string bar_chart_svg(const std::vector<Bar>& bars, const BarChartOptions& o
     std::snprintf(buffer, sizeof buffer,
                   "<text x=\"%.1f\" y=\"%.1f\" text-anchor=\"end\" dominant-baseline=\"middle\">%s</text>\n"
                   "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%d\" fill=\"%s\"/>\n",
-                  a.left - 6, mid, escape(shortened(b.label, 34)).c_str(), px(o.x_min), y, px(b.value) - px(o.x_min), o.bar_height_px,
+                  a.left - 6, mid, escape_xml(shortened(b.label, 34)).c_str(), px(o.x_min), y, px(b.value) - px(o.x_min), o.bar_height_px,
                   b.color.c_str());
     svg << buffer;
     if (b.error > 0) {
@@ -266,7 +263,7 @@ std::string bar_chart_svg(const std::vector<Bar>& bars, const BarChartOptions& o
     std::snprintf(buffer, sizeof buffer,
                   "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"black\" stroke-width=\"3\"/>"
                   "<text x=\"%.1f\" y=\"%.1f\" dominant-baseline=\"middle\">%s</text>\n",
-                  a.left, y - 7, a.left, y + 7, a.left + 8, y, escape(o.reference_label).c_str());
+                  a.left, y - 7, a.left, y + 7, a.left + 8, y, escape_xml(o.reference_label).c_str());
     svg << buffer;
   }
   svg << "</svg>\n";

@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "pickahead/experiments/plot.hpp"
+#include "pickahead/plot/plot.hpp"
 
 namespace pickahead {
 namespace {

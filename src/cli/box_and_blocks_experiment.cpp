@@ -15,6 +15,7 @@
 
 #include "command.hpp"
 #include "options.hpp"
+#include "pickahead/core/atomic_file.hpp"
 #include "pickahead/experiments/box_and_blocks.hpp"
 #include "pickahead/stats/summary.hpp"
 #include "pickahead/report/report.hpp"
@@ -264,7 +265,7 @@ int box_and_blocks_command(const BoxAndBlocksOptions& o, const Invocation& invoc
     std::optional<nlohmann::json> result;
     if (code == 0) result = finished_row(base.string() + ".json.partial");
     if (result) {
-      std::ofstream(base.string() + ".json") << result->dump() << "\n";
+      write_file_atomically(base.string() + ".json", result->dump() + "\n");
       std::filesystem::remove(base.string() + ".json.partial");
       done[row->name] = *result;
       char buffer[128];
@@ -293,7 +294,7 @@ int box_and_blocks_command(const BoxAndBlocksOptions& o, const Invocation& invoc
                            {"rows", table}};
   stamp_experiment(result, "box-and-blocks", invocation.command_line, start);
   write_result_json(out, result);
-  std::ofstream(out / "pph.svg") << box_and_blocks_pph_svg(result);
+  write_file_atomically(out / "pph.svg", box_and_blocks_pph_svg(result));
   std::printf("wrote %s (result.json, pph.svg; the rows' JSON lines and logs in rows/)\n", out.string().c_str());
   if (!failures.empty()) {
     std::string list;

@@ -2,7 +2,6 @@
 #include "pickahead/core/provenance.hpp"
 
 #include <filesystem>
-#include <fstream>
 
 #include <unistd.h>
 
@@ -14,6 +13,7 @@
 #include <variant>
 #include <vector>
 
+#include "pickahead/core/atomic_file.hpp"
 #include "pickahead/core/config.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/sim/arranged_scenes.hpp"
@@ -99,8 +99,7 @@ void stamp_experiment(nlohmann::json& result, const std::string& experiment, con
 }
 
 void write_result_json(const std::filesystem::path& folder, const nlohmann::json& result) {
-  std::filesystem::create_directories(folder);
-  std::ofstream(folder / "result.json") << result.dump(1) << "\n";
+  write_file_atomically(folder / "result.json", result.dump(1) + "\n");
 }
 
 CLI::Validator existing_dataset() {

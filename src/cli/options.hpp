@@ -55,7 +55,7 @@ CLI::Validator field_range(const ConfigSchema<Config>& schema, std::string_view 
 // "wall_time_s" (since `start`, when given) and "provenance".
 void stamp_experiment(nlohmann::json& result, const std::string& experiment, const std::string& command_line,
                       std::optional<std::chrono::steady_clock::time_point> start);
-// `result` into FOLDER/result.json (the folder created when missing).
+// `result` into FOLDER/result.json (the folder created when missing), atomically (core/atomic_file.hpp).
 void write_result_json(const std::filesystem::path& folder, const nlohmann::json& result);
 
 // --json: the result as one JSON object on the last line of stdout.

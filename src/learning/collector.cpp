@@ -142,10 +142,8 @@ void save_checkpoint(const ManipulationModelHandle& model, const CollectConfig& 
   metadata.training_command = "pickahead collect (periodic retraining)";
   metadata.extra = {{"actions_at_training", actions}, {"retrainings", retrainings}, {"training", report.to_json()},
                     {"collection", config.to_json()}};
-  // Write then rename: a kill during the write leaves the previous checkpoint intact.
-  const std::string temporary = config.model_path + ".tmp";
-  model.save(temporary, metadata);
-  std::filesystem::rename(temporary, config.model_path);
+  // Written atomically: a kill during the write leaves the previous checkpoint intact.
+  model.save(config.model_path, metadata);
 }
 
 // The first `count` samples of a training set (the windows of the first `count` actions).

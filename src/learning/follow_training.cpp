@@ -119,12 +119,8 @@ FollowSummary follow_and_retrain(const FollowTrainingConfig& config,
                       {"training", report.to_json()},
                       {"follow", config.to_json()}};
     const std::int64_t id = publish_manipulation_model(dataset, model, metadata, trained_on);
-    if (!config.model_out.empty()) {
-      // Write then rename: a kill during the write leaves the previous checkpoint intact.
-      const std::string temporary = config.model_out + ".tmp";
-      model.save(temporary, metadata);
-      std::filesystem::rename(temporary, config.model_out);
-    }
+    // Written atomically: a kill during the write leaves the previous checkpoint intact.
+    if (!config.model_out.empty()) model.save(config.model_out, metadata);
     ++summary.retrainings;
     summary.trained_on_actions = trained_on;
     summary.published_id = id;

@@ -6,11 +6,13 @@
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "pickahead/core/atomic_file.hpp"
 #include "pickahead/core/config.hpp"
 
 namespace pickahead {
@@ -22,16 +24,16 @@ struct CheckpointKind {
   const char* how_to_restart; // for messages, e.g. "delete it to start over"
 };
 
-// Adds `state` (with format and identity) to `archive` and writes it aside, then renames it over `path`:
-// a run killed while writing leaves the previous checkpoint intact.
+// Adds `state` (with format and identity) to `archive` and writes it atomically over `path`
+// (core/atomic_file.hpp): a run killed while writing leaves the previous checkpoint intact.
 inline void write_training_checkpoint(torch::serialize::OutputArchive& archive, const CheckpointKind& kind,
                                       const nlohmann::json& identity, nlohmann::json state, const std::string& path) {
   state["format"] = kind.format;
   state["identity"] = identity;
   archive.write("state", c10::IValue(state.dump()));
-  const std::string temporary = path + ".tmp";
-  archive.save_to(temporary);
-  std::filesystem::rename(temporary, path);
+  std::ostringstream bytes;
+  archive.save_to(bytes);
+  write_file_atomically(path, bytes.str());
 }
 
 // Loads the checkpoint at `path` into `archive` and returns its state; false when there is no file.

@@ -5,7 +5,10 @@
 #include <chrono>
 #include <ctime>
 #include <filesystem>
+#include <sstream>
 #include <stdexcept>
+
+#include "pickahead/core/atomic_file.hpp"
 
 namespace pickahead::model_archive {
 
@@ -32,15 +35,17 @@ void save(const torch::nn::Module& module, const Format& format, const std::stri
   module.save(archive);
   archive.write(format_key, c10::IValue(std::string(format.tag)));
   archive.write(metadata_key, c10::IValue(metadata_json));
-  const std::string temporary = path + ".tmp";
+  std::ostringstream bytes;
   try {
-    archive.save_to(temporary);
+    archive.save_to(bytes);
   } catch (const c10::Error& e) {
     throw std::runtime_error(path + ": cannot write " + kind + ": " + first_line(e.what_without_backtrace()));
   }
-  std::error_code error;
-  std::filesystem::rename(temporary, path, error);
-  if (error) throw std::runtime_error(path + ": cannot write " + kind + ": " + error.message());
+  try {
+    write_file_atomically(path, bytes.str());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string(e.what()) + " (" + kind + ")");  // e names the path
+  }
 }
 
 std::string open(torch::serialize::InputArchive& archive, const std::string& path, const Format& format) {

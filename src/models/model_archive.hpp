@@ -23,7 +23,7 @@ struct Format {
 std::string utc_now_iso8601();
 std::string first_line(const std::string& text);
 
-// Writes next to `path` and renames, so that a killed process never leaves a half-written file.
+// Writes atomically (core/atomic_file.hpp): a killed process never leaves a half-written file.
 void save(const torch::nn::Module& module, const Format& format, const std::string& metadata_json,
           const std::string& path);
 

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "html.hpp"
+#include "pickahead/core/atomic_file.hpp"
 #include "pickahead/plot/plot.hpp"
 
 namespace pickahead {
@@ -490,15 +491,8 @@ std::string render_report_html(const std::vector<ExperimentOutput>& outputs, con
 
 std::filesystem::path write_report(const std::vector<ExperimentOutput>& outputs, const ReportContext& context,
                                    const std::filesystem::path& out) {
-  std::filesystem::create_directories(out);
   const auto file = out / "index.html";
-  const auto partial = out / "index.html.partial";
-  {
-    std::ofstream stream(partial);
-    stream << render_report_html(outputs, context);
-    if (!stream) throw std::runtime_error("report: cannot write " + partial.string());
-  }
-  std::filesystem::rename(partial, file);
+  write_file_atomically(file, render_report_html(outputs, context));
   return file;
 }
 

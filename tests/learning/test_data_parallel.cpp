@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "learning_test_util.hpp"
+#include "pickahead/core/atomic_file.hpp"
 #include "pickahead/core/config.hpp"
 #include "pickahead/learning/data_parallel.hpp"
 #include "pickahead/learning/manipulation_training.hpp"
@@ -257,7 +258,9 @@ TEST(DataParallel, ManipulationCheckpointResumesToTheUninterruptedWeights) {
   const ManipulationModelHandle killed = ManipulationModelHandle::create(tiny_with_dropout(), 2);
   EXPECT_FALSE(train_manipulation(killed, small_set(), first, {}, {}, run).resumed);
   ASSERT_TRUE(std::filesystem::exists(run.checkpoint_path));
-  EXPECT_FALSE(std::filesystem::exists(run.checkpoint_path + ".tmp"));
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {  // no temporary file left
+    EXPECT_FALSE(is_temporary_of(entry.path(), run.checkpoint_path)) << entry.path();
+  }
   torch::manual_seed(12345);  // whatever the process drew since: the checkpoint holds the random state
   const ManipulationModelHandle restarted = ManipulationModelHandle::create(tiny_with_dropout(), 77);
   TrainingReport resumed = train_manipulation(restarted, small_set(), config, {}, {}, run);

@@ -84,7 +84,9 @@ TEST_F(ReportFolders, WriteReportLeavesOnlyTheFinishedPage) {
   const auto file = write_report(read_experiment_outputs(in), ReportContext{}, root / "out");
   EXPECT_EQ(file, root / "out" / "index.html");
   EXPECT_TRUE(std::filesystem::is_regular_file(file));
-  EXPECT_FALSE(std::filesystem::exists(root / "out" / "index.html.partial"));
+  int entries = 0;  // no temporary file is left beside it
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(root / "out")) ++entries;
+  EXPECT_EQ(entries, 1);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "command.hpp"
 #include "options.hpp"
 #include "pickahead/core/atomic_file.hpp"
+#include "pickahead/core/progress.hpp"
 #include "pickahead/experiments/box_and_blocks.hpp"
 #include "pickahead/stats/summary.hpp"
 #include "pickahead/report/report.hpp"
@@ -246,7 +247,7 @@ int box_and_blocks_command(const BoxAndBlocksOptions& o, const Invocation& invoc
   std::map<pid_t, const TableRow*> running;
   std::size_t next = 0, finished = 0;
   std::vector<std::string> failures;
-  const bool tty = stderr_is_terminal();
+  ProgressReporter progress({"rows", static_cast<long long>(to_run.size()), 0, stderr_is_terminal()});
   while (next < to_run.size() || !running.empty()) {
     while (next < to_run.size() && static_cast<int>(running.size()) < o.jobs) {
       const TableRow* row = to_run[next++];
@@ -276,11 +277,7 @@ int box_and_blocks_command(const BoxAndBlocksOptions& o, const Invocation& invoc
       failures.push_back(std::string(row->name) + " (exit " + std::to_string(code) + ", see " + base.string() + ".log)");
       line = std::string(row->name) + " FAILED";
     }
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const double eta = elapsed / static_cast<double>(finished) * static_cast<double>(to_run.size() - finished);
-    std::fprintf(stderr, "%s%s %zu/%zu rows, ETA %s: %s%s", tty ? "\r\033[K" : "",
-                 progress_bar(static_cast<long long>(finished), static_cast<long long>(to_run.size())).c_str(), finished,
-                 to_run.size(), format_duration(eta).c_str(), line.c_str(), tty && finished < to_run.size() ? "" : "\n");
+    progress.update(static_cast<long long>(finished), line);
   }
 
   const nlohmann::json table = table_json(rows, done, o);

@@ -9,6 +9,7 @@
 #include "command.hpp"
 #include "options.hpp"
 #include "pickahead/core/config.hpp"
+#include "pickahead/core/progress.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/learning/collector.hpp"
 
@@ -62,16 +63,16 @@ int collect_command(const CollectOptions& o) {
                  config.retrain_every, config.background_training ? "beside the collection" : "inline");
   }
   const bool tty = stderr_is_terminal();
+  ProgressReporter progress({"actions", config.actions, 0, tty});
   const CollectSummary summary = collect(robots, config, [&](const CollectProgress& p) {
-    if (!p.event.empty()) std::fprintf(stderr, "%s[%lld] %s\n", tty ? "\r\033[K" : "", static_cast<long long>(p.actions), p.event.c_str());
+    if (!p.event.empty()) progress.message("[" + std::to_string(p.actions) + "] " + p.event);
     if (tty || p.actions % 100 == 0 || p.actions == p.target) {
-      std::fprintf(stderr, "%s%s %lld/%lld actions  %.1f actions/s  ETA %s  grasp rate (last 200) %.1f %%  eps %.2f%s",
-                   tty ? "\r\033[K" : "", progress_bar(p.actions, p.target).c_str(), static_cast<long long>(p.actions),
-                   static_cast<long long>(p.target), p.actions_per_s, format_duration(p.eta_s).c_str(),
-                   100 * p.recent_grasp_rate, p.epsilon, tty ? "" : "\n");
+      char detail[96];
+      std::snprintf(detail, sizeof detail, "grasp rate (last 200) %.1f %%  eps %.2f", 100 * p.recent_grasp_rate, p.epsilon);
+      progress.show(p.progress, detail);
     }
   });
-  std::fprintf(stderr, "\n");
+  progress.finish();
   std::printf(config.worker ? "collected %lld -> %lld actions in %.1f s, %d published models picked up, grasp rate of this run %.1f %%\n"
                             : "collected %lld -> %lld actions in %.1f s, %d retrainings, grasp rate of this run %.1f %%\n",
               static_cast<long long>(summary.actions_before), static_cast<long long>(summary.actions_after),

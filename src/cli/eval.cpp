@@ -11,6 +11,7 @@
 
 #include "command.hpp"
 #include "options.hpp"
+#include "pickahead/core/progress.hpp"
 #include "pickahead/experiments/failure_log.hpp"
 #include "pickahead/experiments/grasp_rate.hpp"
 #include "pickahead/experiments/transition_eval.hpp"
@@ -140,14 +141,11 @@ int eval_transition(const TransitionEvalOptions& o, const Invocation& invocation
   std::fprintf(stderr, "%zu %s; predicting with N = %d ...\n", held_out.size(),
                o.all_pairs ? "pairs (all of the databases)" : "held-out pairs (the validation episodes of the training runs)",
                config.samples);
-  const bool tty = stderr_is_terminal();
+  ProgressReporter progress({"pairs", static_cast<long long>(held_out.size()), 0, stderr_is_terminal()});
   config.on_pair = [&](std::size_t done, std::size_t total) {
     if (done % std::max<std::size_t>(1, total / 20) != 0 && done != total) return;  // about 20 lines in a log
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::fprintf(stderr, "%s%s %zu/%zu pairs, ETA %s%s", tty ? "\r\033[K" : "",
-                 progress_bar(static_cast<long long>(done), static_cast<long long>(total)).c_str(), done, total,
-                 format_duration(elapsed / static_cast<double>(done) * static_cast<double>(total - done)).c_str(),
-                 tty && done < total ? "" : "\n");
+    progress.set_total(static_cast<long long>(total));
+    progress.update(static_cast<long long>(done));
   };
   const TransitionEvalResult result = evaluate_transition_models(held_out, models, config);
   std::printf("%zu %s from %s; errors in mm, calibration of sigma (+1 mm floor), NLL in nats (mm); \"patched\": what the "

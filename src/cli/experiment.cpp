@@ -11,7 +11,10 @@
 #include "command.hpp"
 #include "options.hpp"
 #include "pickahead/prediction/prediction_config.hpp"
+#include "pickahead/core/atomic_file.hpp"
 #include "pickahead/core/config.hpp"
+#include "pickahead/core/progress.hpp"
+#include "pickahead/core/resumable_results.hpp"
 #include "pickahead/experiments/grasp_rate_vs_step.hpp"
 
 namespace pickahead::cli {
@@ -182,36 +185,32 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
     config.policy.lcb_alpha = alpha;  // --alpha wins over the file
   }
   config.policy.objective = GraspObjective::single;
-  const bool tty = stderr_is_terminal();
-  const auto progress = [&](const GraspRateVsStepProgress& p) {
-    const double eta = p.elapsed_s / std::max(1, p.episode - config.first_episode) * (p.episodes - p.episode);
-    std::fprintf(stderr, "%s%s %d/%d episodes  %d grasp attempts  %s  ETA %s%s", tty ? "\r\033[K" : "",
-                 progress_bar(p.episode, p.episodes).c_str(), p.episode, p.episodes, p.attempts,
-                 format_duration(p.elapsed_s).c_str(), format_duration(eta).c_str(), tty ? "" : "\n");
-  };
-  // Resume: the episodes of an interrupted run with the same settings are kept in OUT/partial.json.
+  // Resume: the episodes of an interrupted run with the same settings are kept in OUT/partial.json, one
+  // item per episode ("0", "1", ...: its records and counts).
   const nlohmann::json key = {{"seed", config.seed}, {"episodes", config.episodes}, {"grasps", config.grasps},
                               {"max_actions", config.max_actions}, {"objects", o.scene.objects}, {"count", o.scene.count},
                               {"model", o.manipulation}, {"transition", o.transition},
                               {"alpha", config.policy.lcb_alpha}, {"samples", config.samples},
                               {"horizons", {config.min_horizon, config.max_horizon}}, {"sigma_forms", config.sigma_forms},
                               {"truth", config.record_truth}, {"policy_config", o.policy_config}};
-  const std::filesystem::path partial = o.out.empty() ? std::filesystem::path() : std::filesystem::path(o.out) / "partial.json";
+  ResumableResults store(o.out.empty() ? std::filesystem::path() : std::filesystem::path(o.out) / "partial.json", key);
   GraspRateVsStepResult saved;
-  if (!partial.empty() && std::filesystem::exists(partial)) {
-    const nlohmann::json j = read_json_file(partial.string());
-    if (j.value("key", nlohmann::json()) == key) {
-      saved.records = step_records_from_json(j.at("records"));
-      saved.episodes = j.at("episodes").get<int>();
-      saved.actions = j.at("actions").get<int>();
-      saved.images = j.at("images").get<int>();
-      saved.shifts = j.at("shifts").get<int>();
-      saved.physics_resets = j.at("physics_resets").get<int>();
-      config.first_episode = saved.episodes;
-      std::fprintf(stderr, "resuming after %d of %d episodes (%s)\n", saved.episodes, config.episodes, partial.string().c_str());
-    } else {
-      std::fprintf(stderr, "%s holds a run of other settings: starting over\n", partial.string().c_str());
-    }
+  for (const nlohmann::json* episode; (episode = store.find(std::to_string(saved.episodes))) != nullptr;) {
+    const std::vector<StepRecord> records = step_records_from_json(episode->at("records"));
+    saved.records.insert(saved.records.end(), records.begin(), records.end());
+    ++saved.episodes;
+    saved.actions += episode->at("actions").get<int>();
+    saved.images += episode->at("images").get<int>();
+    saved.shifts += episode->at("shifts").get<int>();
+    saved.physics_resets += episode->at("physics_resets").get<int>();
+  }
+  if (store.opened() == ResumableResults::Opened::resumed) {
+    config.first_episode = saved.episodes;
+    std::fprintf(stderr, "resuming after %d of %d episodes (%s)\n", saved.episodes, config.episodes, store.file().c_str());
+  } else if (store.opened() == ResumableResults::Opened::other_settings) {
+    std::fprintf(stderr, "%s holds a run of other settings: starting over\n", store.file().c_str());
+  } else if (store.opened() == ResumableResults::Opened::unreadable) {
+    std::fprintf(stderr, "%s cannot be read: starting over\n", store.file().c_str());
   }
   const auto merged = [&saved](const GraspRateVsStepResult& more) {
     GraspRateVsStepResult all = saved;
@@ -223,17 +222,25 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
     all.physics_resets += more.physics_resets;
     return all;
   };
+  ProgressReporter progress({"episodes", config.episodes, config.first_episode, stderr_is_terminal()});
+  // What of this run's results so far (p.so_far) is in `store` already: the last episode is the rest.
+  std::size_t stored_records = 0;
+  int stored_actions = 0, stored_images = 0, stored_shifts = 0, stored_resets = 0;
   const auto checkpoint = [&](const GraspRateVsStepProgress& p) {
-    progress(p);
-    if (partial.empty() || !p.so_far) return;
-    const GraspRateVsStepResult all = merged(*p.so_far);
-    std::filesystem::create_directories(partial.parent_path());
-    const auto tmp = partial.string() + ".tmp";
-    std::ofstream(tmp) << nlohmann::json{{"key", key}, {"episodes", all.episodes}, {"actions", all.actions},
-                                         {"images", all.images}, {"shifts", all.shifts},
-                                         {"physics_resets", all.physics_resets},
-                                         {"records", step_records_to_json(all.records)}}.dump() << "\n";
-    std::filesystem::rename(tmp, partial);
+    progress.update(p.episode, std::to_string(p.attempts) + " grasp attempts");
+    if (!p.so_far) return;
+    const GraspRateVsStepResult& now = *p.so_far;
+    const std::vector<StepRecord> records(now.records.begin() + static_cast<std::ptrdiff_t>(stored_records),
+                                          now.records.end());
+    store.add(std::to_string(p.episode - 1),
+              {{"actions", now.actions - stored_actions}, {"images", now.images - stored_images},
+               {"shifts", now.shifts - stored_shifts}, {"physics_resets", now.physics_resets - stored_resets},
+               {"records", step_records_to_json(records)}});
+    stored_records = now.records.size();
+    stored_actions = now.actions;
+    stored_images = now.images;
+    stored_shifts = now.shifts;
+    stored_resets = now.physics_resets;
   };
   GraspRateVsStepResult result = saved;
   if (config.first_episode < config.episodes) {
@@ -243,7 +250,7 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
   StepAnalysisConfig analysis = config.analysis;
   analysis.alpha = config.policy.lcb_alpha;
   result.analysis = analyse_prediction_steps(result.records, analysis);
-  if (tty) std::fprintf(stderr, "\n");
+  progress.finish();
   print_result(result, o);
   const SigmaCalibration sigma = sigma_calibration(result.records);
   print_sigma_calibration(sigma);
@@ -263,10 +270,9 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
   if (!o.out.empty()) {
     write_plot(result.analysis, o.out);
     write_result_json(o.out, out);
-    std::ofstream((std::filesystem::path(o.out) / "records.json").string())
-        << step_records_to_json(result.records).dump() << "\n";
+    write_file_atomically(std::filesystem::path(o.out) / "records.json", step_records_to_json(result.records).dump() + "\n");
     std::printf("wrote result.json and records.json (every grasp) in %s\n", o.out.c_str());
-    std::filesystem::remove(partial);
+    store.remove_file();
   }
   if (o.json) std::cout << out.dump() << std::endl;
   return 0;

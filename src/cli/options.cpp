@@ -2,11 +2,6 @@
 #include "pickahead/core/provenance.hpp"
 
 #include <filesystem>
-
-#include <unistd.h>
-
-#include <algorithm>
-#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -74,21 +69,6 @@ CLI::Validator field_range(const std::vector<FieldInfo>& fields, std::string_vie
 void add_json_flag(CLI::App& app, bool& json) {
   app.add_flag("--json", json, "print the result as one JSON object on the last line");
 }
-
-std::string format_duration(double seconds) {
-  char text[32];
-  const long s = static_cast<long>(seconds);
-  if (s >= 3600) std::snprintf(text, sizeof text, "%ldh%02ldm", s / 3600, (s % 3600) / 60);
-  else std::snprintf(text, sizeof text, "%ldm%02lds", s / 60, s % 60);
-  return text;
-}
-
-std::string progress_bar(long long done, long long total, int width) {
-  const int filled = total > 0 ? static_cast<int>(std::clamp(width * done / total, 0LL, static_cast<long long>(width))) : width;
-  return "[" + std::string(static_cast<std::size_t>(filled), '#') + std::string(static_cast<std::size_t>(width - filled), '.') + "]";
-}
-
-bool stderr_is_terminal() { return isatty(fileno(stderr)) != 0; }
 
 void stamp_experiment(nlohmann::json& result, const std::string& experiment, const std::string& command_line,
                       std::optional<std::chrono::steady_clock::time_point> start) {

@@ -1,5 +1,5 @@
 #pragma once
-// Options that several commands share, and the progress-line helpers.
+// Options that several commands share (the progress line: core/progress.hpp).
 
 #include <CLI/CLI.hpp>
 
@@ -64,11 +64,5 @@ void add_json_flag(CLI::App& app, bool& json);
 // A dataset given on the command line: an existing SQLite file (PATH or sqlite:PATH), or a PostgreSQL URI
 // (postgresql://..., checked when it is opened).
 CLI::Validator existing_dataset();
-
-std::string format_duration(double seconds);
-// "[#####.....]" for a progress line.
-std::string progress_bar(long long done, long long total, int width = 30);
-// True when stderr is a terminal: progress lines are then redrawn in place.
-bool stderr_is_terminal();
 
 }  // namespace pickahead::cli

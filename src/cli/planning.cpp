@@ -18,7 +18,10 @@
 #include "options.hpp"
 #include "pickahead/planning/planning_models.hpp"
 #include "pickahead/prediction/prediction_config.hpp"
+#include "pickahead/core/atomic_file.hpp"
 #include "pickahead/core/config.hpp"
+#include "pickahead/core/progress.hpp"
+#include "pickahead/core/resumable_results.hpp"
 #include "pickahead/experiments/planning.hpp"
 #include "pickahead/rewards/reward_maps.hpp"
 #include "pickahead/image/png_io.hpp"
@@ -268,53 +271,40 @@ int planning_experiment_command(const PlanningExperimentOptions& o, const Invoca
   config.episodes_simulator = chosen("simulator") ? o.episodes_simulator.value_or(std::max(1, o.episodes / 3)) : 0;
   const ManipulationModelHandle manipulation = ManipulationModelHandle::load(o.models.manipulation);
   const RobotFactory robots = o.scene.robot_factory();
-  const bool tty = stderr_is_terminal();
   const auto start = std::chrono::steady_clock::now();
   const int total = config.episodes_greedy + config.episodes_transition + config.episodes_simulator;
   int done = 0;
-  const auto progress = [&](PlanningVariant variant, int episode, int episodes, const PlanningEpisode& e) {
-    ++done;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::fprintf(stderr, "%s%s %d/%d episodes, ETA %s: %s %d/%d seed %llu: %d actions%s (%s), %.1f s per decision%s",
-                 tty ? "\r\033[K" : "", progress_bar(done, total).c_str(), done, total,
-                 format_duration(elapsed / done * (total - done)).c_str(), to_string(variant).c_str(), episode, episodes,
-                 static_cast<unsigned long long>(e.seed), e.actions, e.emptied ? "" : " (not emptied)",
-                 nlohmann::json(e.sequence).dump().c_str(), e.decisions ? e.plan_time_s / e.decisions : 0.0,
-                 tty && done < total ? "" : "\n");
-  };
-  // Resume: finished episodes of an interrupted run with the same settings are kept in OUT/partial.json.
-  // The key: the settings as result.json has them.
+  ProgressReporter progress({"episodes", total, 0, stderr_is_terminal()});
+  // Resume: finished episodes of an interrupted run with the same settings are kept in OUT/partial.json
+  // (items "VARIANT/SEED"). The key: the settings as result.json has them.
   const nlohmann::json key = {{"objects", o.scene.objects}, {"count", o.scene.count}, {"seed", config.seed},
                               {"model", o.models.manipulation}, {"max_actions", config.max_actions},
                               {"planner", config.planner.to_json()}, {"simulator_planner", config.simulator_planner.to_json()},
                               {"prediction", config.prediction.to_json()},
                               {"predict_between_images", config.predict_between_images}};
-  const std::filesystem::path partial = o.out.empty() ? std::filesystem::path() : std::filesystem::path(o.out) / "partial.json";
-  nlohmann::json kept = nlohmann::json::object();  // variant -> seed -> episode
-  if (!partial.empty() && std::filesystem::exists(partial)) {
-    const nlohmann::json j = read_json_file(partial.string());
-    if (j.value("key", nlohmann::json()) == key) {
-      kept = j.at("episodes");
-      int n = 0;
-      for (const auto& [variant, episodes] : kept.items()) n += static_cast<int>(episodes.size());
-      std::fprintf(stderr, "resuming with %d finished episodes (%s)\n", n, partial.string().c_str());
-    } else {
-      std::fprintf(stderr, "%s holds a run of other settings: starting over\n", partial.string().c_str());
-    }
+  ResumableResults store(o.out.empty() ? std::filesystem::path() : std::filesystem::path(o.out) / "partial.json", key);
+  if (store.opened() == ResumableResults::Opened::resumed) {
+    std::fprintf(stderr, "resuming with %zu finished episodes (%s)\n", store.size(), store.file().c_str());
+  } else if (store.opened() == ResumableResults::Opened::other_settings) {
+    std::fprintf(stderr, "%s holds a run of other settings: starting over\n", store.file().c_str());
+  } else if (store.opened() == ResumableResults::Opened::unreadable) {
+    std::fprintf(stderr, "%s cannot be read: starting over\n", store.file().c_str());
   }
-  config.finished = [&kept](PlanningVariant variant, std::uint64_t seed) -> std::optional<PlanningEpisode> {
-    const std::string v = to_string(variant), s = std::to_string(seed);
-    if (!kept.contains(v) || !kept[v].contains(s)) return std::nullopt;
-    return PlanningEpisode::from_json(kept[v][s]);
+  const auto item_id = [](PlanningVariant variant, std::uint64_t seed) { return to_string(variant) + "/" + std::to_string(seed); };
+  config.finished = [&store, &item_id](PlanningVariant variant, std::uint64_t seed) -> std::optional<PlanningEpisode> {
+    const nlohmann::json* kept = store.find(item_id(variant, seed));
+    if (!kept) return std::nullopt;
+    return PlanningEpisode::from_json(*kept);
   };
   const auto checkpoint = [&](PlanningVariant variant, int episode, int episodes, const PlanningEpisode& e) {
-    progress(variant, episode, episodes, e);
-    if (partial.empty()) return;
-    kept[to_string(variant)][std::to_string(e.seed)] = e.to_json();
-    std::filesystem::create_directories(partial.parent_path());
-    const auto tmp = partial.string() + ".tmp";
-    std::ofstream(tmp) << nlohmann::json{{"key", key}, {"episodes", kept}}.dump() << "\n";
-    std::filesystem::rename(tmp, partial);
+    ++done;
+    char per_decision[48];
+    std::snprintf(per_decision, sizeof per_decision, "%.1f s per decision", e.decisions ? e.plan_time_s / e.decisions : 0.0);
+    progress.update(done, to_string(variant) + " " + std::to_string(episode) + "/" + std::to_string(episodes) + " seed " +
+                              std::to_string(e.seed) + ": " + std::to_string(e.actions) + " actions" +
+                              (e.emptied ? "" : " (not emptied)") + " (" + nlohmann::json(e.sequence).dump() + "), " +
+                              per_decision);
+    store.add(item_id(variant, e.seed), e.to_json());
   };
   const PlanningExperimentResult result = run_planning_experiment(robots, manipulation, config, checkpoint);
   std::printf("planning on %s, seeds %llu.., at most %d actions; planner %s\n%s", o.scene.objects.c_str(),
@@ -343,9 +333,9 @@ int planning_experiment_command(const PlanningExperimentOptions& o, const Invoca
     const PlanSequence sequence = plan_and_compare(*robot, planner, 0, rng);
     const std::string png = (std::filesystem::path(o.out) / "plan.png").string();
     write_rgb_png(png, sequence.picture());
-    std::ofstream((std::filesystem::path(o.out) / "plan.json").string()) << sequence.to_json().dump(1) << "\n";
+    write_file_atomically(std::filesystem::path(o.out) / "plan.json", sequence.to_json().dump(1) + "\n");
     std::printf("wrote result.json, plan.png and plan.json in %s\n", o.out.c_str());
-    std::filesystem::remove(partial);
+    store.remove_file();
   }
   if (o.json) std::cout << out.dump() << std::endl;
   return 0;

@@ -11,6 +11,7 @@
 #include "command.hpp"
 #include "options.hpp"
 #include "pickahead/core/config.hpp"
+#include "pickahead/core/progress.hpp"
 #include "pickahead/experiments/grasp_rate.hpp"
 #include "pickahead/experiments/prediction_sequence.hpp"
 #include "pickahead/image/png_io.hpp"
@@ -165,14 +166,11 @@ int generalisation_command(const GeneralisationOptions& o, const Invocation& inv
   config.seed = o.scene.seed;
   const auto policy = make_policy("single", PolicySpec{o.sequence.manipulation, o.sequence.policy_config, std::nullopt});
   int done = 0;
-  const bool tty = stderr_is_terminal();
+  ProgressReporter progress({"episodes", config.episodes, 0, stderr_is_terminal()});
   config.on_episode = [&](const GraspRateEpisode& e) {
     ++done;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::fprintf(stderr, "%s%s %d/%d episodes, ETA %s: seed %llu: %d / %d grasps%s", tty ? "\r\033[K" : "",
-                 progress_bar(done, config.episodes).c_str(), done, config.episodes,
-                 format_duration(elapsed / done * (config.episodes - done)).c_str(),
-                 static_cast<unsigned long long>(e.seed), e.successes, e.attempts, tty && done < config.episodes ? "" : "\n");
+    progress.update(done, "seed " + std::to_string(e.seed) + ": " + std::to_string(e.successes) + " / " +
+                              std::to_string(e.attempts) + " grasps");
   };
   const GraspRateResult rate = run_grasp_rate(o.scene.robot_factory(), *policy, config);
   nlohmann::json result = rate.to_json();

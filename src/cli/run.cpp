@@ -1,6 +1,5 @@
 // pickahead run: the Box and Blocks Test, one episode or several with consecutive seeds.
 
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +14,7 @@
 #include "options.hpp"
 #include "planning_options.hpp"
 #include "pickahead/agent/learned_policy.hpp"
+#include "pickahead/core/progress.hpp"
 #include "pickahead/prediction/baseline_predictors.hpp"
 #include "pickahead/planning/planning_models.hpp"
 #include "pickahead/prediction/prediction_config.hpp"
@@ -101,7 +101,7 @@ int run(const RunOptions& o) {
   nlohmann::json diagnoses = nlohmann::json::array();
   const int total = o.repeat * (o.paired ? 2 : 1);
   int done = 0;
-  const auto start = std::chrono::steady_clock::now();
+  ProgressReporter progress({"episodes", total, 0, stderr_is_terminal()});
   // The episodes of every seed, with or without the predictor.
   const auto episodes_of = [&](bool predict) {
     std::vector<EpisodeResult> episodes;
@@ -156,12 +156,11 @@ int run(const RunOptions& o) {
       episodes.push_back(result);
       if (total > 1) {
         ++done;
-        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        std::fprintf(stderr, "%s%s %d/%d episodes, ETA %s: seed %llu%s: %d picks, %.1f%% grasp rate, %d images%s",
-                     stderr_is_terminal() ? "\r\033[K" : "", progress_bar(done, total).c_str(), done, total,
-                     format_duration(elapsed / done * (total - done)).c_str(), static_cast<unsigned long long>(seed),
-                     predict ? " (prediction)" : "", result.picks, 100 * result.grasp_rate(), result.images,
-                     stderr_is_terminal() && done < total ? "" : "\n");
+        char detail[160];
+        std::snprintf(detail, sizeof detail, "seed %llu%s: %d picks, %.1f%% grasp rate, %d images",
+                      static_cast<unsigned long long>(seed), predict ? " (prediction)" : "", result.picks,
+                      100 * result.grasp_rate(), result.images);
+        progress.update(done, detail);
       }
     }
     return episodes;

@@ -1,6 +1,5 @@
 // pickahead train manipulation | transition: train M or T on a dataset.
 
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -11,6 +10,7 @@
 #include "options.hpp"
 #include "train_follow.hpp"
 #include "pickahead/core/config.hpp"
+#include "pickahead/core/progress.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/learning/data_parallel.hpp"
 #include "pickahead/learning/manipulation_training.hpp"
@@ -74,7 +74,8 @@ int train_manipulation_command(const TrainManipulationOptions& o, const Invocati
   const TrainingSet data = training_set_from_datasets(o.dbs, model.config());
   std::fprintf(stderr, "%zu windows; training (batch %d, Adam %.0e, at most %d epochs)\n", data.size(),
                training.batch_size, training.learning_rate, training.max_epochs);
-  const auto start = std::chrono::steady_clock::now();
+  // At most: early stopping may end the training sooner.
+  ProgressReporter epochs({"epochs at most", training.max_epochs, 0, false});
   const ManipulationModelHandle teacher =
       o.teacher.empty() ? ManipulationModelHandle{} : ManipulationModelHandle::load(o.teacher);
   if (!teacher.empty()) {
@@ -84,10 +85,10 @@ int train_manipulation_command(const TrainManipulationOptions& o, const Invocati
   run.parallel = group.get();
   if (!o.no_checkpoint) run.checkpoint_path = o.checkpoint.empty() ? o.out + ".checkpoint" : o.checkpoint;
   const TrainingReport report = train_manipulation(model, data, training, [&](const EpochReport& e) {
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::fprintf(stderr, "epoch %3d/%d  train loss %.4f  validation loss %.4f  accuracy %.1f %%  %.1f s  ETA <= %s\n",
-                 e.epoch, training.max_epochs, e.train_loss, e.validation_loss, 100 * e.validation_accuracy, e.seconds,
-                 format_duration(elapsed / e.epoch * (training.max_epochs - e.epoch)).c_str());
+    char detail[160];
+    std::snprintf(detail, sizeof detail, "train loss %.4f  validation loss %.4f  accuracy %.1f %%  epoch %.1f s",
+                  e.train_loss, e.validation_loss, 100 * e.validation_accuracy, e.seconds);
+    epochs.update(e.epoch, detail);
   }, teacher, run);
   if (report.resumed) std::fprintf(stderr, "resumed from %s\n", run.checkpoint_path.c_str());
   if (!writes_files) {
@@ -176,28 +177,36 @@ int train_transition_command(const TrainTransitionOptions& o, const Invocation& 
 
   const bool tty = stderr_is_terminal();
   std::fprintf(stderr, "loading window pairs from %s ...\n", sources.c_str());
+  ProgressReporter loading({"actions", 0, 0, tty});
   const TransitionPairs pairs = transition_pairs_from_datasets(o.dbs, model, [&](std::size_t done, std::size_t total) {
-    if (tty) std::fprintf(stderr, "\r\033[K%s %zu/%zu actions", progress_bar(static_cast<long long>(done), static_cast<long long>(total)).c_str(), done, total);
+    if (!tty) return;
+    loading.set_total(static_cast<long long>(total));
+    loading.update(static_cast<long long>(done));
   });
-  std::fprintf(stderr, "%s%zu pairs; training %s (batch %d, %d epochs%s%s), checkpoint %s.checkpoint\n", tty ? "\n" : "",
+  loading.finish();
+  std::fprintf(stderr, "%zu pairs; training %s (batch %d, %d epochs%s%s), checkpoint %s.checkpoint\n",
                pairs.size(), to_string(model.architecture).c_str(), training.batch_size, training.epochs,
                output.init_model_path.empty() ? "" : ", from ", output.init_model_path.c_str(), output.model_path.c_str());
   TransitionTrainingReport report;
+  ProgressReporter steps({"steps", 0, 0, tty});
   train_transition(
       pairs, model, training, output, &report,
       [&](const TransitionTrainingProgress& p) {
         if (group && !group->writes_files()) return;  // rank 0 reports for all
         if (tty || p.step % 50 == 0 || p.step == p.total_steps) {
-          std::fprintf(stderr, "%s%s epoch %d/%d  step %lld/%lld  %.2f steps/s  ETA %s  G %.3f  D %.3f%s", tty ? "\r\033[K" : "",
-                       progress_bar(p.step, p.total_steps).c_str(), p.epoch, p.epochs, p.step, p.total_steps, p.steps_per_s,
-                       format_duration(p.eta_s).c_str(), p.generator_loss, p.discriminator_loss, tty ? "" : "\n");
+          char detail[96];
+          std::snprintf(detail, sizeof detail, "epoch %d/%d  G %.3f  D %.3f", p.epoch, p.epochs, p.generator_loss,
+                        p.discriminator_loss);
+          steps.show(p.progress, detail);
         }
       },
       [&](const TransitionEpochReport& e) {
-        std::fprintf(stderr, "%sepoch %3d  G %.3f  D %.3f  L1 %.4f  KL %.3f  validation L1 %.2f mm (window) %.2f mm (changed; "
-                     "nothing-changes %.2f mm)  %.0f s\n", tty ? "\r\033[K" : "", e.epoch, e.generator_loss,
-                     e.discriminator_loss, e.l1, e.kl, e.validation_l1_mm_window, e.validation_l1_mm_changed,
-                     e.validation_l1_mm_unchanged_baseline, e.seconds);
+        char line[256];
+        std::snprintf(line, sizeof line, "epoch %3d  G %.3f  D %.3f  L1 %.4f  KL %.3f  validation L1 %.2f mm (window) "
+                      "%.2f mm (changed; nothing-changes %.2f mm)  %.0f s", e.epoch, e.generator_loss,
+                      e.discriminator_loss, e.l1, e.kl, e.validation_l1_mm_window, e.validation_l1_mm_changed,
+                      e.validation_l1_mm_unchanged_baseline, e.seconds);
+        steps.message(line);
       },
       group.get());
   if (group && !group->writes_files()) {

@@ -7,6 +7,7 @@
 
 #include "options.hpp"
 #include "pickahead/core/config.hpp"
+#include "pickahead/core/progress.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/learning/follow_training.hpp"
 

@@ -336,6 +336,7 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
 
   CollectSummary summary;
   summary.actions_before = dataset.action_count();
+  const ProgressMeter meter(config.actions, summary.actions_before);  // the rate of this run
   ManipulationModelHandle model;
   std::int64_t trained_at = 0;
   int retrainings = 0;
@@ -416,9 +417,7 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
     CollectProgress p;
     p.actions = n;
     p.target = config.actions;
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    p.actions_per_s = seconds > 0 ? static_cast<double>(n - summary.actions_before) / seconds : 0.0;
-    p.eta_s = p.actions_per_s > 0 ? static_cast<double>(config.actions - n) / p.actions_per_s : 0.0;
+    p.progress = meter.read(n);
     int successes = 0;
     for (const int s : recent) successes += s;
     p.recent_grasp_rate = recent.empty() ? 0.0 : static_cast<double>(successes) / static_cast<double>(recent.size());

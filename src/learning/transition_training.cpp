@@ -598,8 +598,7 @@ TransitionModelHandle train_transition(const TransitionPairs& pairs, const Trans
   const long long total_steps = static_cast<long long>(steps_per_epoch) * config.epochs;
   const TransitionModelHandle handle = make_handle(trainer.model, TransitionMetadata{});
 
-  const auto start = std::chrono::steady_clock::now();
-  const long long first_step = position.step;
+  const ProgressMeter meter(total_steps, position.step);  // the rate of this process
   auto epoch_start = std::chrono::steady_clock::now();
   while (position.epoch <= config.epochs) {
     // The epoch's order and every step's randomness derive from the seed, so a resumed run continues
@@ -629,8 +628,7 @@ TransitionModelHandle train_transition(const TransitionPairs& pairs, const Trans
         p.epochs = config.epochs;
         p.step = position.step;
         p.total_steps = total_steps;
-        p.steps_per_s = static_cast<double>(position.step - first_step) / std::max(1e-9, seconds_since(start));
-        p.eta_s = p.steps_per_s > 0 ? static_cast<double>(total_steps - position.step) / p.steps_per_s : 0.0;
+        p.progress = meter.read(position.step);
         p.generator_loss = position.generator_sum / position.step_in_epoch;
         p.discriminator_loss = position.discriminator_sum / position.step_in_epoch;
         on_progress(p);

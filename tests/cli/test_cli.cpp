@@ -555,9 +555,8 @@ TEST(Cli, GraspRateVsStepResumesFromItsPartialFile) {
                               {"count", 8}, {"model", models + "/manipulation.pt"},
                               {"transition", models + "/transition-bicycle.pt"}, {"alpha", 1.0}, {"samples", 4},
                               {"horizons", {1, 2}}, {"sigma_forms", false}, {"truth", false}, {"policy_config", ""}};
-  std::ofstream(dir / "resumed" / "partial.json")
-      << nlohmann::json{{"key", key}, {"episodes", 1}, {"actions", 0}, {"images", 0}, {"shifts", 0},
-                        {"physics_resets", 0}, {"records", first}}.dump();
+  const nlohmann::json episode0 = {{"actions", 0}, {"images", 0}, {"shifts", 0}, {"physics_resets", 0}, {"records", first}};
+  std::ofstream(dir / "resumed" / "partial.json") << nlohmann::json{{"settings", key}, {"items", {{"0", episode0}}}}.dump();
   const Result resumed = run(command + (dir / "resumed").string());
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("resuming after 1 of 2 episodes"), std::string::npos) << resumed.output;
@@ -587,7 +586,7 @@ TEST(Cli, PlanningExperimentResumesFromItsPartialFile) {
   nlohmann::json episode = result["greedy"]["runs"][0];
   ASSERT_EQ(episode["seed"], 5);
   episode["decisions"] = 1234;
-  std::ofstream(dir / "partial.json") << nlohmann::json{{"key", key}, {"episodes", {{"greedy", {{"5", episode}}}}}}.dump();
+  std::ofstream(dir / "partial.json") << nlohmann::json{{"settings", key}, {"items", {{"greedy/5", episode}}}}.dump();
   const Result resumed = run(command);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("resuming with 1 finished episodes"), std::string::npos) << resumed.output;

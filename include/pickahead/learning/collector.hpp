@@ -29,6 +29,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pickahead/agent/learned_policy.hpp"
+#include "pickahead/core/progress.hpp"
 #include "pickahead/learning/manipulation_training.hpp"
 #include "pickahead/models/manipulation_config.hpp"
 #include "pickahead/robot/robot.hpp"
@@ -94,8 +95,7 @@ struct CollectConfig {
 struct CollectProgress {
   std::int64_t actions = 0;      // in the dataset
   std::int64_t target = 0;
-  double actions_per_s = 0.0;    // this run
-  double eta_s = 0.0;
+  ProgressReading progress;      // of the actions: the rate of this run (not of the actions before it), ETA
   double recent_grasp_rate = 0.0;  // over the last 200 grasps
   double epsilon = 0.0;
   int retrainings = 0;

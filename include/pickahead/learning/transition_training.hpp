@@ -29,6 +29,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pickahead/core/config_schema.hpp"
+#include "pickahead/core/progress.hpp"
 #include "pickahead/learning/data_parallel.hpp"
 #include "pickahead/learning/transition_pairs.hpp"
 #include "pickahead/models/transition_model_handle.hpp"
@@ -91,8 +92,7 @@ struct TransitionTrainingProgress {
   int epochs = 0;
   long long step = 0;         // optimizer steps done, over all epochs
   long long total_steps = 0;
-  double steps_per_s = 0.0;   // in this process
-  double eta_s = 0.0;
+  ProgressReading progress;   // of the steps: the rate in this process (not the steps of a resumed run), ETA
   double generator_loss = 0.0;     // running mean in the current epoch
   double discriminator_loss = 0.0;
 };

@@ -15,8 +15,11 @@
 
 #include "command.hpp"
 #include "options.hpp"
+#include "pickahead/core/atomic_file.hpp"
+#include "pickahead/core/progress.hpp"
 #include "pickahead/experiments/box_and_blocks.hpp"
 #include "pickahead/experiments/table_one.hpp"
+#include "pickahead/stats/summary.hpp"
 #include "pickahead/report/report.hpp"
 #include "subprocess.hpp"
 
@@ -116,7 +119,7 @@ nlohmann::json table_json(const std::vector<const TableOneRow*>& rows, const std
         throw std::runtime_error(std::string("box-and-blocks: rows ") + row->name + " and " + row->against +
                                  " ran on different seeds (remove one of their rows/*.json to run it again)");
       }
-      nlohmann::json gain = paired_difference(base, pph).to_json();
+      nlohmann::json gain = to_json(stats::paired_difference(base, pph));
       gain["against"] = row->against;
       gain["images_saved"] = against->second.value("images", 0.0) - summary.value("images", 0.0);  // per episode
       j["gain"] = gain;
@@ -201,7 +204,7 @@ int box_and_blocks_command(const BoxAndBlocksOptions& o, const Invocation& invoc
   std::map<pid_t, const TableOneRow*> running;
   std::size_t next = 0, finished = 0;
   std::vector<std::string> failures;
-  const bool tty = stderr_is_terminal();
+  ProgressReporter progress({"rows", static_cast<long long>(to_run.size()), 0, stderr_is_terminal()});
   while (next < to_run.size() || !running.empty()) {
     while (next < to_run.size() && static_cast<int>(running.size()) < o.jobs) {
       const TableOneRow* row = to_run[next++];
@@ -220,7 +223,7 @@ int box_and_blocks_command(const BoxAndBlocksOptions& o, const Invocation& invoc
     std::optional<nlohmann::json> result;
     if (code == 0) result = finished_row(base.string() + ".json.partial");
     if (result) {
-      std::ofstream(base.string() + ".json") << result->dump() << "\n";
+      write_file_atomically(base.string() + ".json", result->dump() + "\n");
       std::filesystem::remove(base.string() + ".json.partial");
       done[row->name] = *result;
       char buffer[128];
@@ -231,11 +234,7 @@ int box_and_blocks_command(const BoxAndBlocksOptions& o, const Invocation& invoc
       failures.push_back(std::string(row->name) + " (exit " + std::to_string(code) + ", see " + base.string() + ".log)");
       line = std::string(row->name) + " FAILED";
     }
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const double eta = elapsed / static_cast<double>(finished) * static_cast<double>(to_run.size() - finished);
-    std::fprintf(stderr, "%s%s %zu/%zu rows, ETA %s: %s%s", tty ? "\r\033[K" : "",
-                 progress_bar(static_cast<long long>(finished), static_cast<long long>(to_run.size())).c_str(), finished,
-                 to_run.size(), format_duration(eta).c_str(), line.c_str(), tty && finished < to_run.size() ? "" : "\n");
+    progress.update(static_cast<long long>(finished), line);
   }
 
   const nlohmann::json table = table_json(rows, done, o);
@@ -249,7 +248,7 @@ int box_and_blocks_command(const BoxAndBlocksOptions& o, const Invocation& invoc
                            {"rows", table}};
   stamp_experiment(result, "box-and-blocks", invocation.command_line, start);
   write_result_json(out, result);
-  std::ofstream(out / "pph.svg") << box_and_blocks_pph_svg(result);
+  write_file_atomically(out / "pph.svg", box_and_blocks_pph_svg(result));
   std::printf("wrote %s (result.json, pph.svg; the rows' JSON lines and logs in rows/)\n", out.string().c_str());
   if (!failures.empty()) {
     std::string list;

@@ -2,18 +2,13 @@
 #include "pickahead/core/provenance.hpp"
 
 #include <filesystem>
-#include <fstream>
-
-#include <unistd.h>
-
-#include <algorithm>
-#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <variant>
 #include <vector>
 
+#include "pickahead/core/atomic_file.hpp"
 #include "pickahead/core/config.hpp"
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/sim/arranged_scenes.hpp"
@@ -58,21 +53,6 @@ void add_json_flag(CLI::App& app, bool& json) {
   app.add_flag("--json", json, "print the result as one JSON object on the last line");
 }
 
-std::string format_duration(double seconds) {
-  char text[32];
-  const long s = static_cast<long>(seconds);
-  if (s >= 3600) std::snprintf(text, sizeof text, "%ldh%02ldm", s / 3600, (s % 3600) / 60);
-  else std::snprintf(text, sizeof text, "%ldm%02lds", s / 60, s % 60);
-  return text;
-}
-
-std::string progress_bar(long long done, long long total, int width) {
-  const int filled = total > 0 ? static_cast<int>(std::clamp(width * done / total, 0LL, static_cast<long long>(width))) : width;
-  return "[" + std::string(static_cast<std::size_t>(filled), '#') + std::string(static_cast<std::size_t>(width - filled), '.') + "]";
-}
-
-bool stderr_is_terminal() { return isatty(fileno(stderr)) != 0; }
-
 void stamp_experiment(nlohmann::json& result, const std::string& experiment, const std::string& command_line,
                       std::optional<std::chrono::steady_clock::time_point> start) {
   result["experiment"] = experiment;
@@ -82,8 +62,7 @@ void stamp_experiment(nlohmann::json& result, const std::string& experiment, con
 }
 
 void write_result_json(const std::filesystem::path& folder, const nlohmann::json& result) {
-  std::filesystem::create_directories(folder);
-  std::ofstream(folder / "result.json") << result.dump(1) << "\n";
+  write_file_atomically(folder / "result.json", result.dump(1) + "\n");
 }
 
 CLI::Validator existing_dataset() {

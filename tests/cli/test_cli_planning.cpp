@@ -69,7 +69,7 @@ TEST(CliPlanning, PlanningExperimentResumesFromItsPartialFile) {
   nlohmann::json episode = result["greedy"]["runs"][0];
   ASSERT_EQ(episode["seed"], 5);
   episode["decisions"] = 1234;
-  std::ofstream(dir / "partial.json") << nlohmann::json{{"key", key}, {"episodes", {{"greedy", {{"5", episode}}}}}}.dump();
+  std::ofstream(dir / "partial.json") << nlohmann::json{{"settings", key}, {"items", {{"greedy/5", episode}}}}.dump();
   const Result resumed = run(command);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("resuming with 1 finished episodes"), std::string::npos) << resumed.output;

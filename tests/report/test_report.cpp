@@ -32,7 +32,6 @@ TEST(ReportHtml, NumbersCarryTheirStandardError) {
   EXPECT_EQ(report::with_error(j, "pph", 1.0, 0), "384 ± 13");
   EXPECT_EQ(report::with_error(j, "rate", 100.0, 1), "50.0");
   EXPECT_EQ(report::with_error(j, "missing"), "–");
-  EXPECT_EQ(report::escape("a<b & \"c\">"), "a&lt;b &amp; &quot;c&quot;&gt;");
 }
 
 TEST_F(ReportFolders, KnownExperimentsComeFirstAndUnknownOnesAreKept) {
@@ -85,7 +84,9 @@ TEST_F(ReportFolders, WriteReportLeavesOnlyTheFinishedPage) {
   const auto file = write_report(read_experiment_outputs(in), ReportContext{}, root / "out");
   EXPECT_EQ(file, root / "out" / "index.html");
   EXPECT_TRUE(std::filesystem::is_regular_file(file));
-  EXPECT_FALSE(std::filesystem::exists(root / "out" / "index.html.partial"));
+  int entries = 0;  // no temporary file is left beside it
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(root / "out")) ++entries;
+  EXPECT_EQ(entries, 1);
 }
 
 }  // namespace

@@ -136,6 +136,38 @@ std::vector<PixelBox> changed_pixels(const OrthographicImage& before, const Orth
   return rows;
 }
 
+CellBlock cells_seeing_points(const RewardMapGeometry& geometry, int rotation, const std::vector<ImagePoint>& points) {
+  const auto& g = geometry;
+  const double rho = g.pixel_density;
+  const double half_canvas = 0.5 * g.canvas_px;
+  const double c = std::cos(g.angles[static_cast<std::size_t>(rotation)]);
+  const double s = std::sin(g.angles[static_cast<std::size_t>(rotation)]);
+  double i_min = std::numeric_limits<double>::max(), i_max = -i_min, j_min = i_min, j_max = -i_min;
+  for (const ImagePoint& p : points) {
+    // Image-plane offset -> canvas frame -> canvas px (inverse of the canvas's WindowPose).
+    const double dx = p.x - g.center.x;
+    const double dy = p.y - g.center.y;
+    const double i = (dx * c - dy * s) * rho + half_canvas;
+    const double j = (dx * s + dy * c) * rho + half_canvas;
+    i_min = std::min(i_min, i);
+    i_max = std::max(i_max, i);
+    j_min = std::min(j_min, j);
+    j_max = std::max(j_max, j);
+  }
+  // Canvas pixels whose footprint may overlap the box, one more on each side.
+  const int x0 = static_cast<int>(std::floor(i_min)) - 1, x1 = static_cast<int>(std::floor(i_max)) + 1;
+  const int y0 = static_cast<int>(std::floor(j_min)) - 1, y1 = static_cast<int>(std::floor(j_max)) + 1;
+  // Cell u sees canvas pixels 2u .. 2u + 30.
+  const auto first_cell = [](int p) {
+    return static_cast<int>(std::ceil((p - last_window_tap) / static_cast<double>(manipulation_map_stride_px)));
+  };
+  const auto last_cell = [](int p) {
+    return static_cast<int>(std::floor(p / static_cast<double>(manipulation_map_stride_px)));
+  };
+  return CellBlock{std::max(0, first_cell(y0)), std::min(g.rows, last_cell(y1) + 1), std::max(0, first_cell(x0)),
+                   std::min(g.cols, last_cell(x1) + 1)};
+}
+
 CellBlocks cells_seeing(const RewardMapGeometry& geometry, const OrthographicImage& image,
                         const std::vector<PixelBox>& boxes) {
   const auto& g = geometry;
@@ -149,35 +181,8 @@ CellBlocks cells_seeing(const RewardMapGeometry& geometry, const OrthographicIma
     corners.insert(corners.end(), {p0, {p1.x, p0.y}, {p0.x, p1.y}, p1});
   }
   if (corners.empty()) return blocks;
-  const double rho = g.pixel_density;
-  const double half_canvas = 0.5 * g.canvas_px;
   for (int r = 0; r < g.rotations(); ++r) {
-    const double c = std::cos(g.angles[static_cast<std::size_t>(r)]);
-    const double s = std::sin(g.angles[static_cast<std::size_t>(r)]);
-    double i_min = std::numeric_limits<double>::max(), i_max = -i_min, j_min = i_min, j_max = -i_min;
-    for (const ImagePoint& p : corners) {
-      // Image-plane offset -> canvas frame -> canvas px (inverse of the canvas's WindowPose).
-      const double dx = p.x - g.center.x;
-      const double dy = p.y - g.center.y;
-      const double i = (dx * c - dy * s) * rho + half_canvas;
-      const double j = (dx * s + dy * c) * rho + half_canvas;
-      i_min = std::min(i_min, i);
-      i_max = std::max(i_max, i);
-      j_min = std::min(j_min, j);
-      j_max = std::max(j_max, j);
-    }
-    // Canvas pixels whose footprint may overlap the box, one more on each side.
-    const int x0 = static_cast<int>(std::floor(i_min)) - 1, x1 = static_cast<int>(std::floor(i_max)) + 1;
-    const int y0 = static_cast<int>(std::floor(j_min)) - 1, y1 = static_cast<int>(std::floor(j_max)) + 1;
-    // Cell u sees canvas pixels 2u .. 2u + 30.
-    const auto first_cell = [](int p) {
-      return static_cast<int>(std::ceil((p - last_window_tap) / static_cast<double>(manipulation_map_stride_px)));
-    };
-    const auto last_cell = [](int p) {
-      return static_cast<int>(std::floor(p / static_cast<double>(manipulation_map_stride_px)));
-    };
-    CellBlock b{std::max(0, first_cell(y0)), std::min(g.rows, last_cell(y1) + 1), std::max(0, first_cell(x0)),
-                std::min(g.cols, last_cell(x1) + 1)};
+    const CellBlock b = cells_seeing_points(g, r, corners);
     if (!b.empty()) blocks[static_cast<std::size_t>(r)] = b;
   }
   return blocks;

@@ -50,33 +50,15 @@ SubCanvases sub_canvases(const OrthographicImage& image, const RewardMapGeometry
   if (sampler.empty()) return sub;
   const double rho = g.pixel_density;
   const double half_canvas = 0.5 * g.canvas_px;
-  constexpr int last_tap = manipulation_receptive_field_px - 1;  // window of cell u: canvas px 2u .. 2u + 30
   std::vector<int> v1(static_cast<std::size_t>(rotations), -1);
   std::vector<int> u1(static_cast<std::size_t>(rotations), -1);
+  // The sampled box's corners in the image plane.
+  const std::vector<ImagePoint> corners = {{sampler.box_min().x, sampler.box_min().y}, {sampler.box_min().x, sampler.box_max().y},
+                                           {sampler.box_max().x, sampler.box_min().y}, {sampler.box_max().x, sampler.box_max().y}};
   for (int r = 0; r < rotations; ++r) {
-    const double c = std::cos(g.angles[static_cast<std::size_t>(r)]);
-    const double s = std::sin(g.angles[static_cast<std::size_t>(r)]);
-    double i_min = std::numeric_limits<double>::max(), i_max = -i_min, j_min = i_min, j_max = -i_min;
-    for (const double px : {sampler.box_min().x, sampler.box_max().x}) {
-      for (const double py : {sampler.box_min().y, sampler.box_max().y}) {
-        // Inverse of RewardMapGeometry::window_pose: image-plane offset -> canvas frame -> canvas px.
-        const double dx = px - g.center.x;
-        const double dy = py - g.center.y;
-        const double i = (dx * c - dy * s) * rho + half_canvas;
-        const double j = (dx * s + dy * c) * rho + half_canvas;
-        i_min = std::min(i_min, i);
-        i_max = std::max(i_max, i);
-        j_min = std::min(j_min, j);
-        j_max = std::max(j_max, j);
-      }
-    }
-    // Canvas pixels whose footprint may overlap the box, one pixel of margin for the sample points.
-    const int x0 = static_cast<int>(std::floor(i_min)) - 1, x1 = static_cast<int>(std::floor(i_max)) + 1;
-    const int y0 = static_cast<int>(std::floor(j_min)) - 1, y1 = static_cast<int>(std::floor(j_max)) + 1;
-    const auto first_cell = [](int p) { return static_cast<int>(std::ceil((p - last_tap) / 2.0)); };
-    const auto last_cell = [](int p) { return static_cast<int>(std::floor(p / 2.0)); };
-    const int u_first = std::max(0, first_cell(x0)), u_last = std::min(g.cols - 1, last_cell(x1));
-    const int v_first = std::max(0, first_cell(y0)), v_last = std::min(g.rows - 1, last_cell(y1));
+    const CellBlock block = cells_seeing_points(g, r, corners);
+    const int u_first = block.u_begin, u_last = block.u_end - 1;
+    const int v_first = block.v_begin, v_last = block.v_end - 1;
     if (u_first > u_last || v_first > v_last) continue;
     sub.u0[static_cast<std::size_t>(r)] = u_first;
     sub.v0[static_cast<std::size_t>(r)] = v_first;

@@ -127,6 +127,9 @@ std::vector<PixelBox> changed_pixels(const OrthographicImage& before, const Orth
 // blocks where none does.
 CellBlocks cells_seeing(const RewardMapGeometry& geometry, const OrthographicImage& image,
                         const std::vector<PixelBox>& boxes);
+// At one rotation, the block of cells whose window may see the bounding box of `points` (image-plane
+// points; canvas pixels whose footprint comes within one pixel of it count); empty when none does.
+CellBlock cells_seeing_points(const RewardMapGeometry& geometry, int rotation, const std::vector<ImagePoint>& points);
 
 struct RewardMapTiming {
   double resample_ms = 0.0;  // crop_window of the R canvases (parallel over rotations) + normalisation

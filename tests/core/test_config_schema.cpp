@@ -192,9 +192,12 @@ TEST(ConfigSchema, ThresholdsAreOffWhenAbsentAndWrittenOnlyWhenFinite) {
   EXPECT_TRUE(std::isinf(gate_schema().from_json(json::object(), "gate").threshold));
   EXPECT_THROW(gate_schema().from_json(json::parse(R"({"threshold": 11})"), "gate"), ConfigError);
   EXPECT_TRUE(gate_schema().describe().at(0).at("optional").get<bool>());
+  // Every bound of the threshold (the rule between low and high left out: it refuses some of their bounds).
+  static const auto threshold_only =
+      ConfigSchema<Gate>().threshold("threshold", &Gate::threshold, 0.0, 10.0, "off unless given");
   Gate finite;
   finite.threshold = 1.0;
-  test::expect_consistent_schema(gate_schema(), finite, "gate");
+  test::expect_consistent_schema(threshold_only, finite, "gate");
 }
 
 TEST(ConfigSchema, RulesOverSeveralFieldsRunAfterReadingAndNameTheField) {

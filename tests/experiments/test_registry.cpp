@@ -34,7 +34,9 @@ TEST(ExperimentRegistry, ReproduceStagesAreOrderedOnceEachWithFig7BeforeTheRowsT
   std::set<int> steps;
   for (std::size_t k = 0; k < stages.size(); ++k) {
     EXPECT_TRUE(steps.insert(stages[k]->reproduce_step).second) << stages[k]->name;
-    if (k > 0) EXPECT_LT(stages[k - 1]->reproduce_step, stages[k]->reproduce_step);
+    if (k > 0) {
+      EXPECT_LT(stages[k - 1]->reproduce_step, stages[k]->reproduce_step);
+    }
     EXPECT_EQ(stages[k]->reproduce_stage(), "exp-" + stages[k]->name);
     EXPECT_FALSE(stages[k]->reproduce_arguments.empty()) << stages[k]->name;
   }
@@ -48,7 +50,9 @@ TEST(TableOne, RowsAreNamedOnceComparedWithAnEarlierRowAndReplacePlaceholders) {
   bool ablations = false;
   for (const TableOneRow& row : table_one_rows()) {
     EXPECT_TRUE(names.insert(row.name).second) << row.name;
-    if (*row.against) EXPECT_TRUE(names.count(row.against)) << row.name << " is compared with a later row";
+    if (*row.against) {
+      EXPECT_TRUE(names.count(row.against)) << row.name << " is compared with a later row";
+    }
     EXPECT_EQ(row.paper.has_value(), !row.ablation) << row.name << ": the paper's rows carry its figures";
     ablations = ablations || row.ablation;
     EXPECT_FALSE(ablations && !row.ablation) << row.name << ": main rows before the ablations";

@@ -17,6 +17,13 @@ namespace {
 bool is_learned(const std::string& name) { return name == "single" || name == "multiple"; }
 }  // namespace
 
+LearnedPolicyConfig learned_policy_config(const PolicySpec& spec, LearnedPolicyConfig defaults) {
+  LearnedPolicyConfig config = std::move(defaults);
+  if (!spec.policy_config_path.empty()) config = read_config(read_json_file(spec.policy_config_path), spec.policy_config_path, config);
+  if (!spec.policy_overrides.empty()) config = read_config(spec.policy_overrides, "command line", config);
+  return config;
+}
+
 std::unique_ptr<Policy> make_policy(const std::string& name, const PolicySpec& spec) {
   const auto& names = policy_names();
   if (std::find(names.begin(), names.end(), name) == names.end()) {
@@ -26,9 +33,7 @@ std::unique_ptr<Policy> make_policy(const std::string& name, const PolicySpec& s
   }
   if (is_learned(name)) {
     if (spec.model_path.empty()) throw ConfigError("policy " + name + " needs a manipulation model (--model FILE)");
-    LearnedPolicyConfig config;
-    if (!spec.policy_config_path.empty()) config = read_config<LearnedPolicyConfig>(read_json_file(spec.policy_config_path), spec.policy_config_path);
-    if (!spec.policy_overrides.empty()) config = read_config(spec.policy_overrides, "command line", config);
+    LearnedPolicyConfig config = learned_policy_config(spec);
     config.objective = grasp_objective_from_string(name);  // the name wins over the file
     return std::make_unique<LearnedPolicy>(ManipulationModelHandle::load(spec.model_path), config);
   }

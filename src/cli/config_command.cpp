@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "pickahead/core/atomic_file.hpp"
 #include "options.hpp"
 #include "pickahead/agent/learned_policy.hpp"
 #include "pickahead/learning/manipulation_training.hpp"
@@ -89,7 +90,7 @@ int config_command(const ConfigCommandOptions& o) {
       throw std::invalid_argument(o.update + " has no section between \"" + begin_marker + "\" and \"" + end_marker + "\"");
     }
     const std::string updated = text.substr(0, begin) + begin_marker + "\n" + config_reference_markdown() + text.substr(end);
-    std::ofstream(o.update) << updated;
+    write_file_atomically(o.update, updated);
     std::printf("updated %s\n", o.update.c_str());
     return 0;
   }

@@ -114,9 +114,8 @@ void print_sigma_calibration(const SigmaCalibration& c) {
   }
 }
 
-void print_result(const GraspRateVsStepResult& result, const GraspRateVsStepOptions& o) {
+void print_result(const GraspRateVsStepResult& result, const GraspRateVsStepConfig& c, const GraspRateVsStepOptions& o) {
   const PredictionStepAnalysis& a = result.analysis;
-  const GraspRateVsStepConfig c = o.resolved();
   std::printf("grasp rate over the prediction step: %s x %d, %d grasps per episode, %d episodes from seed %llu, "
               "horizon H uniform in %d..%d, alpha %.3g, N = %d, T conditioned on the measured grasp outcome\n",
               o.scene.objects.c_str(), o.scene.count, c.grasps, result.episodes,
@@ -251,7 +250,7 @@ int grasp_rate_vs_step_command(const GraspRateVsStepOptions& o, const Invocation
   analysis.alpha = config.policy.lcb_alpha;
   result.analysis = analyse_prediction_steps(result.records, analysis);
   progress.finish();
-  print_result(result, o);
+  print_result(result, config, o);
   const SigmaCalibration sigma = sigma_calibration(result.records);
   print_sigma_calibration(sigma);
   nlohmann::json out = result.to_json();

@@ -35,12 +35,6 @@ void ModelOptions::add_to(CLI::App& app, const ModelOptionSet& set) {
   }
 }
 
-LearnedPolicyConfig ModelOptions::policy(LearnedPolicyConfig defaults) const {
-  LearnedPolicyConfig config = std::move(defaults);
-  if (!policy_config.empty()) config = read_config(read_json_file(policy_config), policy_config, config);
-  return policy_fields.apply(LearnedPolicyConfig::schema(), config);
-}
-
 PredictionConfig ModelOptions::prediction() const {
   PredictionConfig config = prediction_fields.apply(
       PredictionConfig::schema(), reads_prediction_config ? read_prediction_config_if_present(prediction_config) : PredictionConfig{});

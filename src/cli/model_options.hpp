@@ -8,6 +8,7 @@
 
 #include "config_options.hpp"
 #include "pickahead/agent/learned_policy.hpp"
+#include "pickahead/agent/policy_registry.hpp"
 #include "pickahead/prediction/prediction_config.hpp"
 
 namespace pickahead::cli {
@@ -47,8 +48,10 @@ struct ModelOptions {
 
   void add_to(CLI::App& app, const ModelOptionSet& set = {});
 
+  // M, the --policy-config file and the options given for the policy's fields (--alpha).
+  PolicySpec policy_spec() const { return {manipulation, policy_config, policy_fields.given()}; }
   // The command's defaults, the --policy-config file over them, then the options given (--alpha).
-  LearnedPolicyConfig policy(LearnedPolicyConfig defaults = {}) const;
+  LearnedPolicyConfig policy(LearnedPolicyConfig defaults = {}) const { return learned_policy_config(policy_spec(), std::move(defaults)); }
   // The prediction config file (when the command has --prediction-config and the file exists; its
   // transition relative to it) or the defaults, the options given over it, and --transition when given.
   PredictionConfig prediction() const;

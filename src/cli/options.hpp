@@ -42,7 +42,7 @@ struct PolicyOptions {
   ModelOptions models;
 
   void add_to(CLI::App& app, const char* default_name, const ModelOptionSet& set);
-  PolicySpec spec() const { return {models.manipulation, models.policy_config, models.policy_fields.given()}; }
+  PolicySpec spec() const { return models.policy_spec(); }
 };
 
 // The fields every experiment's result.json carries (docs/report.md): "experiment", "command",

@@ -49,14 +49,8 @@ void PlannerOptions::add_to(CLI::App& app, bool with_objective_flag) {
 }
 
 PlannerConfig PlannerOptions::planner_config() const {
-  const PlannerConfig defaults;
-  const nlohmann::json& given = fields.given();
-  const int branching = given.value("branching", defaults.branching), candidates = given.value("candidates", defaults.candidates);
-  if (candidates < branching) {
-    throw CLI::ValidationError("--candidates", std::to_string(candidates) + " is fewer than --branching " +
-                                                   std::to_string(branching));
-  }
-  PlannerConfig c = fields.apply(PlannerConfig::schema(), defaults);
+  // The schema's rule refuses --candidates below --branching (a ConfigError naming the fields).
+  PlannerConfig c = fields.apply(PlannerConfig::schema(), PlannerConfig{});
   if (!objective.empty()) c.objective = plan_objective_from_string(objective);
   c.outcomes = outcome_branching_from_string(outcomes);
   return c;

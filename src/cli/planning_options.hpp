@@ -19,7 +19,7 @@ struct PlannerOptions {
   // with_objective_flag: --planner too.
   void add_to(CLI::App& app, bool with_objective_flag);
   bool enabled() const { return !objective.empty(); }
-  // The options as a config; throws CLI::ValidationError for candidates < branching.
+  // The options as a config; throws ConfigError for candidates < branching.
   PlannerConfig planner_config() const;
 };
 

@@ -66,10 +66,10 @@ nlohmann::json prediction_sequences(const SceneOptions& scene, const SequenceOpt
     double l1 = 0, l1_nothing = 0, sigma_a = 0, estimate = 0;
   };
   std::vector<StepSums> sums;
+  PredictionSequenceConfig config = o.sequence_config();
   for (int k = 0; k < o.sequences; ++k) {
     const std::uint64_t seed = scene.seed + static_cast<std::uint64_t>(k);
     const auto robot = robots.make(seed);
-    PredictionSequenceConfig config = o.sequence_config();
     config.seed = seed;
     const PredictionSequence sequence = predict_sequence(*robot, manipulation, transition, config);
     std::printf("scene %s x %d, seed %llu:\n", scene.objects.c_str(), scene.count, static_cast<unsigned long long>(seed));
@@ -154,8 +154,7 @@ int generalisation_command(const GeneralisationOptions& o, const Invocation& inv
   const auto start = std::chrono::steady_clock::now();
   GraspRateConfig config = o.grasp_rate;
   config.seed = o.scene.seed;
-  const auto policy = make_policy("single", PolicySpec{o.sequence.models.manipulation, o.sequence.models.policy_config,
-                                                    o.sequence.models.policy_fields.given()});
+  const auto policy = make_policy("single", o.sequence.models.policy_spec());
   int done = 0;
   ProgressReporter progress({"episodes", config.episodes, 0, stderr_is_terminal()});
   config.on_episode = [&](const GraspRateEpisode& e) {

@@ -97,9 +97,10 @@ int timing_command(const TimingOptions& o, const Invocation& invocation) {
   const auto new_policy = [&] { fresh = std::make_unique<LearnedPolicy>(manipulation, policy_config); };
   rows.push_back(time_it("the policy's choice on a new measured image (maps of the bin's cells)", o.repeats,
                          [&] { (void)fresh->decide(measured, rng); }, new_policy));
-  TransitionPredictor predictor(transition, o.models.prediction().samples, o.scene.seed);
+  const int samples = o.models.prediction().samples;  // N
+  TransitionPredictor predictor(transition, samples, o.scene.seed);
   Observation state = measured;
-  rows.push_back(time_it("T's prediction: N = " + std::to_string(o.models.prediction().samples) + " samples, sigma_s^2, patch", o.repeats,
+  rows.push_back(time_it("T's prediction: N = " + std::to_string(samples) + " samples, sigma_s^2, patch", o.repeats,
                          [&] { predictor.apply(state, action, first->estimated_reward.value_or(1.0)); },
                          [&] { state = measured; }));
   rows.push_back(time_it("one prediction step: T, then the policy's choice by psi - alpha sigma_a", o.repeats,
@@ -113,7 +114,7 @@ int timing_command(const TimingOptions& o, const Invocation& invocation) {
                            (void)fresh->decide(measured, rng);  // the maps of the image the step starts from
                          }));
   {
-    TransitionPredictor planning_predictor(transition, o.models.prediction().samples, o.scene.seed, planning_patch_config());
+    TransitionPredictor planning_predictor(transition, samples, o.scene.seed, planning_patch_config());
     LearnedProposer proposer(manipulation, policy_config);
     TransitionPlanningModel model(planning_predictor);
     PlannerConfig config;

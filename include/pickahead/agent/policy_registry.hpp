@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pickahead/agent/learned_policy.hpp"
 #include "pickahead/agent/policy.hpp"
 
 namespace pickahead {
@@ -21,6 +22,10 @@ struct PolicySpec {
   // (learned policies; baselines ignore them).
   nlohmann::json policy_overrides = nlohmann::json::object();
 };
+
+// The learned policies' config for `spec`: `defaults`, the policy config file's fields over them, then
+// the overrides. Throws ConfigError naming the field.
+LearnedPolicyConfig learned_policy_config(const PolicySpec& spec, LearnedPolicyConfig defaults = {});
 
 // The names make_policy knows, baselines first.
 const std::vector<std::string>& policy_names();

@@ -15,8 +15,8 @@ const ConfigSchema<ActionHeightRule>& ActionHeightRule::schema() {
                  "grasp: finger tips this far below the centre patch's median surface (m)")
           .field("grasp_above_jaw_m", &C::grasp_above_jaw_m, -max_offset_m, max_offset_m,
                  "grasp: but no lower than this above the top of the lower jaw patch (m; the original's 0.008)")
-          .field("shift_above_deepest_m", &C::shift_above_deepest_m, -max_offset_m, max_offset_m,
-                 "shift: finger tips this far above the deepest point of the centre patch (m)")
+          .field("shift_below_deepest_m", &C::shift_below_deepest_m, -max_offset_m, max_offset_m,
+                 "shift: finger tips this far below the deepest point of the centre patch (m)")
           .field("min_height_m", &C::min_height_m, 0.0, max_offset_m, "never below this height above the floor (m)");
   return schema;
 }
@@ -83,8 +83,8 @@ double action_height(const OrthographicImage& image, double world_x, double worl
     depth = std::min(center + rule.grasp_below_center_m, jaws);
   } else {
     depth = patch_depth(image, world_x, world_y, a, 0.0, rule.center_patch_x_m, rule.center_patch_y_m,
-                        PatchStatistic::max) -
-            rule.shift_above_deepest_m;
+                        PatchStatistic::max) +
+            rule.shift_below_deepest_m;
   }
   return std::max(rule.min_height_m, image.height_of_depth(depth));
 }

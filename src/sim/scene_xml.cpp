@@ -70,11 +70,14 @@ std::string scene_xml(const SimConfig& config, const std::vector<ObjectSpec>& ob
     // userdata: one sleep flag per body (contact_filter.hpp).
     << "  <size njmax=\"1500\" nconmax=\"400\" nuserdata=\"" << scene_body_count(objects.size()) << "\"/>\n"
     << "  <default>\n"
-    << "    <geom condim=\"4\" friction=\"" << fmt(physics.object_friction) << " 0.005 0.0001\"/>\n"
+    << "    <geom condim=\"4\" friction=\"" << fmt(physics.object_friction) << " 0.005 0.0001\" solref=\""
+    << fmt(physics.contact_time_constant_s) << " " << fmt(physics.contact_damping_ratio) << "\" solimp=\""
+    << fmt(physics.contact_impedance_min) << " " << fmt(physics.contact_impedance_max) << " "
+    << fmt(physics.contact_impedance_width_m) << "\"/>\n"
     << "    <default class=\"finger\">\n"
-    // Stiff finger contacts: default soft contacts let fingers sink into light objects.
-    << "      <geom condim=\"4\" friction=\"" << fmt(physics.finger_friction)
-    << " 0.01 0.0001\" solref=\"" << fmt(2 * physics.timestep_s) << " 1\" solimp=\"0.95 0.99 0.001\" solmix=\"100\" group=\""
+    // Finger contacts take the fingers' friction (priority; MuJoCo would take the larger of the two).
+    << "      <geom condim=\"4\" priority=\"1\" friction=\"" << fmt(physics.finger_friction)
+    << " 0.01 0.0001\" group=\""
     << group_gripper << "\" conaffinity=\"" << conaffinity_touching_sleepers << "\" rgba=\"0.3 0.3 0.3 1\"/>\n"
     << "    </default>\n"
     << "  </default>\n";
@@ -118,6 +121,11 @@ std::string scene_xml(const SimConfig& config, const std::vector<ObjectSpec>& ob
     for (std::size_t j = 0; j < o.geoms.size(); ++j) {
       const auto& g = o.geoms[j];
       x << "      <geom type=\"" << shape_name(g.shape) << "\"";
+      // Round shapes roll: with stiff contacts nothing else slows them (a sphere rolled on for seconds on
+      // the flat floor), so they get rolling friction (condim 6), as on a real bin floor.
+      if (g.shape == GeomShape::sphere || g.shape == GeomShape::cylinder || g.shape == GeomShape::capsule) {
+        x << " condim=\"6\"";
+      }
       if (g.shape == GeomShape::mesh) {
         x << " mesh=\"mesh" << i << "_" << j << "\"";
       } else {
@@ -134,6 +142,8 @@ std::string scene_xml(const SimConfig& config, const std::vector<ObjectSpec>& ob
 
   // Floating gripper: slides x, y, z and a yaw hinge, body origin at the finger tips' height and centre.
   const double palm_z = 2 * G::finger_half_length_m + 0.02;
+  const double tip_radius = finger_tip_radius_m;
+  const double pad_half_length = G::finger_half_length_m - tip_radius / 2;
   x << "    <body name=\"gripper\" pos=\"0 0 0\">\n"
     << "      <joint name=\"gx\" type=\"slide\" axis=\"1 0 0\" damping=\"80\"/>\n"
     << "      <joint name=\"gy\" type=\"slide\" axis=\"0 1 0\" damping=\"80\"/>\n"
@@ -146,11 +156,17 @@ std::string scene_xml(const SimConfig& config, const std::vector<ObjectSpec>& ob
     const char* name = side < 0 ? "fl" : "fr";
     x << "      <body name=\"finger_" << name << "\">\n"
       << "        <joint name=\"" << name << "\" type=\"slide\" axis=\"" << side << " 0 0\" range=\"0 "
-      << fmt(G::max_opening_m / 2) << "\" damping=\"8\"/>\n"
+      << fmt(G::max_opening_m / 2) << "\" damping=\"" << fmt(finger_damping_n_s_per_m) << "\"/>\n"
+      // A box above a rounded tip (a capsule across the finger's width): a tip that lands on an edge
+      // slides off it, and fingers closing just below an object's top edge press on its rounding and
+      // slip off instead of holding it by a few mm.
       << "        <geom class=\"finger\" name=\"pad_" << name << "\" type=\"box\" size=\"" << fmt(G::finger_half_thickness_m)
-      << " " << fmt(G::finger_half_width_m) << " " << fmt(G::finger_half_length_m) << "\" pos=\""
-      << fmt(side * G::finger_half_thickness_m) << " 0 " << fmt(G::finger_half_length_m) << "\" mass=\""
+      << " " << fmt(G::finger_half_width_m) << " " << fmt(pad_half_length) << "\" pos=\""
+      << fmt(side * G::finger_half_thickness_m) << " 0 " << fmt(tip_radius + pad_half_length) << "\" mass=\""
       << fmt(finger_mass_kg) << "\"/>\n"
+      << "        <geom class=\"finger\" name=\"tip_" << name << "\" type=\"capsule\" size=\"" << fmt(tip_radius) << " "
+      << fmt(G::finger_half_width_m - tip_radius) << "\" pos=\"" << fmt(side * G::finger_half_thickness_m) << " 0 "
+      << fmt(tip_radius) << "\" quat=\"0.70710678 0.70710678 0 0\" mass=\"0.001\"/>\n"
       << "      </body>\n";
   }
   x << "    </body>\n"
@@ -161,9 +177,11 @@ std::string scene_xml(const SimConfig& config, const std::vector<ObjectSpec>& ob
     << "    <position name=\"ay\" joint=\"gy\" kp=\"3000\"/>\n"
     << "    <position name=\"az\" joint=\"gz\" kp=\"3000\"/>\n"
     << "    <position name=\"aa\" joint=\"ga\" kp=\"20\"/>\n"
-    // Fingers squeeze with a limited force; they are commanded past closed so they keep squeezing.
-    << "    <position name=\"afl\" joint=\"fl\" kp=\"300\" forcerange=\"-20 20\"/>\n"
-    << "    <position name=\"afr\" joint=\"fr\" kp=\"300\" forcerange=\"-20 20\"/>\n"
+    // Fingers squeeze with a limited force (the servo saturates a few mm behind a blocked finger).
+    << "    <position name=\"afl\" joint=\"fl\" kp=\"" << fmt(finger_servo_gain_n_per_m) << "\" forcerange=\""
+    << fmt(-physics.grasp_force_n) << " " << fmt(physics.grasp_force_n) << "\"/>\n"
+    << "    <position name=\"afr\" joint=\"fr\" kp=\"" << fmt(finger_servo_gain_n_per_m) << "\" forcerange=\""
+    << fmt(-physics.grasp_force_n) << " " << fmt(physics.grasp_force_n) << "\"/>\n"
     << "  </actuator>\n"
     << "</mujoco>\n";
   return x.str();

@@ -18,6 +18,13 @@ inline constexpr int group_gripper = 3;  // excluded from the depth image
 // Masses of the simulated gripper; its shape is pickahead::GripperGeometry.
 inline constexpr double palm_mass_kg = 0.6;
 inline constexpr double finger_mass_kg = 0.05;
+// Finger servos: stiff enough that a finger follows its ramped target within a fraction of a mm and
+// saturates at PhysicsConfig::grasp_force_n once blocked 5 mm short of it; damped to about 0.6 of
+// critical (with the finger's mass).
+// The finger tips are rounded across the finger's width (the radius of its half thickness).
+inline constexpr double finger_tip_radius_m = GripperGeometry::finger_half_thickness_m;
+inline constexpr double finger_servo_gain_n_per_m = 4000.0;
+inline constexpr double finger_damping_n_s_per_m = 17.0;
 
 std::vector<BinGeometry> bin_layout(const SceneConfig& scene);
 // Bodies of the scene with `object_count` objects, the world body included.

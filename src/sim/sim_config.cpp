@@ -72,16 +72,39 @@ const ConfigSchema<PhysicsConfig>& PhysicsConfig::schema() {
                  "an object faster than this after a step is a blow-up: the action is undone (m/s)")
           .field("max_object_angular_speed_rad_per_s", &C::max_object_angular_speed_rad_per_s, 1.0, 10000.0,
                  "the same for turning (rad/s)")
-          .field("descend_speed_m_per_s", &C::descend_speed_m_per_s, 0.01, 5.0, "simulated descent speed (m/s)")
+          .field("contact_time_constant_s", &C::contact_time_constant_s, 1e-4, 0.1,
+                 "objects, floor and walls: MuJoCo's solref time constant (s; at least twice the time step)")
+          .field("contact_damping_ratio", &C::contact_damping_ratio, 0.1, 10.0, "solref's damping ratio")
+          .field("contact_impedance_min", &C::contact_impedance_min, 0.0001, 0.9999,
+                 "solimp: impedance at zero penetration")
+          .field("contact_impedance_max", &C::contact_impedance_max, 0.0001, 0.9999,
+                 "solimp: impedance at contact_impedance_width_m")
+          .field("contact_impedance_width_m", &C::contact_impedance_width_m, 1e-6, 0.01,
+                 "solimp: penetration over which the impedance rises (m)")
+          .field("approach_clearance_m", &C::approach_clearance_m, 0.001, 0.2,
+                 "the guarded descent starts this far above the highest point under the fingers (m)")
+          .field("descend_speed_m_per_s", &C::descend_speed_m_per_s, 0.001, 1.0, "guarded descent speed (m/s)")
+          .field("grasp_stop_force_n", &C::grasp_stop_force_n, 0.1, 100.0,
+                 "a grasp's descent stops above this upward contact force on the gripper (N)")
+          .field("shift_stop_force_n", &C::shift_stop_force_n, 0.1, 100.0, "a shift's descent stops above this (N)")
+          .field("shift_side_stop_force_n", &C::shift_side_stop_force_n, 0.1, 100.0,
+                 "a shift's sideways motion stops above this horizontal contact force (N)")
+          .field("shift_speed_m_per_s", &C::shift_speed_m_per_s, 0.01, 5.0, "sideways speed of a shift (m/s)")
+          .field("finger_speed_m_per_s", &C::finger_speed_m_per_s, 0.001, 1.0,
+                 "the opening closes and opens at this speed (m/s)")
+          .field("grasp_force_n", &C::grasp_force_n, 1.0, 200.0, "each finger presses with at most this force (N)")
+          .field("grasp_detect_opening_m", &C::grasp_detect_opening_m, 0.0, 0.05,
+                 "opening after the lift above which an object is held (m)")
           .field("lift_speed_m_per_s", &C::lift_speed_m_per_s, 0.01, 5.0, "simulated lift speed (m/s)")
           .field("carry_speed_m_per_s", &C::carry_speed_m_per_s, 0.01, 5.0, "simulated carry speed (m/s)")
           .field("held_acceleration_m_per_s2", &C::held_acceleration_m_per_s2, 0.1, 200.0,
                  "the lift's and the carry's acceleration limit with held objects (m/s^2)")
-          .field("shift_speed_m_per_s", &C::shift_speed_m_per_s, 0.01, 5.0, "simulated shift speed (m/s)")
-          .field("approach_clearance_m", &C::approach_clearance_m, 0.0, 0.2, "start the descent this far above (m)")
+          .field("release_speed_m_per_s", &C::release_speed_m_per_s, 0.001, 1.0,
+                 "the fingers open once the gripper and what it holds are slower than this (m/s)")
+          .field("release_clearance_m", &C::release_clearance_m, 0.0, 0.5,
+                 "held objects are lowered to this far above what lies below them before the release (m)")
+          .field("release_wait_max_s", &C::release_wait_max_s, 0.0, 5.0, "waiting for that at most this long (s)")
           .field("lift_height_m", &C::lift_height_m, 0.05, 0.5, "finger tip height after the lift (m)")
-          .field("grasp_detect_opening_m", &C::grasp_detect_opening_m, 0.0, 0.05,
-                 "opening after the lift above which an object is held (m)")
           .field("settle_speed_m_per_s", &C::settle_speed_m_per_s, 1e-5, 1.0, "piles count as settled below this speed (m/s)")
           .field("settle_max_s", &C::settle_max_s, 0.0, 10.0, "settling at most this long (s)")
           .field("awake_radius_m", &C::awake_radius_m, 0.0, 10.0,
@@ -134,6 +157,11 @@ void SimConfig::validate() const {
     throw ConfigError("physics.solver must be \"Newton\", \"CG\" or \"PGS\", got \"" + physics.solver + "\"");
   }
   if (scene.object_count < 0) throw ConfigError("scene.object_count must not be negative");
+  // MuJoCo would silently raise a shorter one to 2 time steps (mjMINVAL, "refsafe").
+  if (physics.contact_time_constant_s < 2 * physics.timestep_s) {
+    throw ConfigError("physics.contact_time_constant_s (" + std::to_string(physics.contact_time_constant_s) +
+                      ") must be at least twice physics.timestep_s (" + std::to_string(physics.timestep_s) + ")");
+  }
 }
 
 }  // namespace pickahead::sim

@@ -12,6 +12,7 @@
 #include "scene_xml.hpp"
 #include "sim_robot_motion.hpp"
 #include "sim_world.hpp"
+#include "stepper.hpp"
 
 namespace pickahead::sim {
 
@@ -209,6 +210,10 @@ int SimRobot::objects_in_bin(int bin_index) const {
   const auto states = objects();
   return static_cast<int>(std::count_if(states.begin(), states.end(), [&](const auto& s) { return s.bin == bin_index; }));
 }
+
+const ActionTrace& SimRobot::last_action_trace() const { return world_->trace; }
+
+double SimRobot::deepest_penetration_m() const { return world_->deepest_object_penetration(); }
 
 std::vector<unsigned char> SimRobot::model_bytes() const {
   const mjModel* model = world_->model;

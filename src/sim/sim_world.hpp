@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pickahead/sim/sim_robot.hpp"
@@ -118,49 +119,31 @@ struct SimRobot::World {
   // inner area, lower than its walls (body origin), and too slow to get out over a wall.
   int count_staying_inside(const std::vector<char>& candidates, const BinGeometry& bin) const;
 
+  // Contact sensing (contact_sensing.cpp).
+  // The net contact force on the gripper (palm and fingers) from everything else, world frame, N: what a
+  // wrist force/torque sensor or the Franka's external force estimate sees. Squeezing a held object
+  // cancels out between the fingers. Valid after a step (the constraint forces are the step's).
+  std::array<double, 3> gripper_contact_force() const;
+  // The deepest penetration among the contacts that do not involve the gripper (object into floor, wall
+  // or another object), m; 0 without such contacts.
+  double deepest_object_penetration() const;
+  // The highest point of the objects, walls and floor straight below any of the (x, y) points, m above
+  // the floor (rays from above; the gripper and `ignored_objects` are not seen).
+  // Objects in contact with the gripper (what it holds), by index.
+  std::vector<std::size_t> objects_touching_gripper() const;
+  // The lowest point of the objects' geoms (m above the floor; spheres, capsules and cylinders by their
+  // bounding boxes, meshes by their bounding spheres) and a grid of (x, y) points over the area they cover.
+  std::pair<double, std::vector<std::array<double, 2>>> lowest_point_and_footprint(
+      const std::vector<std::size_t>& object_indices) const;
+  double highest_point_below(const std::vector<std::array<double, 2>>& points,
+                             const std::vector<std::size_t>& ignored_objects = {}) const;
+  // What the current action has done, recorded while `tracing` (SimRobot::last_action_trace).
+  ActionTrace trace;
+  bool tracing = false;
+
   // Objects outside the bins already counted as lost, at the end of the action they left in; the reset
   // that puts them back does not count them again.
   std::vector<char> reported_lost;
-};
-
-// Thrown by the stepper when the physics blows up; the action is then undone.
-struct BlowUp {};
-
-class Stepper {
- public:
-  Stepper(SimRobot::World& world, const PhysicsConfig& physics, long long& steps)
-      : w_(world), m_(world.model), d_(world.data), physics_(physics), steps_(steps) {}
-
-  void run(double seconds);
-  void once();
-
-  // In `seconds`, puts to sleep the objects that are slow then and now and not held (sleep_all_but_held).
-  // A pause this long tells resting objects from ones that just begin to tip over (a 0.01 s pause let
-  // one sleep that then fell 4 mm when woken).
-  void sleep_resting_objects_in(double seconds);
-
-  // Moves the position targets of actuators `act` (with joint qpos addresses `qpos`) linearly to `goal`
-  // at `speed`, then waits until the joints are within `tolerance` of it, for at most `max_wait_s`
-  // (a gripper blocked by an object never gets there).
-  void move(const int* act, const int* qpos, const double* goal, int n, double speed, double tolerance = 0.002,
-            double max_wait_s = 0.04);
-  // The same along a minimum-jerk (quintic) profile: zero velocity and acceleration at both ends, peak
-  // speed at most `speed` and peak acceleration at most `acceleration` (m/s^2).
-  void move_smoothly(const int* act, const int* qpos, const double* goal, int n, double speed, double acceleration,
-                     double tolerance = 0.002, double max_wait_s = 0.04);
-
- private:
-  // Steps through s(t) in [0, 1] over `duration_s` from `start` to `goal`, then waits as move() does.
-  void follow(const int* act, const int* qpos, const double* start, const double* goal, int n, double duration_s,
-              double (*profile)(double), double tolerance, double max_wait_s);
-
-  SimRobot::World& w_;
-  const mjModel* m_;
-  mjData* d_;
-  const PhysicsConfig& physics_;
-  long long& steps_;
-  int sleep_countdown_ = 0;  // steps until sleep_resting_objects_in acts; 0 = nothing pending
-  std::vector<std::uint8_t> slow_before_;
 };
 
 }  // namespace pickahead::sim

@@ -108,27 +108,29 @@ TEST(ActionHeight, GraspFollowsTheLowerJawPatch) {
   EXPECT_NEAR(action_height(scene_image(step), 0.0, 0.0, 0.0, Primitive::grasp_050), 0.02, 1e-6);
 }
 
-TEST(ActionHeight, ShiftIsSevenMillimetresAboveTheDeepestPoint) {
+TEST(ActionHeight, ShiftIsSevenMillimetresBelowTheDeepestPointButAboveTheFloor) {
   const ActionHeightRule rule;
-  EXPECT_NEAR(action_height(scene_image(floor_only), 0.0, 0.0, 0.0, Primitive::shift_x), 0.007, 1e-6);
-  EXPECT_NEAR(action_height(scene_image(floor_only), 0.0, 0.0, 1.0, Primitive::shift_y),
-              rule.shift_above_deepest_m, 1e-6);
-  // A 4 x 4 cm, 2.5 cm tall box covers the whole 1 x 3 cm centre patch: 7 mm above its top.
+  // Over the bare floor 7 mm below it is below the floor: min_height_m (the guarded descent stops on
+  // the floor before anyway).
+  EXPECT_NEAR(action_height(scene_image(floor_only), 0.0, 0.0, 0.0, Primitive::shift_x), rule.min_height_m, 1e-6);
+  EXPECT_NEAR(action_height(scene_image(floor_only), 0.0, 0.0, 1.0, Primitive::shift_y), rule.min_height_m, 1e-6);
+  // A 4 x 4 cm, 2.5 cm tall box covers the whole 1 x 3 cm centre patch: 7 mm into it, a floor the
+  // descent stops above when the fingers press on the top.
   const OrthographicImage covered = scene_image(block(0.0, 0.0, 0.02025, 0.02025, 0.025));
-  EXPECT_NEAR(action_height(covered, 0.0, 0.0, 0.0, Primitive::shift_x), 0.032, 1e-6);
-  EXPECT_NEAR(action_height(covered, 0.0, 0.0, pi / 2, Primitive::shift_y), 0.032, 1e-6);
+  EXPECT_NEAR(action_height(covered, 0.0, 0.0, 0.0, Primitive::shift_x), 0.025 - rule.shift_below_deepest_m, 1e-6);
+  EXPECT_NEAR(action_height(covered, 0.0, 0.0, pi / 2, Primitive::shift_y), 0.018, 1e-6);
   // Next to the 2.5 cm cube the patch reaches the floor on one side: the floor is the deepest point.
   const OrthographicImage cube = scene_image(block(0.0, 0.0, 0.01225, 0.01225, 0.025));
-  EXPECT_NEAR(action_height(cube, -0.009, 0.0, 0.0, Primitive::shift_x), 0.007, 1e-6);
-  EXPECT_NEAR(action_height(cube, 0.0, 0.0, 0.0, Primitive::shift_x), 0.007, 1e-6);  // y extent 3 cm > cube
+  EXPECT_NEAR(action_height(cube, -0.009, 0.0, 0.0, Primitive::shift_x), rule.min_height_m, 1e-6);
+  EXPECT_NEAR(action_height(cube, 0.0, 0.0, 0.0, Primitive::shift_x), rule.min_height_m, 1e-6);  // y extent 3 cm
 }
 
 TEST(ActionHeight, ShiftPatchFollowsTheYaw) {
   // A bar 1.6 cm wide in x and 6 cm long in y: the 1 x 3 cm centre patch fits on it at yaw 0, but at
   // yaw pi/2 the patch lies along world x (3 cm) and reaches the floor.
   const OrthographicImage bar = scene_image(block(0.0, 0.0, 0.00825, 0.03025, 0.02));
-  EXPECT_NEAR(action_height(bar, 0.0, 0.0, 0.0, Primitive::shift_x), 0.027, 1e-6);
-  EXPECT_NEAR(action_height(bar, 0.0, 0.0, pi / 2, Primitive::shift_x), 0.007, 1e-6);
+  EXPECT_NEAR(action_height(bar, 0.0, 0.0, 0.0, Primitive::shift_x), 0.013, 1e-6);
+  EXPECT_NEAR(action_height(bar, 0.0, 0.0, pi / 2, Primitive::shift_x), 0.002, 1e-6);
 }
 
 TEST(ActionHeight, WorksInAnImageOfAnOffsetCamera) {

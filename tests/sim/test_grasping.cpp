@@ -199,6 +199,7 @@ INSTANTIATE_TEST_SUITE_P(Piles, SimGraspPile,
 // of the scene blew up at its first step.
 TEST(SimRecovery, ABlowUpIsUndoneWithTheObjectsAtRest) {
   SimConfig config = empty_scene_config();
+  config.physics.max_object_angular_speed_rad_per_s = 200.0;  // the bound of that scene
   SimRobot robot(config);
   const BinGeometry b = robot.bin(0);
   std::mt19937_64 rng(7);
@@ -206,7 +207,9 @@ TEST(SimRecovery, ABlowUpIsUndoneWithTheObjectsAtRest) {
                           {make_object("block", rng), b.center_x_m + 0.02, b.center_y_m + 0.06, 0.3}});
   const auto before = robot.objects();
   const double bound_rad_per_s = config.physics.max_object_angular_speed_rad_per_s;
-  robot.set_object_velocity(0, {0, 0, 0, 0, 0, 1.25 * bound_rad_per_s});
+  // Far above the bound: in its first step on the stiff floor contact the cube loses more than half of
+  // a spin of 250 rad/s.
+  robot.set_object_velocity(0, {0, 0, 0, 0, 0, 10 * bound_rad_per_s});
   const Action grasp = action_at(robot, 0, before[1].x, before[1].y, before[1].yaw, Primitive::grasp_050);
   const Outcome blown = robot.execute(grasp);
   ASSERT_TRUE(blown.physics_reset);

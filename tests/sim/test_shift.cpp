@@ -50,8 +50,9 @@ ShiftResult shift_lone_cube(Primitive primitive, double a, double side_offset_m 
 TEST(SimShift, ShiftXPushesALoneCube) {
   static_assert(start_offset_m - closed_half_x_m - cube_size_m / 2 > 0, "the fingers must start clear of the cube");
   const ShiftResult r = shift_lone_cube(Primitive::shift_x, 0.0);
-  // The centre patch under the start pose sees only the floor: 7 mm above it.
-  EXPECT_NEAR(r.action.pose.z, 0.007, 1e-4);
+  // The centre patch under the start pose sees only the floor: 7 mm below it is below the floor, so the
+  // rule's lowest height.
+  EXPECT_NEAR(r.action.pose.z, ActionHeightRule{}.min_height_m, 1e-4);
   EXPECT_FALSE(r.outcome.refused_collision);
   EXPECT_FALSE(r.outcome.physics_reset);
   EXPECT_EQ(r.outcome.reward, 0.0);

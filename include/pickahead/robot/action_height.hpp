@@ -22,7 +22,9 @@ struct ActionHeightRule {
   // above the floor; single on mixed, old M, seeds 100-139: 93.5 % at 8 mm, 95.4 % at 4, 95.8 % at 2,
   // 96.2 % at 0, 96.5 % at -4 mm; fresh seeds 1000-1039: 94.0 % at 8 mm, 95.1 % at 0)
   double grasp_above_jaw_m = 0.0;
-  double shift_above_deepest_m = 0.007; // shift: finger tips this far above the deepest centre point
+  // shift: finger tips this far below the deepest point of the centre patch, as the original: a floor
+  // for the guarded descent, which stops on the surface first and so presses on what is there
+  double shift_below_deepest_m = 0.007;
   double min_height_m = 0.002;          // never below the floor
 
   // The four offsets above (the patch sizes are the gripper's, not settings).
@@ -37,7 +39,7 @@ double patch_depth(const OrthographicImage& image, double world_x, double world_
 
 // Finger tip height (m above the table) for an action at world (x, y), yaw a.
 //  grasp: depth = min(median(centre) + 0.015, max over jaws of (min(jaw) - grasp_above_jaw_m))
-//  shift: depth = max(centre) - 0.007 (7 mm above the deepest point under the closed fingers)
+//  shift: depth = max(centre) + 0.007 (7 mm below the deepest point under the closed fingers)
 double action_height(const OrthographicImage& image, double world_x, double world_y, double a, Primitive primitive,
                      const ActionHeightRule& rule = {});
 

@@ -31,6 +31,29 @@ struct ObjectState {
   int bin = -1;                // the bin whose inner area contains (x, y), -1 for none
 };
 
+// What the last execute() did, as the simulation measures it: for tests and `experiment physics` only (a
+// real robot knows its forces, not the penetrations). Forces are contact forces on the gripper, N.
+struct ActionTrace {
+  bool executed = false;              // false for a refused action
+  double target_z_m = 0.0;            // the computed finger tip height: the descent's floor
+  double descent_start_z_m = 0.0;     // where the slow, guarded descent began
+  double descent_stop_z_m = 0.0;      // finger tip height where it ended
+  bool descent_stopped_by_force = false;  // else it reached target_z_m
+  double descent_stop_force_n = 0.0;  // upward force at the step it stopped
+  double descent_peak_force_n = 0.0;  // largest upward force from then until the gripper moved on
+  double finger_peak_speed_m_per_s = 0.0;  // grasp: fastest finger while closing
+  bool side_stopped_by_force = false; // shift: the sideways motion stopped on the horizontal force
+  double side_peak_force_n = 0.0;     // shift: largest horizontal force while moving sideways
+  double side_distance_m = 0.0;       // shift: how far the finger tips moved sideways
+  double release_speed_m_per_s = 0.0; // grasp that held: fastest held object when the fingers opened
+  // Of any object into the floor, a wall or another object, at any step of the action (the settle
+  // after it included), m.
+  double deepest_penetration_m = 0.0;
+  long long physics_steps = 0;        // of the action, the settle after it included
+};
+
+class Stepper;  // internal: steps a SimRobot::World
+
 class SimRobot final : public Robot {
  public:
   // Builds the scene and drops scene.object_count objects of the set into bin 0, or places an arranged
@@ -90,6 +113,10 @@ class SimRobot final : public Robot {
   // MuJoCo's model in its binary file format (mj_saveModel): tests check that acting leaves it constant.
   std::vector<unsigned char> model_bytes() const;
   const SimStatistics& statistics() const { return statistics_; }
+  const ActionTrace& last_action_trace() const;
+  // The deepest penetration among the contacts between objects, floor and walls now, m (a settled
+  // scene's objects rest on contacts this deep).
+  double deepest_penetration_m() const;
   const SimConfig& config() const { return config_; }
 
   struct World;  // MuJoCo model and data, kept out of the header (opaque)
@@ -100,6 +127,11 @@ class SimRobot final : public Robot {
   // `carried`: set to the objects in the acting bin when a held grasp sets off for the other bin.
   Outcome execute_grasp(const Action& action, std::vector<char>& carried);
   Outcome execute_shift(const Action& action);
+  // The motions that both primitives share (actions.cpp). The guarded descent of the fingers, `finger_q`
+  // from the centre, to the action's z, stopping on `stop_force_n`.
+  void descend_guarded(Stepper& stepper, const Pose& pose, double finger_q, double stop_force_n);
+  void close_fingers(Stepper& stepper);  // at the hand's speed, each until it presses with the grasp force
+  void release(Stepper& stepper);        // once slow, opening at the hand's speed
   // Steps until the awake objects rest, for at most physics.settle_max_s; false if it blew up (the world
   // is then back as it was, objects stopped).
   bool settle();

@@ -38,6 +38,7 @@ void add_planning_experiment(CLI::App& experiment, Commands& commands);
 void add_box_and_blocks_experiment(CLI::App& experiment, Commands& commands);
 void add_generalisation_experiment(CLI::App& experiment, Commands& commands);
 void add_timing_experiment(CLI::App& experiment, Commands& commands);
+void add_physics_experiment(CLI::App& experiment, Commands& commands);  // experiment physics
 void add_experiment_list(CLI::App& experiment, Commands& commands);  // experiment list [--reproduce] [--json]
 // Every `experiment` subcommand that the registry knows described by its entry (experiments/registry.hpp).
 void describe_registered_experiments(CLI::App& experiment);

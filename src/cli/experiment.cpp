@@ -323,6 +323,7 @@ void add_experiment_commands(CLI::App& app, Commands& commands) {
   add_transition_evaluation(*experiment, commands, true);
   add_generalisation_experiment(*experiment, commands);
   add_timing_experiment(*experiment, commands);
+  add_physics_experiment(*experiment, commands);
   add_experiment_list(*experiment, commands);
   describe_registered_experiments(*experiment);
 }

@@ -1,7 +1,9 @@
 #include "options.hpp"
 #include "pickahead/core/provenance.hpp"
 
+#include <cstdio>
 #include <filesystem>
+#include <iostream>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -63,6 +65,16 @@ void stamp_experiment(nlohmann::json& result, const std::string& experiment, con
 
 void write_result_json(const std::filesystem::path& folder, const nlohmann::json& result) {
   write_file_atomically(folder / "result.json", result.dump(1) + "\n");
+}
+
+void publish_result(nlohmann::json& result, const std::string& experiment, const std::string& command_line,
+                    std::chrono::steady_clock::time_point start, const std::string& out, bool json) {
+  stamp_experiment(result, experiment, command_line, start);
+  if (!out.empty()) {
+    write_result_json(out, result);
+    std::printf("wrote %s/result.json\n", out.c_str());
+  }
+  if (json) std::cout << result.dump() << std::endl;
 }
 
 CLI::Validator existing_dataset() {

@@ -51,6 +51,10 @@ void stamp_experiment(nlohmann::json& result, const std::string& experiment, con
                       std::optional<std::chrono::steady_clock::time_point> start);
 // `result` into FOLDER/result.json (the folder created when missing), atomically (core/atomic_file.hpp).
 void write_result_json(const std::filesystem::path& folder, const nlohmann::json& result);
+// The end of an experiment command: stamps `result`, writes it to `out`/result.json (when `out` is not
+// empty; says so on stdout) and prints it as the last line with `json`.
+void publish_result(nlohmann::json& result, const std::string& experiment, const std::string& command_line,
+                    std::chrono::steady_clock::time_point start, const std::string& out, bool json);
 
 // --json: the result as one JSON object on the last line of stdout.
 void add_json_flag(CLI::App& app, bool& json);

@@ -140,12 +140,7 @@ int timing_command(const TimingOptions& o, const Invocation& invocation) {
                            {"transition", o.models.transition},
                            {"torch_threads", torch_threads()},
                            {"rows", table}};
-  stamp_experiment(result, "timing", invocation.command_line, start);
-  if (!o.out.empty()) {
-    write_result_json(o.out, result);
-    std::printf("wrote %s/result.json\n", o.out.c_str());
-  }
-  if (o.json) std::cout << result.dump() << std::endl;
+  publish_result(result, "timing", invocation.command_line, start, o.out, o.json);
   return 0;
 }
 

@@ -61,6 +61,11 @@ const std::vector<ExperimentEntry>& experiment_registry() {
       {"timing", "Speed", "Wall time of the main computations on this machine.", "IV-B (picks per hour)",
        "experiment timing", {"rows", "torch_threads", "seed"}, 8,
        "--model \"$M/manipulation.pt\" --transition \"$M/transition-bicycle.pt\" $timing --seed 1000 --out \"$R/timing\""},
+      {"physics", "Fidelity of the simulation",
+       "Penetrations, the forces the descents stop at, how far grasps disturb the objects left, edge grasps, shifts "
+       "that drag and push, release speeds, and row3's need for a shift: each figure beside its bound.",
+       "(the simulation behind every figure)", "experiment physics", {"rows", "details", "all_within", "seed", "row3"}, 9,
+       "--model \"$M/manipulation.pt\" $physics $policy --seed 1000 --out \"$R/physics\""},
       {"learning-curve", "Learning by itself", "The grasp rate of the self-supervised collection over its actions.",
        "III-A (self-supervised learning)", "dataset curve", {"points", "block_actions", "db"}, 1,
        "\"$D/m.db\" --block $curve_block --out-dir \"$R/learning-curve\""},

@@ -69,6 +69,7 @@ nlohmann::json CollectConfig::to_json(const nlohmann::json& robot) const {
           {"episode_failure_limit", episode_failure_limit},
           {"random_shift_probability", random_shift_probability},
           {"shift_reward_radius_m", shift_reward_radius_m},
+          {"shift_reward_noise_margin", shift_reward_noise_margin},
           {"also_train_on", also_train_on},
           {"seed", seed},
           {"model", model.to_json()},
@@ -254,7 +255,8 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
     if (is_shift(action.primitive)) {
       const AddElapsed timer(summary.timing.shift_reward_s);
       record.outcome.reward = shift_reward(model, step.before->image, step.after->image, action,
-                                           config.shift_reward_radius_m, greedy_config.maps);
+                                           config.shift_reward_radius_m, greedy_config.maps,
+                                           config.shift_reward_noise_margin);
     }
     record.estimated_reward = step.choice.estimated_reward;
     record.estimated_sigma = step.choice.estimated_sigma;

@@ -24,6 +24,7 @@ constexpr int max_wake_rounds = 6;           // rounds of waking sleepers next t
 constexpr double moved_object_m = 0.001;     // an object that moved more than this during an action...
 constexpr double wake_gap_m = 0.005;         // ...wakes the sleepers whose bounding spheres come this close
 constexpr double shift_lift_m = 0.04;        // a shift ends this far above where its descent stopped
+constexpr double stop_pause_s = 0.02;        // at rest after a descent stopped by the force
 
 // Points (x, y) under both fingers of a gripper at pose (x, y, a) whose fingers stand `finger_q` from
 // the centre: a 3 x 5 grid over each finger's footprint.
@@ -87,6 +88,7 @@ Outcome SimRobot::execute(const Action& action) {
   if (!outcome.physics_reset) {
     // The gripper is parked kinematically: first let whatever still touches it come free, or that jump
     // would fling it.
+    if (is_grasp(action.primitive)) w.phase = ActionPhase::release;
     Stepper stepper(w, config_.physics, statistics_.physics_steps);
     try {
       for (int s = 0; s < static_cast<int>(0.1 / w.model->opt.timestep) && w.gripper_touches_anything(); ++s) {
@@ -101,6 +103,7 @@ Outcome SimRobot::execute(const Action& action) {
   }
   w.teleport_gripper(park_x_m, park_y_m, park_z_m, 0.0, GripperGeometry::max_opening_m / 2);
   reset_lost_objects(action.bin);
+  w.phase = ActionPhase::settle;
   // Picks count objects at rest, so the settle that the next image needs happens here; take_image does
   // not repeat it (the physics is the same as settling there). It costs no robot time.
   bool settled = settle();
@@ -140,6 +143,7 @@ void SimRobot::descend_guarded(Stepper& stepper, const Pose& pose, double finger
     if (!w.gripper_touches_anything() || z > physics.lift_height_m) break;
   }
   ActionTrace& trace = w.trace;
+  w.phase = ActionPhase::descent;
   trace.descent_start_z_m = z;
   const int z_act[1] = {w.act_xyz_a[2]};
   const int z_qpos[1] = {w.gripper_qpos[2]};
@@ -149,6 +153,10 @@ void SimRobot::descend_guarded(Stepper& stepper, const Pose& pose, double finger
       stepper.move_guarded(z_act, z_qpos, floor_z, 1, physics.descend_speed_m_per_s, ResistingForce::upward, stop_force_n);
   trace.descent_stopped_by_force = stop.by_force;
   trace.descent_stop_force_n = stop.force_n;
+  // The arm comes to rest where it stopped before it goes on, as after a reaction of the real arm's; the
+  // force it then presses with is the stop's overshoot.
+  if (stop.by_force) stepper.run(stop_pause_s);
+  stepper.watch_upward_force(nullptr);
   trace.descent_stop_z_m = w.gripper_q(2);
 }
 
@@ -160,15 +168,17 @@ void SimRobot::close_fingers(Stepper& stepper) {
   // A finger whose servo target trails it by this much presses with the full grasp force.
   const double pressing_lag_m = physics.grasp_force_n / finger_servo_gain_n_per_m;
   const int max_steps = static_cast<int>(
-      std::ceil((GripperGeometry::max_opening_m / 2 - finger_squeeze_m) / finger_step_m + 0.2 / dt));
+      std::ceil(GripperGeometry::max_opening_m / 2 / finger_step_m + 0.2 / dt));
+  w.phase = ActionPhase::close;
   for (int s = 0; s < max_steps; ++s) {
     bool done = true;
     for (int k = 0; k < 2; ++k) {
       double& target = w.data->ctrl[w.act_finger[k]];
       const double q = w.data->qpos[w.finger_qpos[k]];
       const bool pressing = q - target >= 0.9 * pressing_lag_m;
-      if (!pressing && target > finger_squeeze_m) {
-        target = std::max(finger_squeeze_m, target - finger_step_m);
+      // Closed on nothing once the target reaches the fully closed finger (the hold below squeezes on).
+      if (!pressing && target > 0.0) {
+        target = std::max(0.0, target - finger_step_m);
         done = false;
       }
       const double speed = std::abs(w.data->qvel[w.finger_dof[k]]);
@@ -190,9 +200,9 @@ Outcome SimRobot::execute_grasp(const Action& action, std::vector<char>& carried
   const auto& pose = action.pose;
   descend_guarded(stepper, pose, pre_shaped_opening_m(action.primitive) / 2, physics.grasp_stop_force_n);
   close_fingers(stepper);
-  stepper.watch_upward_force(nullptr);
 
   // Lift; the opening is read once the arm has come to rest above the bin, as on the real robot.
+  w.phase = ActionPhase::lift;
   const int xyz_act[3] = {w.act_xyz_a[0], w.act_xyz_a[1], w.act_xyz_a[2]};
   const int xyz_qpos[3] = {w.gripper_qpos[0], w.gripper_qpos[1], w.gripper_qpos[2]};
   const double up[3] = {pose.x, pose.y, physics.lift_height_m};
@@ -215,6 +225,7 @@ Outcome SimRobot::execute_grasp(const Action& action, std::vector<char>& carried
   const auto drop = drop_point(from, to, pose.x, pose.y);
   const double carry[3] = {drop[0], drop[1], physics.lift_height_m};
   // The carry is jerk-limited, as a real arm's motion is: it arrives at rest.
+  w.phase = ActionPhase::carry;
   stepper.move_smoothly(xyz_act, xyz_qpos, carry, 3, physics.carry_speed_m_per_s, physics.held_acceleration_m_per_s2,
                         0.002, 0.1);
   release(stepper);
@@ -237,6 +248,7 @@ void SimRobot::release(Stepper& stepper) {
   // Lower what it holds to release_clearance_m above what lies below it: dropped from the carry's
   // height, a cube hits the floor at 1.4 m/s and, in one time step, sinks 3 mm into it before the contact
   // stops it; a real arm places into a bin too.
+  w.phase = ActionPhase::release;
   const std::vector<std::size_t> held = w.objects_touching_gripper();
   if (!held.empty()) {
     const auto [lowest, footprint] = w.lowest_point_and_footprint(held);
@@ -276,6 +288,7 @@ Outcome SimRobot::execute_shift(const Action& action) {
   descend_guarded(stepper, pose, 0.0, physics.shift_stop_force_n);
   for (int k = 0; k < 2; ++k) w.data->ctrl[w.act_finger[k]] = finger_squeeze_m;
   // Sideways from where the descent stopped, pressing as it was then.
+  w.phase = ActionPhase::sideways;
   const int xy_act[2] = {w.act_xyz_a[0], w.act_xyz_a[1]};
   const int xy_qpos[2] = {w.gripper_qpos[0], w.gripper_qpos[1]};
   const double c = std::cos(pose.a), s = std::sin(pose.a);
@@ -285,12 +298,12 @@ Outcome SimRobot::execute_shift(const Action& action) {
   const double end[2] = {pose.x + shift_distance_m * dx, pose.y + shift_distance_m * dy};
   const GuardedStop side = stepper.move_guarded(xy_act, xy_qpos, end, 2, physics.shift_speed_m_per_s,
                                                 ResistingForce::horizontal, physics.shift_side_stop_force_n);
-  stepper.watch_upward_force(nullptr);
   w.trace.side_stopped_by_force = side.by_force;
   w.trace.side_peak_force_n = side.peak_n;
   w.trace.side_distance_m = std::hypot(w.gripper_q(0) - start[0], w.gripper_q(1) - start[1]);
   const int xyz_act[3] = {w.act_xyz_a[0], w.act_xyz_a[1], w.act_xyz_a[2]};
   const int xyz_qpos[3] = {w.gripper_qpos[0], w.gripper_qpos[1], w.gripper_qpos[2]};
+  w.phase = ActionPhase::retreat;
   const double up[3] = {w.data->ctrl[xy_act[0]], w.data->ctrl[xy_act[1]], w.data->ctrl[w.act_xyz_a[2]] + shift_lift_m};
   stepper.move(xyz_act, xyz_qpos, up, 3, physics.lift_speed_m_per_s);
   Outcome outcome;

@@ -93,8 +93,11 @@ std::string scene_xml(const SimConfig& config, const std::vector<ObjectSpec>& ob
   }
   x << "  </asset>\n";
 
+  // condim 6: the floor decides the contact's dimension too, and round shapes need rolling friction on it.
+  const std::string bin_surface = " priority=\"1\" condim=\"6\" friction=\"" + fmt(physics.bin_friction) + " 0.005 0.0001\"";
   x << "  <worldbody>\n"
-    << "    <geom name=\"floor\" type=\"plane\" size=\"2 2 0.1\" group=\"" << group_static
+    // The bin's plastic (floor and walls) takes its own friction against the objects (priority).
+    << "    <geom name=\"floor\" type=\"plane\" size=\"2 2 0.1\"" << bin_surface << " group=\"" << group_static
     << "\" rgba=\"0.55 0.55 0.55 1\"/>\n";
   const auto bins = bin_layout(config.scene);
   for (std::size_t b = 0; b < bins.size(); ++b) {
@@ -109,7 +112,7 @@ std::string scene_xml(const SimConfig& config, const std::vector<ObjectSpec>& ob
     };
     for (int w = 0; w < 4; ++w) {
       x << "    <geom name=\"bin" << b << "_wall" << w << "\" type=\"box\" pos=\"" << vec(walls[w], 3) << "\" size=\""
-        << vec(walls[w] + 3, 3) << "\" group=\"" << group_static << "\" rgba=\"0.2 0.35 0.6 1\"/>\n";
+        << vec(walls[w] + 3, 3) << "\"" << bin_surface << " group=\"" << group_static << "\" rgba=\"0.2 0.35 0.6 1\"/>\n";
     }
   }
 

@@ -66,8 +66,9 @@ const ConfigSchema<PhysicsConfig>& PhysicsConfig::schema() {
           .field("solver", &C::solver, "Newton, CG or PGS")
           .field("solver_iterations", &C::solver_iterations, 1, 1000, "constraint solver iterations")
           .field("solver_tolerance", &C::solver_tolerance, 0.0, 1.0, "constraint solver tolerance")
-          .field("object_friction", &C::object_friction, 0.05, 3.0, "sliding friction of the objects")
-          .field("finger_friction", &C::finger_friction, 0.05, 3.0, "sliding friction of the fingers")
+          .field("object_friction", &C::object_friction, 0.05, 3.0, "sliding friction of object on object")
+          .field("bin_friction", &C::bin_friction, 0.05, 3.0, "sliding friction of objects on the bin's floor and walls")
+          .field("finger_friction", &C::finger_friction, 0.05, 3.0, "sliding friction of the fingers on anything")
           .field("max_object_speed_m_per_s", &C::max_object_speed_m_per_s, 1.0, 1000.0,
                  "an object faster than this after a step is a blow-up: the action is undone (m/s)")
           .field("max_object_angular_speed_rad_per_s", &C::max_object_angular_speed_rad_per_s, 1.0, 10000.0,

@@ -211,6 +211,11 @@ int SimRobot::objects_in_bin(int bin_index) const {
   return static_cast<int>(std::count_if(states.begin(), states.end(), [&](const auto& s) { return s.bin == bin_index; }));
 }
 
+const char* to_string(ActionPhase phase) {
+  static const char* const names[action_phase_count] = {"descent", "close", "lift", "carry", "release", "sideways", "retreat", "settle"};
+  return names[static_cast<int>(phase)];
+}
+
 const ActionTrace& SimRobot::last_action_trace() const { return world_->trace; }
 
 double SimRobot::deepest_penetration_m() const { return world_->deepest_object_penetration(); }

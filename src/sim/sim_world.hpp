@@ -140,6 +140,7 @@ struct SimRobot::World {
   // What the current action has done, recorded while `tracing` (SimRobot::last_action_trace).
   ActionTrace trace;
   bool tracing = false;
+  ActionPhase phase = ActionPhase::descent;  // of the action being traced
 
   // Objects outside the bins already counted as lost, at the end of the action they left in; the reset
   // that puts them back does not count them again.

@@ -16,7 +16,12 @@ void Stepper::once() {
   ++steps_;
   if (upward_force_peak_ != nullptr) *upward_force_peak_ = std::max(*upward_force_peak_, w_.gripper_contact_force()[2]);
   if (w_.tracing) {
-    w_.trace.deepest_penetration_m = std::max(w_.trace.deepest_penetration_m, w_.deepest_object_penetration());
+    const double penetration = w_.deepest_object_penetration();
+    if (penetration > w_.trace.deepest_penetration_m) {
+      w_.trace.deepest_penetration_m = penetration;
+      w_.trace.deepest_penetration_phase = w_.phase;
+    }
+    ++w_.trace.phase_steps[static_cast<std::size_t>(w_.phase)];
   }
   if (sleep_countdown_ > 0 && --sleep_countdown_ == 0) {
     w_.sleep_all_but_held(physics_.settle_speed_m_per_s, slow_before_);

@@ -1,4 +1,4 @@
-pickahead_test(test_experiments test_box_and_blocks.cpp test_grasp_rate.cpp test_registry.cpp)
+pickahead_test(test_experiments test_box_and_blocks.cpp test_grasp_rate.cpp test_registry.cpp test_physics_check.cpp)
 target_link_libraries(test_experiments PRIVATE pickahead_test_common pickahead::experiments pickahead::sim)
 
 # Transition-model metrics, baselines and the picture grid: LibTorch-free.

@@ -67,6 +67,9 @@ struct CollectConfig {
   // prefers one grasp everywhere.
   double primitive_epsilon = 0.0;
   double shift_reward_radius_m = 0.065;   // shift reward: best grasp reward within a 0.13 m square
+  // ... less this margin: the shift-reward change between two images of an unchanged bin stays below it
+  // (docs/simulation.md, "The shift reward")
+  double shift_reward_noise_margin = 0.0;
   // Datasets whose windows every retraining uses beside the collection's own (read once at the start),
   // e.g. the earlier collections: retrained on a few thousand new windows only, a warm-started M forgot
   // how to grasp in `mixed` scenes within ten episodes.
@@ -130,9 +133,14 @@ CollectSummary collect(const std::vector<RobotFactory>& robots, const CollectCon
                        const std::function<void(const CollectProgress&)>& on_progress = {});
 
 // Reward of a shift (docs/architecture.md): change of the best grasp reward of M within a square of side
-// 2 * radius around the shift's position, before vs. after, clamped to [0, 1].
+// 2 * radius around the shift's position, before vs. after, less `noise_margin`, clamped to [0, 1]. The
+// margin is what the change is between two images of an unchanged bin (sensor noise through M), so that
+// a shift that moved nothing earns nothing.
 double shift_reward(const ManipulationModelHandle& model, const OrthographicImage& before,
                     const OrthographicImage& after, const Action& shift, double radius_m,
-                    const RewardMapConfig& maps = {});
+                    const RewardMapConfig& maps = {}, double noise_margin = 0.0);
+// M's best grasp reward within the square of side 2 * radius_m around (x, y): what shift_reward compares.
+double best_grasp_reward_near(const ManipulationModelHandle& model, const OrthographicImage& image, double x_m, double y_m,
+                              double radius_m, const RewardMapConfig& maps = {});
 
 }  // namespace pickahead

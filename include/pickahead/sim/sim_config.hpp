@@ -59,11 +59,14 @@ struct PhysicsConfig {
   std::string solver = "Newton";
   int solver_iterations = 30;
   double solver_tolerance = 1e-5;
-  double object_friction = 0.9;
+  double object_friction = 0.9;  // object against object
+  // Object against the bin's floor and walls (the bin's own, whatever the object's): wood on
+  // polypropylene. Lower than the fingers', so that closed fingers pressing on a cube's top drag it.
+  double bin_friction = 0.35;
   // Finger against object (the fingers' own, whatever the object's): plastic finger tips on wood. With
   // the rounded tips, fingers closing 2 mm below a cube's top edge press on the rounding at about 37
   // degrees, steeper than this friction holds (tan 37° = 0.75), and slip off; at 1.2 they held it there.
-  double finger_friction = 0.5;
+  double finger_friction = 0.6;
   // A step after which an object moves or turns faster than this counts as a blow-up: the action is
   // undone. Thin rods of falling novel piles spin about their own axes numerically, with the stiff
   // contacts above 200 rad/s (novel, seed 3); real blow-ups go far beyond 1000.
@@ -90,10 +93,10 @@ struct PhysicsConfig {
   double shift_stop_force_n = 6.0;     // a shift's descent
   double shift_side_stop_force_n = 10.0;  // a shift's sideways motion stops above this force in x/y
   double shift_speed_m_per_s = 0.1;    // sideways (the original: 10 % of the arm's limits)
-  // The fingers close (and open) at this speed of the opening, as a Franka Hand does, each until it
-  // presses with grasp_force_n; a grasp holds when the opening after the lift is above
+  // The fingers close (and open) at this speed of the opening, as a Franka Hand does (each finger at
+  // 5 cm/s), each until it presses with grasp_force_n; a grasp holds when the opening after the lift is above
   // grasp_detect_opening_m (the original's check: the hand holds, wider than 5 mm).
-  double finger_speed_m_per_s = 0.05;
+  double finger_speed_m_per_s = 0.1;
   double grasp_force_n = 20.0;
   double grasp_detect_opening_m = 0.005;
   // The lift and the carry, which move held objects, follow a minimum-jerk profile (no velocity or

@@ -31,6 +31,11 @@ struct ObjectState {
   int bin = -1;                // the bin whose inner area contains (x, y), -1 for none
 };
 
+// The parts of an action, in order (a grasp: descent .. release; a shift: descent, sideways, retreat).
+enum class ActionPhase { descent, close, lift, carry, release, sideways, retreat, settle };
+inline constexpr int action_phase_count = 8;
+const char* to_string(ActionPhase phase);
+
 // What the last execute() did, as the simulation measures it: for tests and `experiment physics` only (a
 // real robot knows its forces, not the penetrations). Forces are contact forces on the gripper, N.
 struct ActionTrace {
@@ -40,7 +45,7 @@ struct ActionTrace {
   double descent_stop_z_m = 0.0;      // finger tip height where it ended
   bool descent_stopped_by_force = false;  // else it reached target_z_m
   double descent_stop_force_n = 0.0;  // upward force at the step it stopped
-  double descent_peak_force_n = 0.0;  // largest upward force from then until the gripper moved on
+  double descent_peak_force_n = 0.0;  // largest upward force during the descent and the pause after a stop
   double finger_peak_speed_m_per_s = 0.0;  // grasp: fastest finger while closing
   bool side_stopped_by_force = false; // shift: the sideways motion stopped on the horizontal force
   double side_peak_force_n = 0.0;     // shift: largest horizontal force while moving sideways
@@ -49,7 +54,9 @@ struct ActionTrace {
   // Of any object into the floor, a wall or another object, at any step of the action (the settle
   // after it included), m.
   double deepest_penetration_m = 0.0;
+  ActionPhase deepest_penetration_phase = ActionPhase::descent;
   long long physics_steps = 0;        // of the action, the settle after it included
+  std::array<long long, action_phase_count> phase_steps{};  // physics steps of each ActionPhase
 };
 
 class Stepper;  // internal: steps a SimRobot::World

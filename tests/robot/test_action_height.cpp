@@ -148,11 +148,12 @@ TEST(ActionHeight, MissingPixelsAreIgnored) {
     for (int u = 0; u < image.width(); u += 2) image.at(u, v) = 0.0f;
   }
   EXPECT_NEAR(action_height(image, 0.0, 0.0, 0.0, Primitive::grasp_050), 0.01, 1e-6);
-  EXPECT_NEAR(action_height(image, -0.06, 0.0, 0.0, Primitive::shift_x), 0.007, 1e-6);
+  // A shift over the floor: 7 mm below it is below the floor, so the lowest height.
+  EXPECT_NEAR(action_height(image, -0.06, 0.0, 0.0, Primitive::shift_x), ActionHeightRule{}.min_height_m, 1e-6);
   // Nothing measured at all: treated as the table plane.
   OrthographicImage blank(200, 300, 1000.0, 0.22, 0.41, {0.0, 0.0, camera_height, 0.0});
   EXPECT_NEAR(action_height(blank, 0.0, 0.0, 0.0, Primitive::grasp_050), 0.002, 1e-6);
-  EXPECT_NEAR(action_height(blank, 0.0, 0.0, 0.0, Primitive::shift_y), 0.007, 1e-6);
+  EXPECT_NEAR(action_height(blank, 0.0, 0.0, 0.0, Primitive::shift_y), ActionHeightRule{}.min_height_m, 1e-6);
 }
 
 TEST(PatchDepth, StatisticsOverARotatedRectangle) {

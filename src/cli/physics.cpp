@@ -34,17 +34,19 @@ int physics_command(const PhysicsOptions& o, const Invocation& invocation) {
   PhysicsCheckConfig config;
   if (!o.sim_config.empty()) config.sim = sim::SimConfig::from_json(read_json_file(o.sim_config));
   config = o.fields.apply(PhysicsCheckConfig::schema(), config);
+  // One line over both parts: the pile, edge and shift parts (2 per episode and 3), then the row3 scenes.
+  const long long first_part = 2LL * config.episodes + 3;
   ProgressOptions progress_options;
   progress_options.what = "parts";
+  progress_options.total = first_part + o.row3_scenes;
   progress_options.redraw = stderr_is_terminal();
   ProgressReporter progress(progress_options);
-  const auto show = [&](long long done, long long total, const std::string& detail) {
-    progress.set_total(total);
-    progress.update(done, detail);
-  };
+  long long offset = 0;  // parts before the running one
+  const auto show = [&](long long done, long long /*total*/, const std::string& detail) { progress.update(offset + done, detail); };
   PhysicsCheck check = run_physics_check(config, show);
   nlohmann::json row3 = nullptr;
   if (o.row3_scenes > 0) {
+    offset = first_part;
     Row3PhysicsConfig row3_config;
     row3_config.seed = config.seed;
     row3_config.scenes = o.row3_scenes;

@@ -232,25 +232,27 @@ PhysicsCheck run_physics_check(const PhysicsCheckConfig& config, const PhysicsPr
   check.actions = pile.grasps + pile.shifts;
   const auto count = [](const std::vector<double>& v) { return static_cast<int>(v.size()); };
   auto& f = check.figures;
-  f.push_back(figure_at_most("penetration during an action, max", mm_per_m * largest(pile.penetration_action_m), "mm",
-                             penetration_in_action_bound_mm));
-  f.push_back(figure("penetration during an action, 95th percentile", mm_per_m * quantile(pile.penetration_action_m, 0.95), "mm"));
-  f.push_back(figure_at_most("penetration at rest, max", mm_per_m * largest(pile.penetration_rest_m), "mm",
-                             penetration_at_rest_bound_mm));
-  f.push_back(figure("descents stopped by the force", pile.stopped_by_force * 100.0 / std::max(1, check.actions), "%"));
-  f.push_back(figure("force at the stop, max", largest(pile.stop_force_n), "N"));
-  f.push_back(figure_at_most("force overshoot over the threshold, max", largest(pile.overshoot_n), "N",
-                             force_overshoot_bound_n));
-  f.push_back(figure("force overshoot, 95th percentile", quantile(pile.overshoot_n, 0.95), "N"));
-  f.push_back(figure("disturbance of the objects left, per grasp, mean", mm_per_m * mean(pile.disturbance_m), "mm"));
-  f.push_back(figure("disturbance, 95th percentile", mm_per_m * quantile(pile.disturbance_m, 0.95), "mm"));
-  f.push_back(figure_at_most("release speed of held objects, max", largest(pile.release_m_per_s), "m/s",
-                             release_speed_bound_m_per_s));
-  f.push_back(figure_at_most("objects lost", pile.lost, "", 0));
-  f.push_back(figure("grasps that held", pile.held * 100.0 / std::max(1, pile.grasps), "%"));
-  f.push_back(figure("physics steps per grasp, mean", mean(pile.grasp_steps), ""));
-  f.push_back(figure("physics steps per shift, mean", mean(pile.shift_steps), ""));
-  check.physics_steps = static_cast<long long>(mean(pile.grasp_steps) * pile.grasps + mean(pile.shift_steps) * pile.shifts);
+  if (check.actions > 0) {  // a part that did not run has no figures
+    f.push_back(figure_at_most("penetration during an action, max", mm_per_m * largest(pile.penetration_action_m), "mm",
+                               penetration_in_action_bound_mm));
+    f.push_back(figure("penetration during an action, 95th percentile", mm_per_m * quantile(pile.penetration_action_m, 0.95), "mm"));
+    f.push_back(figure_at_most("penetration at rest, max", mm_per_m * largest(pile.penetration_rest_m), "mm",
+                               penetration_at_rest_bound_mm));
+    f.push_back(figure("descents stopped by the force", pile.stopped_by_force * 100.0 / std::max(1, check.actions), "%"));
+    f.push_back(figure("force at the stop, max", largest(pile.stop_force_n), "N"));
+    f.push_back(figure_at_most("force overshoot over the threshold, max", largest(pile.overshoot_n), "N",
+                               force_overshoot_bound_n));
+    f.push_back(figure("force overshoot, 95th percentile", quantile(pile.overshoot_n, 0.95), "N"));
+    f.push_back(figure("disturbance of the objects left, per grasp, mean", mm_per_m * mean(pile.disturbance_m), "mm"));
+    f.push_back(figure("disturbance, 95th percentile", mm_per_m * quantile(pile.disturbance_m, 0.95), "mm"));
+    f.push_back(figure_at_most("release speed of held objects, max", largest(pile.release_m_per_s), "m/s",
+                               release_speed_bound_m_per_s));
+    f.push_back(figure_at_most("objects lost", pile.lost, "", 0));
+    f.push_back(figure("grasps that held", pile.held * 100.0 / std::max(1, pile.grasps), "%"));
+    f.push_back(figure("physics steps per grasp, mean", mean(pile.grasp_steps), ""));
+    f.push_back(figure("physics steps per shift, mean", mean(pile.shift_steps), ""));
+    check.physics_steps = static_cast<long long>(mean(pile.grasp_steps) * pile.grasps + mean(pile.shift_steps) * pile.shifts);
+  }
   nlohmann::json by_phase = nlohmann::json::object();
   for (int p = 0; p < sim::action_phase_count; ++p) {
     const auto phase = static_cast<sim::ActionPhase>(p);
@@ -266,8 +268,12 @@ PhysicsCheck run_physics_check(const PhysicsCheckConfig& config, const PhysicsPr
   const double shallow = edge_lift_rate(config, shallow_edge_depth_m, config.edge_trials);
   const double deep = edge_lift_rate(config, deep_edge_depth_m, config.edge_trials);
   step("edge grasps");
-  f.push_back(figure_at_most("edge grasps 2 mm below the top that lift the cube", 100 * shallow, "%", 100 * shallow_edge_lift_bound));
-  f.push_back(figure_at_least("edge grasps 10 mm below the top that lift the cube", 100 * deep, "%", 100 * deep_edge_lift_bound));
+  if (config.edge_trials > 0) {
+    f.push_back(figure_at_most("edge grasps 2 mm below the top that lift the cube", 100 * shallow, "%",
+                               100 * shallow_edge_lift_bound));
+    f.push_back(figure_at_least("edge grasps 10 mm below the top that lift the cube", 100 * deep, "%",
+                                100 * deep_edge_lift_bound));
+  }
   check.details["edge_trials"] = config.edge_trials;
 
   const ShiftTally drag = shift_lone_cubes(config, true);
@@ -275,12 +281,15 @@ PhysicsCheck run_physics_check(const PhysicsCheckConfig& config, const PhysicsPr
   const ShiftTally push = shift_lone_cubes(config, false);
   step("shifts against a cube's side");
   const auto smallest = [](const std::vector<double>& v) { return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end()); };
-  f.push_back(figure_at_least("cube dragged by a shift on its top, least", 100 * smallest(drag.moved_m), "cm", 100 * drag_bound_m));
-  f.push_back(figure("cube dragged by a shift on its top, mean", 100 * mean(drag.moved_m), "cm"));
-  f.push_back(figure_at_least("cube pushed by a shift against its side, least", 100 * smallest(push.moved_m), "cm",
-                              100 * push_bound_m));
-  f.push_back(figure_at_least("lowest finger tip of a shift", 1000 * std::min(drag.lowest_tip_z_m, push.lowest_tip_z_m),
-                              "mm above the floor", 0.0));
+  if (config.shift_trials > 0) {
+    f.push_back(figure_at_least("cube dragged by a shift on its top, least", 100 * smallest(drag.moved_m), "cm",
+                                100 * drag_bound_m));
+    f.push_back(figure("cube dragged by a shift on its top, mean", 100 * mean(drag.moved_m), "cm"));
+    f.push_back(figure_at_least("cube pushed by a shift against its side, least", 100 * smallest(push.moved_m), "cm",
+                                100 * push_bound_m));
+    f.push_back(figure_at_least("lowest finger tip of a shift", 1000 * std::min(drag.lowest_tip_z_m, push.lowest_tip_z_m),
+                                "mm above the floor", 0.0));
+  }
   check.details["shift_trials"] = config.shift_trials;
   return check;
 }

@@ -67,9 +67,10 @@ struct CollectConfig {
   // prefers one grasp everywhere.
   double primitive_epsilon = 0.0;
   double shift_reward_radius_m = 0.065;   // shift reward: best grasp reward within a 0.13 m square
-  // ... less this margin: the shift-reward change between two images of an unchanged bin stays below it
-  // (docs/simulation.md, "The shift reward")
-  double shift_reward_noise_margin = 0.0;
+  // ... less this margin, above the change between two measured images of an unchanged bin: at most
+  // 0.012 over 30 row3 scenes with the shipped M (`experiment physics --seed 100 --episodes 0
+  // --edge-trials 0 --shift-trials 0`, dev seeds 100-129); docs/simulation.md, "The shift reward"
+  double shift_reward_noise_margin = 0.02;
   // Datasets whose windows every retraining uses beside the collection's own (read once at the start),
   // e.g. the earlier collections: retrained on a few thousand new windows only, a warm-started M forgot
   // how to grasp in `mixed` scenes within ten episodes.

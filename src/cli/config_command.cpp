@@ -14,6 +14,7 @@
 #include "pickahead/core/atomic_file.hpp"
 #include "options.hpp"
 #include "pickahead/agent/learned_policy.hpp"
+#include "pickahead/learning/collector.hpp"
 #include "pickahead/learning/manipulation_training.hpp"
 #include "pickahead/learning/transition_training.hpp"
 #include "pickahead/models/manipulation_config.hpp"
@@ -42,6 +43,8 @@ std::vector<ConfigEntry> configs() {
       {"transition model", "`train transition --model-config FILE`", TransitionModelConfig::schema().describe()},
       {"manipulation training", "`train manipulation --config FILE`", ManipulationTrainingConfig::schema().describe()},
       {"transition training", "`train transition --config FILE`", TransitionTrainingConfig::schema().describe()},
+      {"collection", "the options of `collect` (the dataset records it without the locations, the worker and the policy)",
+       CollectConfig::schema().describe()},
   };
 }
 

@@ -59,14 +59,29 @@ CLI::Option* ConfigOptions::add(CLI::App& app, std::string_view field, const std
     case FieldType::choice:
       added = app.add_option_function<std::string>(option, store, help)->check(CLI::IsMember(info.choices));
       break;
+    case FieldType::text_list:
+      added = app.add_option_function<std::vector<std::string>>(option, store, help);
+      break;
     case FieldType::object:
-      throw std::logic_error("config field " + std::string(field) + " is an object, not an option");
+    case FieldType::object_list:
+      throw std::logic_error("config field " + std::string(field) + " holds objects, not an option's value");
   }
-  if (defaults_.contains(pointer)) {
+  // Nothing to show for an empty default (a path not given, a list without elements).
+  if (defaults_.contains(pointer) && !defaults_.at(pointer).empty() && defaults_.at(pointer) != "") {
     const nlohmann::json& value = defaults_.at(pointer);
     added->default_str(value.is_string() ? value.get<std::string>() : value.dump());
   }
   return added;
+}
+
+CLI::Option* ConfigOptions::add_flag(CLI::App& app, std::string_view field, const std::string& flag, bool value,
+                                     const std::string& help) {
+  if (find_field(fields_, field).type != FieldType::boolean) {
+    throw std::logic_error("config field " + std::string(field) + " is not a boolean, not a flag");
+  }
+  const auto given = given_;
+  const nlohmann::json::json_pointer pointer = pointer_of(field);
+  return app.add_flag_function(flag, [given, pointer, value](std::int64_t) { (*given)[pointer] = value; }, help);
 }
 
 }  // namespace pickahead::cli

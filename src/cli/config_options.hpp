@@ -26,8 +26,11 @@ class ConfigOptions {
   explicit ConfigOptions(const ConfigSchema<Config>& schema) : ConfigOptions(schema.fields(), schema.to_json(Config{})) {}
 
   // `option` (e.g. "--alpha") for the field at the dotted name `field`; `help` replaces the field's comment.
-  // Booleans take a value (true/false). Added to `group` when given (CLI11 option group).
+  // Booleans take a value (true/false); a list of strings takes several. An optional field is set when
+  // given. `app` may be a CLI11 option group.
   CLI::Option* add(CLI::App& app, std::string_view field, const std::string& option, std::string help = {});
+  // A flag that sets the boolean field to `value` (e.g. --inline-training: background_training false).
+  CLI::Option* add_flag(CLI::App& app, std::string_view field, const std::string& flag, bool value, const std::string& help);
 
   // {field: value} of the options given, nested by dotted names; empty when none was given.
   const nlohmann::json& given() const { return *given_; }

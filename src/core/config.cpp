@@ -74,6 +74,33 @@ void ConfigReader::read(const char* field, std::string& value) {
   value = json->get<std::string>();
 }
 
+void ConfigReader::read(const char* field, std::vector<std::string>& value) {
+  const auto* json = find(field);
+  if (json == nullptr) return;
+  if (!json->is_array()) throw ConfigError(field_path(field) + " must be a list of strings, got " + json->dump());
+  std::vector<std::string> items;
+  for (std::size_t k = 0; k < json->size(); ++k) {
+    const nlohmann::json& item = (*json)[k];
+    if (!item.is_string()) {
+      throw ConfigError(field_path(field) + "[" + std::to_string(k) + "] must be a string, got " + item.dump());
+    }
+    items.push_back(item.get<std::string>());
+  }
+  value = std::move(items);
+}
+
+bool ConfigReader::read_list(const char* field, const std::function<void(ConfigReader&)>& read_element) {
+  const auto* json = find(field);
+  if (json == nullptr) return false;
+  if (!json->is_array()) throw ConfigError(field_path(field) + " must be a list of objects, got " + json->dump());
+  for (std::size_t k = 0; k < json->size(); ++k) {
+    ConfigReader element((*json)[k], field_path(field) + "[" + std::to_string(k) + "]");
+    read_element(element);
+    element.reject_unknown_fields();
+  }
+  return true;
+}
+
 void ConfigReader::read_object(const char* field, const std::function<void(ConfigReader&)>& read_object) {
   const auto* json = find(field);
   if (json == nullptr) return;

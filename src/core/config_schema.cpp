@@ -13,6 +13,8 @@ std::string_view to_string(FieldType type) {
     case FieldType::text: return "string";
     case FieldType::choice: return "choice";
     case FieldType::object: return "object";
+    case FieldType::text_list: return "list of strings";
+    case FieldType::object_list: return "list of objects";
   }
   return "unknown";
 }
@@ -57,6 +59,8 @@ void describe_into(nlohmann::json& out, const std::vector<FieldInfo>& fields, co
     if (!field.choices.empty()) entry["choices"] = field.choices;
     if (field.optional) entry["optional"] = true;
     out.push_back(std::move(entry));
+    // An element's fields follow their list, named "list[].field".
+    if (field.type == FieldType::object_list) describe_into(out, field.nested, field.element_defaults, name + "[].");
   }
 }
 

@@ -46,36 +46,6 @@ double CollectConfig::epsilon_at(std::int64_t i) const {
   return 1.0 - static_cast<double>(i - random) / static_cast<double>(zero - random);
 }
 
-nlohmann::json CollectConfig::alternate_scenes_json() const {
-  nlohmann::json alternates = nlohmann::json::array();
-  for (const auto& scene : alternate_scenes) {
-    alternates.push_back({{"object_set", scene.object_set}, {"object_count", scene.object_count}});
-  }
-  return alternates;
-}
-
-nlohmann::json CollectConfig::to_json(const nlohmann::json& robot) const {
-  return {{"object_set", object_set},
-          {"object_count", object_count},
-          {"alternate_scenes", alternate_scenes_json()},
-          {"primitive_epsilon", primitive_epsilon},
-          {"objective", to_string(policy.objective)},
-          {"actions", actions},
-          {"random_actions", scaled_random_actions()},
-          {"epsilon_zero_at", scaled_epsilon_zero_at()},
-          {"retrain_every", retrain_every},
-          {"background_training", background_training},
-          {"episode_actions", episode_actions},
-          {"episode_failure_limit", episode_failure_limit},
-          {"random_shift_probability", random_shift_probability},
-          {"shift_reward_radius_m", shift_reward_radius_m},
-          {"also_train_on", also_train_on},
-          {"seed", seed},
-          {"model", model.to_json()},
-          {"training", training.to_json()},
-          {"robot", robot}};
-}
-
 nlohmann::json CollectSummary::to_json() const {
   return {{"actions_before", actions_before},
           {"actions_after", actions_after},
@@ -114,8 +84,8 @@ CollectSummary collect(const std::vector<RobotFactory>& scene_robots, const Coll
   }
   const RobotFactory& robots = scene_robots.front();
   if (config.db_path.empty()) throw std::invalid_argument("collect: no database path");
+  CollectConfig::schema().check_ranges(config, "collect");
   const bool worker = config.worker.has_value();
-  if (worker && *config.worker < 0) throw std::invalid_argument("collect: worker must be >= 0, got " + std::to_string(*config.worker));
   const DatasetLocation location = DatasetLocation::parse(config.db_path);
   if (config.model_path.empty() && !worker) {
     if (location.engine != DatasetEngine::sqlite) {

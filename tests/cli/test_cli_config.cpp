@@ -33,7 +33,7 @@ TEST(CliConfig, DescribesEveryConfigWithRangesAndDefaults) {
   ASSERT_EQ(r.exit_code, 0);
   const nlohmann::json all = nlohmann::json::parse(r.output);
   for (const char* name : {"simulation", "learned policy", "prediction", "planner", "manipulation model",
-                           "transition model", "manipulation training", "transition training"}) {
+                           "transition model", "manipulation training", "transition training", "collection"}) {
     ASSERT_TRUE(all.contains(name)) << name;
     EXPECT_FALSE(all[name].empty()) << name;
   }

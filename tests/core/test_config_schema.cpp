@@ -4,7 +4,9 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "config_schema_checks.hpp"
 #include "pickahead/core/config_schema.hpp"
@@ -224,6 +226,89 @@ TEST(ConfigSchema, ChoicesReadAliasesAndRefuseUnknownNamesNamingThePath) {
   } catch (const ConfigError& error) {
     EXPECT_STREQ(error.what(), "p.mode = \"slow\" is not one of fast or careful");
   }
+}
+
+struct Scene {
+  std::string objects = "blocks";
+  int count = 40;
+};
+
+struct Collection {
+  std::vector<Scene> scenes;
+  std::vector<std::string> datasets = {"first.db"};
+  std::optional<int> worker;
+};
+
+const ConfigSchema<Collection>& collection_schema() {
+  static const auto scene = ConfigSchema<Scene>()
+                                .field("objects", &Scene::objects, "object set")
+                                .field("count", &Scene::count, 1, 500, "objects");
+  static const auto schema = ConfigSchema<Collection>()
+                                 .list("scenes", &Collection::scenes, scene, "the scenes")
+                                 .list("datasets", &Collection::datasets, "the datasets")
+                                 .optional("worker", &Collection::worker, 0, 10, "which worker");
+  return schema;
+}
+
+std::string collection_error(const std::string& text) {
+  try {
+    collection_schema().from_json(json::parse(text), "collect");
+  } catch (const ConfigError& error) {
+    return error.what();
+  }
+  return "";
+}
+
+TEST(ConfigSchema, ListsOfObjectsReadEachElementOverItsDefaultsAndNameTheElement) {
+  const Collection read =
+      collection_schema().from_json(json::parse(R"({"scenes": [{"objects": "mixed", "count": 25}, {"count": 3}]})"), "c");
+  ASSERT_EQ(read.scenes.size(), 2u);
+  EXPECT_EQ(read.scenes[0].objects, "mixed");
+  EXPECT_EQ(read.scenes[0].count, 25);
+  EXPECT_EQ(read.scenes[1].objects, "blocks");
+  EXPECT_EQ(read.scenes[1].count, 3);
+  EXPECT_EQ(collection_schema().to_json(read).at("scenes"),
+            json::parse(R"([{"objects": "mixed", "count": 25}, {"objects": "blocks", "count": 3}])"));
+  EXPECT_EQ(collection_error(R"({"scenes": [{"count": 2}, {"count": 0}]})"),
+            "collect.scenes[1].count = 0 is outside [1, 500]");
+  EXPECT_EQ(collection_error(R"({"scenes": [{"cuont": 2}]})"), "unknown config field collect.scenes[0].cuont");
+  EXPECT_EQ(collection_error(R"({"scenes": {"count": 2}})"), R"(collect.scenes must be a list of objects, got {"count":2})");
+  EXPECT_NE(collection_error(R"({"scenes": [3]})").find("collect.scenes[0]"), std::string::npos);
+}
+
+TEST(ConfigSchema, ListsOfStringsReplaceTheDefaultAndNameAWrongElement) {
+  EXPECT_EQ(collection_schema().from_json(json::object(), "c").datasets, std::vector<std::string>{"first.db"});
+  EXPECT_EQ(collection_schema().from_json(json::parse(R"({"datasets": ["a", "b"]})"), "c").datasets,
+            (std::vector<std::string>{"a", "b"}));
+  EXPECT_TRUE(collection_schema().from_json(json::parse(R"({"datasets": []})"), "c").datasets.empty());
+  EXPECT_EQ(collection_error(R"({"datasets": ["a", 2]})"), "collect.datasets[1] must be a string, got 2");
+  EXPECT_EQ(collection_error(R"({"datasets": "a"})"), R"(collect.datasets must be a list of strings, got "a")");
+}
+
+TEST(ConfigSchema, OptionalNumbersAreUnsetWhenAbsentAndWrittenOnlyWhenSet) {
+  EXPECT_FALSE(collection_schema().from_json(json::object(), "c").worker.has_value());
+  EXPECT_FALSE(collection_schema().to_json(Collection{}).contains("worker"));
+  const Collection worker = collection_schema().from_json(json::parse(R"({"worker": 0})"), "c");
+  ASSERT_TRUE(worker.worker.has_value());
+  EXPECT_EQ(*worker.worker, 0);
+  EXPECT_EQ(collection_schema().to_json(worker).at("worker"), 0);
+  EXPECT_EQ(collection_error(R"({"worker": 11})"), "collect.worker = 11 is outside [0, 10]");
+  test::expect_consistent_schema(collection_schema(), worker, "collect");
+}
+
+TEST(ConfigSchema, DescribesAListsElementFieldsAfterIt) {
+  const json described = collection_schema().describe();
+  ASSERT_EQ(described.size(), 5u);
+  EXPECT_EQ(described[0].at("name"), "scenes");
+  EXPECT_EQ(described[0].at("type"), "list of objects");
+  EXPECT_EQ(described[1].at("name"), "scenes[].objects");
+  EXPECT_EQ(described[1].at("default"), "blocks");
+  EXPECT_EQ(described[2].at("name"), "scenes[].count");
+  EXPECT_EQ(described[2].at("default"), 40);
+  EXPECT_EQ(described[3].at("type"), "list of strings");
+  EXPECT_EQ(described[3].at("default"), json::parse(R"(["first.db"])"));
+  EXPECT_TRUE(described[4].at("optional").get<bool>());
+  EXPECT_EQ(collection_schema().range<int>("scenes.count").max, 500);
 }
 
 }  // namespace

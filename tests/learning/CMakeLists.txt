@@ -1,6 +1,6 @@
 # LibTorch executables start slowly (~0.7 s): one process for the whole suite.
 add_executable(test_learning test_learning.cpp test_transition_training.cpp test_transition_updates.cpp
-                             test_training_configs.cpp test_data_parallel.cpp)
+                             test_training_configs.cpp test_collect_config.cpp test_data_parallel.cpp)
 # The checks every config schema must pass.
 target_include_directories(test_learning PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
 target_link_libraries(test_learning PRIVATE GTest::gtest_main pickahead::learning pickahead::experiments_learned pickahead::sim

@@ -7,6 +7,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -40,8 +41,13 @@ class ConfigReader {
       throw ConfigError(field_path(field) + ": " + e.what());
     }
   }
+  // A list of strings.
+  void read(const char* field, std::vector<std::string>& value);
   // A field that holds a nested object, read by `read_object`.
   void read_object(const char* field, const std::function<void(ConfigReader&)>& read_object);
+  // A field that holds a list of objects: `read_element` reads each in turn (errors name "field[k]");
+  // false when the field is absent.
+  bool read_list(const char* field, const std::function<void(ConfigReader&)>& read_element);
   // Whether the object has the field (without reading it).
   bool has(const char* field) const { return object_.contains(field); }
   // Throws for any field in the object that was not read: catches typos such as "pixel_densty".

@@ -13,11 +13,15 @@
 //
 // A member may also be given as a callable that returns a reference to it, for both a const and a
 // non-const config (e.g. [](auto& c) -> auto& { return c.channels[2]; }).
+//
+// Beyond single values: optional numbers (std::optional, absent means unset), lists of strings and
+// lists of objects, each element read by its own schema (errors name "scenes[1].count").
 
 #include <cmath>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -41,7 +45,7 @@ struct FieldRange {
   bool contains(T value) const { return value >= min && value <= max; }
 };
 
-enum class FieldType { integer, unsigned_integer, number, boolean, text, choice, object };
+enum class FieldType { integer, unsigned_integer, number, boolean, text, choice, object, text_list, object_list };
 std::string_view to_string(FieldType type);
 
 // What a field is, independent of the struct that holds it.
@@ -51,8 +55,9 @@ struct FieldInfo {
   std::variant<std::monostate, FieldRange<int>, FieldRange<std::uint64_t>, FieldRange<double>> range;
   std::vector<std::string> choices;  // FieldType::choice: the accepted names
   std::string comment;
-  std::vector<FieldInfo> nested;     // FieldType::object: its fields
-  bool optional = false;             // absent means off (ConfigSchema::threshold)
+  std::vector<FieldInfo> nested;     // FieldType::object: its fields; FieldType::object_list: an element's
+  bool optional = false;             // absent means off (ConfigSchema::threshold, ConfigSchema::optional)
+  nlohmann::json element_defaults = nullptr;  // FieldType::object_list: the JSON of a default element
 };
 
 // The field at a dotted path ("conv_channels.conv3") among `fields`; throws std::out_of_range naming it.
@@ -130,6 +135,61 @@ class ConfigSchema {
                        [member](const Config& config) -> nlohmann::json {
                          const double value = access(member, config);
                          return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json();
+                       }});
+    return *this;
+  }
+
+  // An optional number (std::optional of int, std::uint64_t or double): read within [min, max] when
+  // present, written only when set.
+  template <typename Member, typename T = typename member_type<Member>::value_type>
+  ConfigSchema& optional(std::string name, Member member, std::type_identity_t<T> min, std::type_identity_t<T> max,
+                         std::string comment) {
+    static_assert(std::is_same_v<member_type<Member>, std::optional<T>>, "an optional field is a std::optional");
+    FieldInfo info{std::move(name), numeric_type<T>(), FieldRange<T>{min, max}, {}, std::move(comment), {}};
+    info.optional = true;
+    fields_.push_back({std::move(info),
+                       [member, min, max](ConfigReader& reader, const char* key, Config& config) {
+                         if (!reader.has(key)) return;
+                         T value{};
+                         reader.read(key, value, min, max);
+                         access(member, config) = value;
+                       },
+                       [member](const Config& config) -> nlohmann::json {
+                         const std::optional<T>& value = access(member, config);
+                         return value ? nlohmann::json(*value) : nlohmann::json();
+                       }});
+    return *this;
+  }
+
+  // A list of strings (std::vector<std::string>), replaced as a whole when present.
+  template <typename Member>
+  ConfigSchema& list(std::string name, Member member, std::string comment) {
+    static_assert(std::is_same_v<member_type<Member>, std::vector<std::string>>, "a list without a schema holds strings");
+    add(FieldInfo{std::move(name), FieldType::text_list, {}, {}, std::move(comment), {}},
+        [member](ConfigReader& reader, const char* key, Config& config) { reader.read(key, access(member, config)); },
+        member);
+    return *this;
+  }
+
+  // A list of objects (std::vector<T>), each element read over a default T by `schema` (which must
+  // outlive this one, e.g. a static); replaced as a whole when present.
+  template <typename Member, typename T = typename member_type<Member>::value_type>
+  ConfigSchema& list(std::string name, Member member, const ConfigSchema<T>& schema, std::string comment) {
+    static_assert(std::is_same_v<member_type<Member>, std::vector<T>>, "a list of objects is a std::vector");
+    FieldInfo info{std::move(name), FieldType::object_list, {}, {}, std::move(comment), schema.fields()};
+    info.element_defaults = schema.to_json(T{});
+    fields_.push_back({std::move(info),
+                       [member, &schema](ConfigReader& reader, const char* key, Config& config) {
+                         std::vector<T> elements;
+                         const bool present = reader.read_list(key, [&](ConfigReader& element) {
+                           schema.read(element, elements.emplace_back());
+                         });
+                         if (present) access(member, config) = std::move(elements);
+                       },
+                       [member, &schema](const Config& config) {
+                         nlohmann::json elements = nlohmann::json::array();
+                         for (const T& element : access(member, config)) elements.push_back(schema.to_json(element));
+                         return elements;
                        }});
     return *this;
   }

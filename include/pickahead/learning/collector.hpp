@@ -29,6 +29,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pickahead/agent/learned_policy.hpp"
+#include "pickahead/core/config_schema.hpp"
 #include "pickahead/core/progress.hpp"
 #include "pickahead/learning/manipulation_training.hpp"
 #include "pickahead/models/manipulation_config.hpp"
@@ -38,10 +39,14 @@ namespace pickahead {
 
 // A scene kind of a collection: which objects, how many.
 struct CollectScene {
-  std::string object_set;
-  int object_count = 0;
+  std::string object_set = "blocks";
+  int object_count = 40;
+
+  static const ConfigSchema<CollectScene>& schema();
 };
 
+// Every field is in schema() (docs/config.md, "collection"); `pickahead collect`'s options for them come
+// from it.
 struct CollectConfig {
   std::string db_path;
   std::string model_path;   // checkpoint of M, rewritten after every retraining (default: <db>.model.pt)
@@ -74,8 +79,12 @@ struct CollectConfig {
   std::uint64_t seed = 0;
   std::optional<int> worker;  // worker mode (header comment): this collector's number K >= 0
   ManipulationModelConfig model;
-  ManipulationTrainingConfig training;
+  ManipulationTrainingConfig training = default_retraining();
   LearnedPolicyConfig policy;   // the greedy part of epsilon-greedy
+
+  static const ConfigSchema<CollectConfig>& schema();
+  // A retraining warm-starts from the last M: fewer epochs than a training from scratch suffice.
+  static ManipulationTrainingConfig default_retraining();
 
   // The schedule actually used for `actions` (scaled down below 30000 actions).
   int scaled_random_actions() const;
@@ -88,7 +97,9 @@ struct CollectConfig {
   std::size_t scene_index(std::uint64_t episode) const { return episode % (alternate_scenes.size() + 1); }
   CollectScene scene(std::size_t index) const { return index == 0 ? CollectScene{object_set, object_count} : alternate_scenes[index - 1]; }
   nlohmann::json alternate_scenes_json() const;
-  // `robot`: the factory's description, stored with it.
+  // The dataset's record of the collection: the schema's JSON without the locations (db_path,
+  // model_path), the worker and the policy (its objective only), with the schedule as used (scaled) and
+  // `robot`, the factory's description.
   nlohmann::json to_json(const nlohmann::json& robot = {}) const;
 };
 

@@ -2,7 +2,6 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 
@@ -11,6 +10,7 @@
 #include "pickahead/data/dataset.hpp"
 #include "pickahead/data/export.hpp"
 #include "pickahead/experiments/learning_curve.hpp"
+#include "pickahead/core/atomic_file.hpp"
 
 namespace pickahead::cli {
 
@@ -75,13 +75,13 @@ int dataset_curve(const CurveOptions& o, const Invocation& invocation) {
   }
   const std::string svg = learning_curve_svg(curve, "Self-supervised collection: " + o.db);
   if (!o.out.empty()) {
-    std::ofstream(o.out) << svg;
+    write_file_atomically(o.out, svg);
     std::printf("wrote %s\n", o.out.c_str());
   }
   nlohmann::json result = {{"points", learning_curve_json(curve)}};
   if (!o.out_dir.empty()) {  // for the report: the experiment "learning-curve"
     std::filesystem::create_directories(o.out_dir);
-    std::ofstream(std::filesystem::path(o.out_dir) / "learning-curve.svg") << svg;
+    write_file_atomically(std::filesystem::path(o.out_dir) / "learning-curve.svg", svg);
     nlohmann::json j = result;
     j["db"] = o.db;
     j["block_actions"] = o.block;

@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <iostream>
 #include <memory>
@@ -18,6 +17,7 @@
 #include "pickahead/experiments/type_calibration.hpp"
 #include "pickahead/image/png_io.hpp"
 #include "pickahead/learning/transition_pairs.hpp"
+#include "pickahead/core/atomic_file.hpp"
 
 namespace pickahead::cli {
 
@@ -162,7 +162,7 @@ int eval_transition(const TransitionEvalOptions& o, const Invocation& invocation
     std::filesystem::create_directories(o.out);
     const std::string grid = (std::filesystem::path(o.out) / "transition-grid.png").string();
     write_rgb_png(grid, result.grid.image);
-    std::ofstream(std::filesystem::path(o.out) / "transition-eval.json") << result.to_json().dump(2) << "\n";
+    write_file_atomically(std::filesystem::path(o.out) / "transition-eval.json", result.to_json().dump(2) + "\n");
     std::string labels;
     for (const auto& l : result.grid.column_labels) labels += (labels.empty() ? "" : " | ") + l;
     std::printf("wrote %s (columns: %s; sigma blue 0 to red %.1f mm) and transition-eval.json\n", grid.c_str(),

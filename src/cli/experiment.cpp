@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 
@@ -132,7 +131,7 @@ void write_plot(const PredictionStepAnalysis& analysis, const std::string& folde
   char title[160];
   std::snprintf(title, sizeof title, "Grasp rate and sigma_a^2 over the prediction step (alpha %g, %d grasp attempts)",
                 analysis.config.alpha, analysis.attempts);
-  std::ofstream(svg) << prediction_step_svg(analysis, title);
+  write_file_atomically(svg, prediction_step_svg(analysis, title));
   std::printf("wrote %s\n", svg.c_str());
 }
 
@@ -146,7 +145,7 @@ void write_derived_prediction_config(const PredictionStepAnalysis& analysis, con
   config.transition = transition.parent_path() == folder ? transition.filename().string() : transition.string();
   config.sigma_image2 = analysis.sigma_image2;
   if (!folder.empty()) std::filesystem::create_directories(folder);
-  std::ofstream(file) << config.to_json().dump(2) << "\n";
+  write_file_atomically(file, config.to_json().dump(2) + "\n");
   std::printf("wrote %s: sigma_image^2 %.4g (at alpha %g), transition %s\n", file.string().c_str(),
               analysis.sigma_image2, analysis.config.alpha, config.transition.c_str());
 }

@@ -8,7 +8,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -119,7 +118,7 @@ int plan_command(const PlanOptions& o, const Invocation& invocation) {
   out["objects"] = o.scene.objects;
   out["seed"] = o.scene.seed;
   out["command"] = invocation.command_line;
-  std::ofstream((std::filesystem::path(o.out) / "plan.json").string()) << out.dump(1) << "\n";
+  write_file_atomically(std::filesystem::path(o.out) / "plan.json", out.dump(1) + "\n");
   std::printf("wrote %s (columns: the best path's states; rows: predicted with the action, true, |error| 0-20 mm, "
               "sigma) and plan.json\n", png.c_str());
   if (o.json) std::cout << out.dump() << std::endl;

@@ -2,7 +2,6 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <optional>
 #include <iostream>
@@ -21,6 +20,7 @@
 #include "pickahead/experiments/blind_grasp_diagnosis.hpp"
 #include "pickahead/image/png_io.hpp"
 #include "pickahead/experiments/box_and_blocks.hpp"
+#include "pickahead/core/atomic_file.hpp"
 
 namespace pickahead::cli {
 
@@ -161,7 +161,7 @@ int run(const RunOptions& o) {
   const auto write_diagnoses = [&] {
     if (o.diagnose_dir.empty()) return;
     const auto path = std::filesystem::path(o.diagnose_dir) / "blind-grasps.json";
-    std::ofstream(path) << diagnoses.dump(1) << "\n";
+    write_file_atomically(path, diagnoses.dump(1) + "\n");
     std::printf("wrote %s and blind-failures-SEED.png (rows: failed blind grasps; columns: predicted | true | "
                 "|difference| 0-20 mm | psi predicted | psi true)\n", path.string().c_str());
   };

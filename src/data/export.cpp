@@ -2,10 +2,11 @@
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
+#include <sstream>
 #include <set>
 #include <stdexcept>
 
+#include "pickahead/core/atomic_file.hpp"
 #include "pickahead/image/format_exact.hpp"
 #include "pickahead/image/png_io.hpp"
 
@@ -43,30 +44,22 @@ ExportSummary export_dataset(const Dataset& dataset, const std::string& out_dir,
     }
   }
 
-  // The index goes to a temporary name first and is renamed at the end, so that index.csv never names
-  // files that were not written (rename within a directory is atomic).
-  const fs::path index_path = directory / "index.csv";
-  const fs::path partial_path = directory / "index.csv.partial";
-  {
-    std::ofstream out(partial_path, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("export '" + partial_path.string() + "': cannot open for writing");
-    out << "action_id,episode_id,step,x_m,y_m,z_m,a_rad,primitive,reward,final_opening_m,image_before,image_after\n";
-    for (const ActionRecord& r : actions) {
-      const Pose& pose = r.action.pose;
-      out << r.id << ',' << r.episode_id << ',' << r.step << ',' << format_exact(pose.x) << ','
-          << format_exact(pose.y) << ',' << format_exact(pose.z) << ',' << format_exact(pose.a) << ','
-          << to_string(r.action.primitive) << ',' << format_exact(r.outcome.reward) << ','
-          << format_exact(r.outcome.final_opening_m) << ',' << image_file_name(r.image_before_id) << ','
-          << image_file_name(r.image_after_id) << '\n';
-      ++summary.actions;
-    }
-    out.flush();
-    if (!out) throw std::runtime_error("export '" + partial_path.string() + "': write failed");
+  // The index is written last and atomically (core/atomic_file.hpp), so that index.csv never names files
+  // that were not written.
+  std::ostringstream index;
+  index << "action_id,episode_id,step,x_m,y_m,z_m,a_rad,primitive,reward,final_opening_m,image_before,image_after\n";
+  for (const ActionRecord& r : actions) {
+    const Pose& pose = r.action.pose;
+    index << r.id << ',' << r.episode_id << ',' << r.step << ',' << format_exact(pose.x) << ',' << format_exact(pose.y)
+          << ',' << format_exact(pose.z) << ',' << format_exact(pose.a) << ',' << to_string(r.action.primitive) << ','
+          << format_exact(r.outcome.reward) << ',' << format_exact(r.outcome.final_opening_m) << ','
+          << image_file_name(r.image_before_id) << ',' << image_file_name(r.image_after_id) << '\n';
+    ++summary.actions;
   }
-  fs::rename(partial_path, index_path, error);
-  if (error) {
-    throw std::runtime_error("export '" + index_path.string() + "': cannot rename from " + partial_path.string() +
-                             " (" + error.message() + ")");
+  try {
+    write_file_atomically(directory / "index.csv", index.str());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error("export '" + out_dir + "': " + e.what());
   }
   return summary;
 }

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 
 #include "pickahead/image/colormap.hpp"
+#include "pickahead/core/atomic_file.hpp"
 
 namespace pickahead {
 
@@ -33,7 +33,7 @@ void GraspFailureLog::add(const GraspAttempt& attempt) {
 
 std::size_t GraspFailureLog::finish(int per_row) const {
   if (directory_.empty()) return 0;
-  std::ofstream(std::filesystem::path(directory_) / "failures.json") << list_.dump(1) << "\n";
+  write_file_atomically(std::filesystem::path(directory_) / "failures.json", list_.dump(1) + "\n");
   if (pictures_.empty()) return 0;
   const auto row_size = static_cast<std::size_t>(per_row);
   std::vector<RgbImage> rows;

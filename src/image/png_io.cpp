@@ -4,10 +4,12 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
 #include <vector>
 
+#include "pickahead/core/atomic_file.hpp"
 #include "pickahead/image/png_codec.hpp"
 
 namespace pickahead {
@@ -36,22 +38,15 @@ std::vector<std::uint8_t> read_file(const std::string& path) {
   return bytes;
 }
 
-// Does not leave a truncated file behind when writing fails.
+// Atomically (core/atomic_file.hpp): a failed or killed write leaves the old file, never a truncated one.
+// The folder must exist (a missing one is a wrong path more often than not).
 void write_file(const std::string& path, const std::vector<std::uint8_t>& bytes) {
-  FilePtr file(std::fopen(path.c_str(), "wb"));
-  if (!file) fail(path, "cannot open for writing: " + system_error_text());
-  const bool written = std::fwrite(bytes.data(), 1, bytes.size(), file.get()) == bytes.size() &&
-                       std::fflush(file.get()) == 0 && std::ferror(file.get()) == 0;
-  if (!written) {
-    const std::string problem = "write failed: " + system_error_text();
-    file.reset();
-    std::remove(path.c_str());
-    fail(path, problem);
-  }
-  if (std::fclose(file.release()) != 0) {
-    const std::string problem = "close failed: " + system_error_text();
-    std::remove(path.c_str());
-    fail(path, problem);
+  const std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  if (!folder.empty() && !std::filesystem::is_directory(folder)) fail(path, "cannot open for writing: no folder " + folder.string());
+  try {
+    write_file_atomically(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  } catch (const std::runtime_error& error) {
+    fail(path, error.what());
   }
 }
 

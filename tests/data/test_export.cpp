@@ -84,7 +84,9 @@ TEST_F(Export, WritesOneCsvRowPerActionAndPngsThatReadBack) {
       EXPECT_EQ(exported.pixel_density(), stored.pixel_density()) << name;
     }
   }
-  EXPECT_FALSE(fs::exists(out / "index.csv.partial"));
+  for (const auto& entry : fs::directory_iterator(out)) {  // the atomic writes' temporaries are gone
+    EXPECT_EQ(entry.path().filename().string().find(".tmp."), std::string::npos) << entry.path();
+  }
 }
 
 TEST_F(Export, FilterSelectsActionsAndOnlyTheirImages) {

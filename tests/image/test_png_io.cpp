@@ -252,6 +252,22 @@ TEST_F(PngIo, WritingIntoAMissingDirectoryThrows) {
   EXPECT_THROW(write_depth_png(path("empty.png"), OrthographicImage()), std::runtime_error);
 }
 
+TEST_F(PngIo, AFailedWriteLeavesTheOldFileAndNoTemporary) {
+  const std::string file = path("depth.png");
+  OrthographicImage image(4, 4, 1000, 0.2, 0.4);
+  image.at(1, 2) = 0.3f;
+  write_depth_png(file, image);
+  const std::string blocked = path("blocked.png");  // a folder where the file should go: the rename fails
+  fs::create_directories(fs::path(blocked) / "inside");
+  EXPECT_NE(runtime_error_message([&] { write_depth_png(blocked, OrthographicImage(4, 4, 1000, 0.2, 0.4)); }).find(blocked),
+            std::string::npos);
+  EXPECT_TRUE(fs::is_directory(fs::path(blocked) / "inside"));
+  EXPECT_EQ(read_depth_png(file).to_u16(), image.to_u16());
+  for (const auto& entry : fs::directory_iterator(fs::path(file).parent_path())) {
+    EXPECT_EQ(entry.path().filename().string().find(".tmp."), std::string::npos) << entry.path();
+  }
+}
+
 TEST_F(PngIo, RgbRoundTripsExactly) {
   std::mt19937 gen(42);
   std::uniform_int_distribution<int> byte(0, 255);

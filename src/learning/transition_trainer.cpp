@@ -30,6 +30,37 @@ std::vector<torch::Tensor> optimizer_parameters(const torch::optim::Optimizer& o
   return parameters;
 }
 
+// D's LSGAN loss on a shard: the real window towards the real label, the fake one (detached) towards 0;
+// added after `so_far` when it is given, so that D's and D2's terms sum in one order.
+template <typename Discriminator>
+torch::Tensor discriminator_loss(const Trainer& trainer, Discriminator& d, const Shard& s, const torch::Tensor& fake,
+                                 const GlobalDraw& real_noise, const GlobalDraw& fake_noise, torch::Tensor so_far = {}) {
+  const Batch& b = s.batch;
+  const torch::Tensor real =
+      lsgan(d->forward(trainer.noisy(b.after, real_noise, s), b.before, b.condition), trainer.config.real_label);
+  const torch::Tensor faked = lsgan(d->forward(trainer.noisy(fake.detach(), fake_noise, s), b.before, b.condition), 0.0);
+  return (so_far.defined() ? so_far + real : real) + faked;
+}
+
+// G's adversarial term: D should score the fake window as real.
+template <typename Discriminator>
+torch::Tensor fooling_loss(const Trainer& trainer, Discriminator& d, const Shard& s, const torch::Tensor& fake,
+                           const GlobalDraw& noise) {
+  return lsgan(d->forward(trainer.noisy(fake, noise, s), s.batch.before, s.batch.condition), 1.0);
+}
+
+// One step of D's (and D2's) optimizer: shard k's loss is shard_loss(k), backpropagated with its weight.
+template <typename ShardLoss>
+void update_discriminators(Trainer& trainer, const std::vector<Shard>& mine, Losses& out, ShardLoss&& shard_loss) {
+  trainer.discriminator_optimizer->zero_grad();
+  for (std::size_t k = 0; k < mine.size(); ++k) {
+    const torch::Tensor loss = shard_loss(k);
+    (loss * mine[k].weight).backward();
+    out.discriminator += mine[k].weight * loss.item<double>();
+  }
+  trainer.step_optimizer(*trainer.discriminator_optimizer);
+}
+
 }  // namespace
 
 Batch gather(const TransitionPairs& pairs, const std::vector<std::int64_t>& indices, std::size_t begin, std::size_t end,
@@ -149,19 +180,10 @@ Losses Trainer::step(const Batch& batch, std::uint64_t step_seed) {
       auto& d2 = model->discriminator_random;
       const GlobalDraw fake_noise = window_noise(batch_size), real_noise = window_noise(batch_size);
       const GlobalDraw fake_random_noise = window_noise(batch_size), real_noise_2 = window_noise(batch_size);
-      discriminator_optimizer->zero_grad();
-      for (std::size_t k = 0; k < mine.size(); ++k) {
-        const Shard& s = mine[k];
-        const Batch& b = s.batch;
-        const Forward& f = forwards[k];
-        torch::Tensor loss = lsgan(d->forward(noisy(b.after, real_noise, s), b.before, b.condition), config.real_label) +
-                             lsgan(d->forward(noisy(f.fake.detach(), fake_noise, s), b.before, b.condition), 0.0);
-        loss = loss + lsgan(d2->forward(noisy(b.after, real_noise_2, s), b.before, b.condition), config.real_label) +
-               lsgan(d2->forward(noisy(f.fake_random.detach(), fake_random_noise, s), b.before, b.condition), 0.0);
-        (loss * s.weight).backward();
-        out.discriminator += s.weight * loss.item<double>();
-      }
-      step_optimizer(*discriminator_optimizer);
+      update_discriminators(*this, mine, out, [&](std::size_t k) {
+        const torch::Tensor loss = discriminator_loss(*this, d, mine[k], forwards[k].fake, real_noise, fake_noise);
+        return discriminator_loss(*this, d2, mine[k], forwards[k].fake_random, real_noise_2, fake_random_noise, loss);
+      });
 
       set_requires_grad(*d, false);
       set_requires_grad(*d2, false);
@@ -173,8 +195,8 @@ Losses Trainer::step(const Batch& batch, std::uint64_t step_seed) {
         const Forward& f = forwards[k];
         const torch::Tensor l1 = torch::l1_loss(f.fake, b.after);
         const torch::Tensor kl = kl_divergence(f.mu, f.logvar);
-        const torch::Tensor gan = lsgan(d->forward(noisy(f.fake, fake_noise_g, s), b.before, b.condition), 1.0) +
-                                  lsgan(d2->forward(noisy(f.fake_random, fake_random_noise_g, s), b.before, b.condition), 1.0);
+        const torch::Tensor gan = fooling_loss(*this, d, s, f.fake, fake_noise_g) +
+                                  fooling_loss(*this, d2, s, f.fake_random, fake_random_noise_g);
         const torch::Tensor loss = gan + config.l1_weight * l1 + config.kl_weight * kl +
                                    config.random_l1_weight * torch::l1_loss(f.fake_random, b.after);
         (loss * s.weight).backward({}, /*retain_graph=*/true);
@@ -200,16 +222,9 @@ Losses Trainer::step(const Batch& batch, std::uint64_t step_seed) {
       });
       auto& d = model->discriminator;
       const GlobalDraw fake_noise = window_noise(batch_size), real_noise = window_noise(batch_size);
-      discriminator_optimizer->zero_grad();
-      for (std::size_t k = 0; k < mine.size(); ++k) {
-        const Shard& s = mine[k];
-        const Batch& b = s.batch;
-        const torch::Tensor loss = lsgan(d->forward(noisy(b.after, real_noise, s), b.before, b.condition), config.real_label) +
-                                   lsgan(d->forward(noisy(fakes[k].detach(), fake_noise, s), b.before, b.condition), 0.0);
-        (loss * s.weight).backward();
-        out.discriminator += s.weight * loss.item<double>();
-      }
-      step_optimizer(*discriminator_optimizer);
+      update_discriminators(*this, mine, out, [&](std::size_t k) {
+        return discriminator_loss(*this, d, mine[k], fakes[k], real_noise, fake_noise);
+      });
 
       set_requires_grad(*d, false);
       const GlobalDraw fake_noise_g = window_noise(batch_size);
@@ -218,8 +233,7 @@ Losses Trainer::step(const Batch& batch, std::uint64_t step_seed) {
         const Shard& s = mine[k];
         const Batch& b = s.batch;
         const torch::Tensor l1 = torch::l1_loss(fakes[k], b.after);
-        const torch::Tensor loss =
-            lsgan(d->forward(noisy(fakes[k], fake_noise_g, s), b.before, b.condition), 1.0) + config.l1_weight * l1;
+        const torch::Tensor loss = fooling_loss(*this, d, s, fakes[k], fake_noise_g) + config.l1_weight * l1;
         (loss * s.weight).backward();
         out.generator += s.weight * loss.item<double>();
         out.l1 += s.weight * l1.item<double>();

@@ -40,10 +40,6 @@ const ConfigSchema<ManipulationTrainingConfig>& ManipulationTrainingConfig::sche
   return schema;
 }
 
-void ManipulationTrainingConfig::read(ConfigReader& reader) { schema().read(reader, *this); }
-
-nlohmann::json ManipulationTrainingConfig::to_json() const { return schema().to_json(*this); }
-
 nlohmann::json TrainingReport::to_json() const {
   nlohmann::json e = nlohmann::json::array();
   for (const auto& r : epochs) {

@@ -86,10 +86,6 @@ const ConfigSchema<TransitionTrainingConfig>& TransitionTrainingConfig::schema()
   return schema;
 }
 
-void TransitionTrainingConfig::read(ConfigReader& reader) { schema().read(reader, *this); }
-
-nlohmann::json TransitionTrainingConfig::to_json() const { return schema().to_json(*this); }
-
 nlohmann::json TransitionEpochReport::to_json() const {
   return {{"epoch", epoch},
           {"steps", steps},

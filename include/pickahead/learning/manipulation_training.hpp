@@ -13,13 +13,14 @@
 #include <nlohmann/json.hpp>
 
 #include "pickahead/core/config_schema.hpp"
+#include "pickahead/core/schema_json.hpp"
 #include "pickahead/learning/data_parallel.hpp"
 #include "pickahead/learning/training_set.hpp"
 #include "pickahead/models/manipulation_model_handle.hpp"
 
 namespace pickahead {
 
-struct ManipulationTrainingConfig {
+struct ManipulationTrainingConfig : SchemaJson<ManipulationTrainingConfig> {
   int batch_size = 32;
   double learning_rate = 1e-4;    // Adam
   int max_epochs = 40;
@@ -41,8 +42,6 @@ struct ManipulationTrainingConfig {
 
   // Every field with its JSON name and range (the CLI's options check the same ranges).
   static const ConfigSchema<ManipulationTrainingConfig>& schema();
-  void read(ConfigReader& reader);  // absent fields keep their values
-  nlohmann::json to_json() const;
 };
 
 struct EpochReport {

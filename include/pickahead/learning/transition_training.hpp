@@ -29,6 +29,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pickahead/core/config_schema.hpp"
+#include "pickahead/core/schema_json.hpp"
 #include "pickahead/core/progress.hpp"
 #include "pickahead/learning/data_parallel.hpp"
 #include "pickahead/learning/transition_pairs.hpp"
@@ -36,7 +37,7 @@
 
 namespace pickahead {
 
-struct TransitionTrainingConfig {
+struct TransitionTrainingConfig : SchemaJson<TransitionTrainingConfig> {
   int batch_size = 32;
   double generator_learning_rate = 2e-4;      // G and E
   double discriminator_learning_rate = 5e-5;  // D and D2
@@ -68,8 +69,6 @@ struct TransitionTrainingConfig {
 
   // Every field with its JSON name and range (the CLI's options check the same ranges).
   static const ConfigSchema<TransitionTrainingConfig>& schema();
-  void read(ConfigReader& reader);  // absent fields keep their values
-  nlohmann::json to_json() const;
 };
 
 struct TransitionEpochReport {

@@ -1,6 +1,7 @@
 #include "options.hpp"
 #include "pickahead/core/provenance.hpp"
 
+#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -42,6 +43,22 @@ sim::SimConfig SceneOptions::sim_config(bool sensor_model) const {
 }
 
 RobotFactory SceneOptions::robot_factory() const { return sim::sim_robot_factory(sim_config()); }
+
+ExperimentInputs SceneOptions::experiment_inputs() const {
+  ExperimentInputs inputs;
+  inputs.robots = robot_factory();
+  inputs.objects = objects;
+  inputs.count = count;
+  inputs.seed = seed;
+  inputs.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+  return inputs;
+}
+
+ConfigOptions add_settings_options(CLI::App& app, const ExperimentSettings& settings) {
+  ConfigOptions options(settings.fields, settings.defaults);
+  for (const ExperimentSettings::Option& option : settings.options) options.add(app, option.field, option.option);
+  return options;
+}
 
 void PolicyOptions::add_to(CLI::App& app, const char* default_name, const ModelOptionSet& set) {
   name = default_name;

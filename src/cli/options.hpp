@@ -13,6 +13,7 @@
 
 #include "pickahead/agent/policy_registry.hpp"
 #include "config_options.hpp"
+#include "pickahead/experiments/registry.hpp"
 #include "model_options.hpp"
 #include "pickahead/robot/robot.hpp"
 #include "pickahead/sim/sim_config.hpp"
@@ -34,7 +35,14 @@ struct SceneOptions {
   sim::SimConfig sim_config() const { return sim_config(!no_sensor_model); }
   // A fresh simulated scene per seed, with the settings above.
   RobotFactory robot_factory() const;
+  // A registered experiment's inputs with this scene (robots, object set, count, seed) and progress
+  // lines on stderr; the caller adds the models and the folder.
+  ExperimentInputs experiment_inputs() const;
 };
+
+// A registered experiment's settings as options (from its settings' schema, registry.hpp), in its order;
+// given() is the JSON its run reads.
+ConfigOptions add_settings_options(CLI::App& app, const ExperimentSettings& settings);
 
 // --policy NAME (from policy_names()) and the models and prediction options (model_options.hpp).
 struct PolicyOptions {

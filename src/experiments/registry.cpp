@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "pickahead/experiments/timing.hpp"
+
 namespace pickahead {
 
 nlohmann::json ExperimentEntry::to_json() const {
@@ -58,9 +60,7 @@ const std::vector<ExperimentEntry>& experiment_registry() {
        {"calibration", "sigma_calibration", "steps", "alpha", "seed"}, 6,
        "--model \"$M/manipulation.pt\" --transition \"$M/transition-bicycle.pt\" --objects mixed --count 25 $calibration "
        "$policy --seed 1000 --alpha 1 --no-sigma-forms --out \"$R/calibration\""},
-      {"timing", "Speed", "Wall time of the main computations on this machine.", "IV-B (picks per hour)",
-       "experiment timing", {"rows", "torch_threads", "seed"}, 8,
-       "--model \"$M/manipulation.pt\" --transition \"$M/transition-bicycle.pt\" $timing --seed 1000 --out \"$R/timing\""},
+      timing_experiment(),
       {"learning-curve", "Learning by itself", "The grasp rate of the self-supervised collection over its actions.",
        "III-A (self-supervised learning)", "dataset curve", {"points", "block_actions", "db"}, 1,
        "\"$D/m.db\" --block $curve_block --out-dir \"$R/learning-curve\""},

@@ -1,17 +1,68 @@
 #pragma once
 // Every experiment of pickahead, registered once: its name (the `experiment NAME` subcommand and
 // result.json's "experiment"), what it measures, where it is in the paper, the fields its result.json
-// always has, its section in the report and its stage in scripts/reproduce. The CLI, the report,
-// scripts/reproduce (`pickahead experiment list --reproduce`) and the tests take the list from here.
-// LibTorch-free.
+// always has, its section in the report, its stage in scripts/reproduce and, for the experiments that
+// are one unit (settings and run in src/experiments), its settings' fields and its run. The CLI, the
+// report, scripts/reproduce (`pickahead experiment list --reproduce`) and the tests take the list from
+// here. The header is LibTorch-free; the list is in pickahead::experiments_learned, beside the runs.
 
+#include <cstdint>
+#include <filesystem>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "pickahead/core/config_schema.hpp"
+#include "pickahead/robot/robot.hpp"
+
 namespace pickahead {
+
+class ManipulationModelHandle;
+class TransitionModelHandle;
+
+// What an experiment's run gets from its caller (the CLI): the scene, the models already loaded and
+// where to write.
+struct ExperimentInputs {
+  RobotFactory robots;  // a fresh scene per seed
+  std::string objects;  // the scene's object set, count and seed, for the result
+  int count = 0;
+  std::uint64_t seed = 0;
+  const ManipulationModelHandle* manipulation = nullptr;  // M
+  std::string manipulation_path;
+  const TransitionModelHandle* transition = nullptr;  // T
+  std::string transition_path;
+  int samples = 0;             // T's latent samples N (the prediction config's)
+  std::filesystem::path out;   // the folder for pictures; empty: none
+  std::function<void(const std::string&)> progress;  // one line of progress (the CLI: stderr)
+
+  void report(const std::string& line) const {
+    if (progress) progress(line);
+  }
+};
+
+// An experiment's own settings: the fields of its settings struct's schema, their defaults, and the
+// command-line option of each (e.g. {"plan_depth", "--plan-depth"}), in the order of --help.
+struct ExperimentSettings {
+  struct Option {
+    std::string field;
+    std::string option;
+  };
+  std::vector<FieldInfo> fields;
+  nlohmann::json defaults;
+  std::vector<Option> options;
+
+  template <typename Settings>
+  static ExperimentSettings of(const ConfigSchema<Settings>& schema, std::vector<Option> options) {
+    return {schema.fields(), schema.to_json(Settings{}), std::move(options)};
+  }
+};
+
+// The run: settings (JSON of the settings struct, read by its schema) and inputs to result.json's fields
+// (without the common ones, which the caller stamps).
+using ExperimentRun = std::function<nlohmann::json(const nlohmann::json& settings, const ExperimentInputs& inputs)>;
 
 struct ExperimentEntry {
   std::string name;     // "box-and-blocks"
@@ -26,6 +77,9 @@ struct ExperimentEntry {
   // the command, in shell words with the script's variables ($M models, $D data, $R results, sizes).
   int reproduce_step = 0;
   std::string reproduce_arguments;
+  // The experiments that are one unit: their settings and run (empty: the CLI still runs it itself).
+  ExperimentSettings settings = {};
+  ExperimentRun run = nullptr;
 
   std::string reproduce_stage() const { return "exp-" + name; }
   nlohmann::json to_json() const;

@@ -14,6 +14,7 @@
 #include "pickahead/core/atomic_file.hpp"
 #include "options.hpp"
 #include "pickahead/agent/learned_policy.hpp"
+#include "pickahead/experiments/registry.hpp"
 #include "pickahead/learning/collector.hpp"
 #include "pickahead/learning/manipulation_training.hpp"
 #include "pickahead/learning/transition_training.hpp"
@@ -34,7 +35,7 @@ struct ConfigEntry {
 };
 
 std::vector<ConfigEntry> configs() {
-  return {
+  std::vector<ConfigEntry> entries = {
       {"simulation", "`--config FILE` of the commands that simulate", sim::SimConfig::schema().describe()},
       {"learned policy", "`--policy-config FILE` (single, multiple)", LearnedPolicyConfig::schema().describe()},
       {"prediction", "`--prediction-config FILE` (models/prediction.json)", PredictionConfig::schema().describe()},
@@ -46,6 +47,13 @@ std::vector<ConfigEntry> configs() {
       {"collection", "the options of `collect` (the dataset records it without the locations, the worker and the policy)",
        CollectConfig::schema().describe()},
   };
+  // The experiments that are one unit: their own settings (registry.hpp).
+  for (const ExperimentEntry& experiment : experiment_registry()) {
+    if (!experiment.run) continue;
+    entries.push_back({"experiment " + experiment.name, "the own options of `pickahead " + experiment.command + "`",
+                       describe_fields(experiment.settings.fields, experiment.settings.defaults)});
+  }
+  return entries;
 }
 
 std::string cell(const nlohmann::json& value) {

@@ -1,6 +1,7 @@
 #include "options.hpp"
 #include "pickahead/core/provenance.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -50,14 +51,18 @@ ExperimentInputs SceneOptions::experiment_inputs() const {
   inputs.objects = objects;
   inputs.count = count;
   inputs.seed = seed;
-  inputs.progress = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+  inputs.progress_sink = stderr_sink();
+  inputs.progress_redraws = stderr_is_terminal();
   return inputs;
 }
 
-ConfigOptions add_settings_options(CLI::App& app, const ExperimentSettings& settings) {
-  ConfigOptions options(settings.fields, settings.defaults);
-  for (const ExperimentSettings::Option& option : settings.options) options.add(app, option.field, option.option);
-  return options;
+void add_settings_options(CLI::App& app, const ExperimentSettings& settings, ConfigOptions& options,
+                          const std::vector<std::string>& only) {
+  for (const ExperimentSettings::Option& option : settings.options) {
+    if (only.empty() || std::find(only.begin(), only.end(), option.field) != only.end()) {
+      options.add(app, option.field, option.option);
+    }
+  }
 }
 
 void PolicyOptions::add_to(CLI::App& app, const char* default_name, const ModelOptionSet& set) {

@@ -40,9 +40,11 @@ struct SceneOptions {
   ExperimentInputs experiment_inputs() const;
 };
 
-// A registered experiment's settings as options (from its settings' schema, registry.hpp), in its order;
-// given() is the JSON its run reads.
-ConfigOptions add_settings_options(CLI::App& app, const ExperimentSettings& settings);
+// A registered experiment's settings as options into `options` (made from the settings' schema), from
+// the schema (registry.hpp), in its order: all of them, or those of the fields `only` (so that a command
+// can place them among its other options). options.given() is the JSON its run reads.
+void add_settings_options(CLI::App& app, const ExperimentSettings& settings, ConfigOptions& options,
+                          const std::vector<std::string>& only = {});
 
 // --policy NAME (from policy_names()) and the models and prediction options (model_options.hpp).
 struct PolicyOptions {

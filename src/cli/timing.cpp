@@ -19,7 +19,7 @@ namespace {
 struct TimingOptions {
   SceneOptions scene;
   ModelOptions models;  // M, T, --samples
-  ConfigOptions settings{TimingSettings::schema()};  // --repeats, --plan-depth: add_settings_options
+  ConfigOptions settings{TimingSettings::schema()};  // --repeats, --plan-depth
   std::string out = "runs/timing";
   bool json = false;
 };
@@ -64,7 +64,7 @@ void add_timing_experiment(CLI::App& experiment, Commands& commands) {
   ModelOptionSet models;
   models.policy_config = models.alpha = false;
   o->models.add_to(*cmd, models);
-  o->settings = add_settings_options(*cmd, entry.settings);
+  add_settings_options(*cmd, entry.settings, o->settings);
   cmd->add_option("--out", o->out, "folder for result.json")->capture_default_str();
   add_json_flag(*cmd, o->json);
   commands.push_back({cmd, [&entry, o](const Invocation& invocation) { return timing_command(entry, *o, invocation); }});

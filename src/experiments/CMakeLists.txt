@@ -7,7 +7,7 @@ target_link_libraries(pickahead_experiments PUBLIC pickahead::agent pickahead::p
 # Experiments with learned models (LibTorch through agent_learned and learning): a target of their own, so
 # that pickahead::experiments and its tests stay LibTorch-free.
 add_library(pickahead_experiments_learned scene_check.cpp transition_eval.cpp type_calibration.cpp prediction_sequence.cpp blind_grasp_diagnosis.cpp planning.cpp
-                                          grasp_rate_vs_step.cpp registry.cpp timing.cpp)
+                                          grasp_rate_vs_step.cpp registry.cpp timing.cpp generalisation.cpp)
 add_library(pickahead::experiments_learned ALIAS pickahead_experiments_learned)
 target_link_libraries(pickahead_experiments_learned PUBLIC pickahead::experiments pickahead::learning pickahead::planning_learned
                                                     PRIVATE pickahead_warnings)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "pickahead/experiments/generalisation.hpp"
 #include "pickahead/experiments/timing.hpp"
 
 namespace pickahead {
@@ -49,12 +50,7 @@ const std::vector<ExperimentEntry>& experiment_registry() {
        "The robot acts on predicted images without a new one; each picture row is one step: the true image, the "
        "predicted one, their difference and the predicted uncertainty σ (blue low, red high).",
        "Fig. 1, Fig. 6", "predict", {"sequences", "by_step", "pictures", "seed"}, 0, ""},
-      {"generalisation", "Objects never seen (Fig. 8)",
-       "The single-object policy's grasp rate on the novel object set (never collected on), and prediction sequences "
-       "on it.",
-       "Fig. 8", "experiment generalisation", {"grasp_rate", "attempts", "successes", "sequences", "by_step", "seed"}, 7,
-       "--model \"$M/manipulation.pt\" --transition \"$M/transition-bicycle.pt\" $generalisation $policy --seed 1000 "
-       "--out \"$R/generalisation\""},
+      generalisation_experiment(),
       {"calibration", "Calibration of the estimated reward and σ",
        "Reliability of ψ and of ψ − α σ_a at each prediction step.", "IV-B", "experiment calibration",
        {"calibration", "sigma_calibration", "steps", "alpha", "seed"}, 6,

@@ -10,7 +10,7 @@ pickahead_test(test_prediction_step_analysis test_prediction_step_analysis.cpp)
 target_link_libraries(test_prediction_step_analysis PRIVATE pickahead::experiments)
 
 # The grasp-rate-over-step experiment end to end with tiny models (LibTorch: one process for the suite).
-add_executable(test_experiments_learned test_grasp_rate_vs_step.cpp test_type_calibration.cpp test_registry.cpp test_timing.cpp)
+add_executable(test_experiments_learned test_grasp_rate_vs_step.cpp test_type_calibration.cpp test_registry.cpp test_timing.cpp test_generalisation.cpp)
 target_include_directories(test_experiments_learned PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)  # config_schema_checks.hpp
 target_link_libraries(test_experiments_learned PRIVATE pickahead_test_common pickahead::experiments_learned
                                                        GTest::gtest_main pickahead_warnings)

@@ -27,6 +27,24 @@ TEST(ExperimentRegistry, EveryEntryIsCompleteAndNamedOnce) {
   }
 }
 
+TEST(ExperimentRegistry, AnExperimentThatIsOneUnitHasAnOptionForEachOfItsSettings) {
+  int units = 0;
+  for (const ExperimentEntry& entry : experiment_registry()) {
+    if (!entry.run) {
+      EXPECT_TRUE(entry.settings.options.empty()) << entry.name;
+      continue;
+    }
+    ++units;
+    EXPECT_EQ(entry.settings.options.size(), entry.settings.fields.size()) << entry.name;
+    for (const auto& option : entry.settings.options) {
+      EXPECT_NO_THROW(find_field(entry.settings.fields, option.field)) << entry.name << ": " << option.field;
+      EXPECT_EQ(option.option.rfind("--", 0), 0u) << option.option;
+      EXPECT_TRUE(entry.settings.defaults.contains(option.field)) << entry.name << ": " << option.field;
+    }
+  }
+  EXPECT_GE(units, 2);  // timing, generalisation
+}
+
 TEST(ExperimentRegistry, ReproduceStagesAreOrderedOnceEachWithFig7BeforeTheRowsThatPredict) {
   const auto stages = reproduce_stages();
   ASSERT_GE(stages.size(), 8u);

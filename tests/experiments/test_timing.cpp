@@ -8,9 +8,7 @@
 
 #include "config_schema_checks.hpp"
 #include "pickahead/experiments/timing.hpp"
-#include "pickahead/models/manipulation_model_handle.hpp"
-#include "pickahead/models/transition_model_handle.hpp"
-#include "scripted_robot.hpp"
+#include "scripted_inputs.hpp"
 
 namespace pickahead {
 namespace {
@@ -20,14 +18,9 @@ TEST(Timing, SettingsSchemaReadsWhatItWritesAndRefusesOutOfRange) {
   EXPECT_EQ(TimingSettings::schema().range<int>("plan_depth").max, 8);
 }
 
-TEST(Timing, IsRegisteredWithItsSettingsAndRun) {
+TEST(Timing, IsRegisteredWithItsDefaults) {
   const ExperimentEntry* entry = find_experiment("timing");
   ASSERT_NE(entry, nullptr);
-  ASSERT_TRUE(entry->run);
-  ASSERT_EQ(entry->settings.options.size(), 2u);
-  for (const auto& option : entry->settings.options) {
-    EXPECT_NO_THROW(find_field(entry->settings.fields, option.field)) << option.field;
-  }
   EXPECT_EQ(entry->settings.defaults.at("repeats"), 5);
   EXPECT_EQ(entry->settings.defaults.at("plan_depth"), 4);
 }
@@ -35,22 +28,10 @@ TEST(Timing, IsRegisteredWithItsSettingsAndRun) {
 TEST(Timing, RunTimesEveryPartOnTheScriptedRobot) {
   const auto manipulation = ManipulationModelHandle::create(ManipulationModelConfig::tiny(), 1);
   const auto transition = TransitionModelHandle::create(TransitionModelConfig::tiny(TransitionArchitecture::bicycle), 2);
-  ExperimentInputs inputs;
-  inputs.robots.make = [](std::uint64_t) -> std::unique_ptr<Robot> {
-    auto robot = std::make_unique<test::ScriptedRobot>();
-    robot->objects = {12, 0};
-    return robot;
-  };
+  ExperimentInputs inputs = test::scripted_inputs(manipulation, "m.pt", transition, 3);
   inputs.objects = "blocks";
-  inputs.count = 12;
-  inputs.seed = 3;
-  inputs.manipulation = &manipulation;
-  inputs.manipulation_path = "m.pt";
-  inputs.transition = &transition;
-  inputs.transition_path = "t.pt";
-  inputs.samples = 2;
   std::vector<std::string> lines;
-  inputs.progress = [&](const std::string& line) { lines.push_back(line); };
+  inputs.progress_sink = [&](std::string_view line) { lines.emplace_back(line); };
   const nlohmann::json result =
       find_experiment("timing")->run(nlohmann::json::parse(R"({"repeats": 1, "plan_depth": 1})"), inputs);
   ASSERT_EQ(result.at("rows").size(), 9u);

@@ -15,12 +15,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pickahead/agent/policy_registry.hpp"
 #include "pickahead/core/config_schema.hpp"
+#include "pickahead/core/progress.hpp"
 #include "pickahead/robot/robot.hpp"
 
 namespace pickahead {
 
-class ManipulationModelHandle;
 class TransitionModelHandle;
 
 // What an experiment's run gets from its caller (the CLI): the scene, the models already loaded and
@@ -35,11 +36,24 @@ struct ExperimentInputs {
   const TransitionModelHandle* transition = nullptr;  // T
   std::string transition_path;
   int samples = 0;             // T's latent samples N (the prediction config's)
+  PolicySpec policy;           // the learned policy's file and overrides (--policy-config, --alpha)
   std::filesystem::path out;   // the folder for pictures; empty: none
-  std::function<void(const std::string&)> progress;  // one line of progress (the CLI: stderr)
+  // Progress for the user (the CLI: stderr, redrawn on a terminal): single lines through report(),
+  // counted steps through a ProgressReporter over the sink.
+  ProgressSink progress_sink;  // empty: none
+  bool progress_redraws = false;
+  // Each part of the result as soon as it is known (e.g. "grasp_rate", "sequence"), for the caller to
+  // print; the result's JSON holds them too.
+  std::function<void(const std::string& part, const nlohmann::json& value)> on_part;
 
   void report(const std::string& line) const {
-    if (progress) progress(line);
+    if (progress_sink) progress_sink(line + "\n");
+  }
+  void part(const std::string& name, const nlohmann::json& value) const {
+    if (on_part) on_part(name, value);
+  }
+  ProgressReporter counter(const std::string& what, long long total) const {
+    return ProgressReporter({what, total, 0, progress_redraws}, progress_sink ? progress_sink : [](std::string_view) {});
   }
 };
 

@@ -1,0 +1,41 @@
+#pragma once
+// Experiment "generalisation" (Fig. 8): the single-object policy's grasp rate on objects never seen (the
+// novel set), and prediction sequences on them. The sequences (several actions ahead from one image,
+// predicted against true images) are also `predict --out-dir`'s ("predictions").
+
+#include <nlohmann/json.hpp>
+
+#include "pickahead/core/config_schema.hpp"
+#include "pickahead/experiments/grasp_rate.hpp"
+#include "pickahead/experiments/prediction_sequence.hpp"
+#include "pickahead/experiments/registry.hpp"
+
+namespace pickahead {
+
+struct GeneralisationSettings {
+  int episodes = GraspRateConfig{}.episodes;   // grasp-rate episodes (seeds seed, seed + 1, ...)
+  int grasps = GraspRateConfig{}.grasps;       // objects to take out per episode
+  int sequences = 3;                           // prediction sequences (scenes seed, seed + 1, ...)
+  int steps = PredictionSequenceConfig{}.steps;  // actions after the one image
+
+  static const ConfigSchema<GeneralisationSettings>& schema();
+};
+
+// The rows of a sequence's picture.
+inline constexpr const char* sequence_picture_columns =
+    "rows: steps; columns: true image | predicted image | |error| 0-20 mm | sigma";
+
+// `sequences` sequences of `steps` actions on the scenes inputs.seed, + 1, ..., acting greedily (`single`
+// without shifts, inputs.policy over it) with M and T: a picture of each, sequence-SEED.png in
+// inputs.out, and {"sequences", "by_step" (means per step), "pictures"}. Each sequence is a part
+// "sequence" ({"seed", "steps"}) as it is done.
+nlohmann::json run_prediction_sequences(int sequences, int steps, const ExperimentInputs& inputs);
+
+// Needs the scene, M (its path in inputs.policy) and T. The result: the grasp rate's fields (a part
+// "grasp_rate" when measured), the sequences' and objects, count, grasps, seed, model, transition.
+nlohmann::json run_generalisation(const GeneralisationSettings& settings, const ExperimentInputs& inputs);
+
+// Their registrations (registry.hpp).
+ExperimentEntry generalisation_experiment();
+
+}  // namespace pickahead

@@ -21,21 +21,12 @@ namespace {
 
 struct SequenceOptions {
   ModelOptions models;  // M, T, --policy-config, --alpha, --samples
-  PredictionSequenceConfig config;
+  int steps = PredictionSequenceConfig{}.steps;
   int sequences = 3;  // --out-dir: scenes seed, seed + 1, ...
 
   void add_to(CLI::App& cmd) {
-    cmd.add_option("--steps", config.steps, "actions after the one image")->check(CLI::Range(1, 100))->capture_default_str();
+    cmd.add_option("--steps", steps, "actions after the one image")->check(CLI::Range(1, 100))->capture_default_str();
     models.add_to(cmd);
-  }
-  // The sequences' settings: greedy `single` without shifts, the policy file and options over it.
-  PredictionSequenceConfig sequence_config() const {
-    PredictionSequenceConfig c = config;
-    LearnedPolicyConfig defaults;
-    defaults.shifts = false;
-    c.policy = models.policy(defaults);
-    c.samples = models.prediction().samples;
-    return c;
   }
 };
 
@@ -93,7 +84,7 @@ int predict_command(const PredictOptions& o, const Invocation& invocation) {
   const auto start = std::chrono::steady_clock::now();
   if (!o.out_dir.empty()) {
     const SequenceInputs sequences(o.scene, o.sequence.models, o.out_dir);
-    nlohmann::json result = run_prediction_sequences(o.sequence.sequences, o.sequence.config.steps, sequences.inputs);
+    nlohmann::json result = run_prediction_sequences(o.sequence.sequences, o.sequence.steps, sequences.inputs);
     print_pictures_written(result, o.out_dir);
     result["objects"] = o.scene.objects;
     result["count"] = o.scene.count;
@@ -103,11 +94,10 @@ int predict_command(const PredictOptions& o, const Invocation& invocation) {
     if (o.json) std::cout << result.dump() << std::endl;
     return 0;
   }
-  const auto robot = o.scene.robot_factory().make(o.scene.seed);
-  PredictionSequenceConfig config = o.sequence.sequence_config();
-  config.seed = o.scene.seed;
-  const PredictionSequence sequence = predict_sequence(*robot, ManipulationModelHandle::load(o.sequence.models.manipulation),
-                                                       TransitionModelHandle::load(o.sequence.models.transition), config);
+  const SequenceInputs one(o.scene, o.sequence.models, "");
+  const auto robot = one.inputs.robots.make(o.scene.seed);
+  const PredictionSequence sequence = predict_sequence(*robot, one.manipulation, one.transition,
+                                                       prediction_sequence_config(o.sequence.steps, one.inputs));
   print_sequence(sequence.to_json());
   if (!o.out.empty()) {
     write_rgb_png(o.out, sequence.picture());

@@ -21,6 +21,17 @@ const ConfigSchema<GeneralisationSettings>& GeneralisationSettings::schema() {
   return schema;
 }
 
+PredictionSequenceConfig prediction_sequence_config(int steps, const ExperimentInputs& inputs) {
+  PredictionSequenceConfig config;
+  config.steps = steps;
+  LearnedPolicyConfig greedy;
+  greedy.shifts = false;
+  config.policy = learned_policy_config(inputs.policy, greedy);
+  config.samples = inputs.samples;
+  config.seed = inputs.seed;
+  return config;
+}
+
 nlohmann::json run_prediction_sequences(int sequences, int steps, const ExperimentInputs& inputs) {
   if (inputs.manipulation == nullptr || inputs.transition == nullptr) {
     throw std::invalid_argument("prediction sequences: need M and T");
@@ -33,12 +44,7 @@ nlohmann::json run_prediction_sequences(int sequences, int steps, const Experime
     double l1 = 0, l1_nothing = 0, sigma_a = 0, estimate = 0;
   };
   std::vector<StepSums> sums;
-  PredictionSequenceConfig config;
-  config.steps = steps;
-  LearnedPolicyConfig greedy;
-  greedy.shifts = false;
-  config.policy = learned_policy_config(inputs.policy, greedy);
-  config.samples = inputs.samples;
+  PredictionSequenceConfig config = prediction_sequence_config(steps, inputs);
   for (int k = 0; k < sequences; ++k) {
     const std::uint64_t seed = inputs.seed + static_cast<std::uint64_t>(k);
     const auto robot = inputs.robots.make(seed);

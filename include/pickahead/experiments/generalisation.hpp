@@ -25,8 +25,12 @@ struct GeneralisationSettings {
 inline constexpr const char* sequence_picture_columns =
     "rows: steps; columns: true image | predicted image | |error| 0-20 mm | sigma";
 
-// `sequences` sequences of `steps` actions on the scenes inputs.seed, + 1, ..., acting greedily (`single`
-// without shifts, inputs.policy over it) with M and T: a picture of each, sequence-SEED.png in
+// A sequence's settings: `steps` actions, acting greedily (`single` without shifts, inputs.policy over
+// it), N = inputs.samples, the scene inputs.seed.
+PredictionSequenceConfig prediction_sequence_config(int steps, const ExperimentInputs& inputs);
+
+// `sequences` sequences of `steps` actions on the scenes inputs.seed, + 1, ... (prediction_sequence_config)
+// with M and T: a picture of each, sequence-SEED.png in
 // inputs.out, and {"sequences", "by_step" (means per step), "pictures"}. Each sequence is a part
 // "sequence" ({"seed", "steps"}) as it is done.
 nlohmann::json run_prediction_sequences(int sequences, int steps, const ExperimentInputs& inputs);

@@ -1,5 +1,6 @@
-// pickahead predict: several actions ahead from one image, predicted vs. true images (Fig. 1 and 6);
-// and experiment generalisation: the grasp rate on objects never seen and such sequences on them (Fig. 8).
+// pickahead predict and experiment generalisation: the thin adapters of the registered experiments
+// "predictions" (Fig. 1 and 6) and "generalisation" (Fig. 8) (experiments/generalisation.hpp): the scene
+// and model options, the settings' options from their schema, the tables printed as the parts come.
 
 #include <chrono>
 #include <cstdio>
@@ -18,17 +19,6 @@
 namespace pickahead::cli {
 
 namespace {
-
-struct SequenceOptions {
-  ModelOptions models;  // M, T, --policy-config, --alpha, --samples
-  int steps = PredictionSequenceConfig{}.steps;
-  int sequences = 3;  // --out-dir: scenes seed, seed + 1, ...
-
-  void add_to(CLI::App& cmd) {
-    cmd.add_option("--steps", steps, "actions after the one image")->check(CLI::Range(1, 100))->capture_default_str();
-    models.add_to(cmd);
-  }
-};
 
 // The table of a sequence from its JSON (PredictionSequence::to_json).
 void print_sequence(const nlohmann::json& sequence) {
@@ -75,29 +65,28 @@ void print_pictures_written(const nlohmann::json& result, const std::string& fol
 
 struct PredictOptions {
   SceneOptions scene;
-  SequenceOptions sequence;
+  ModelOptions models;  // M, T, --policy-config, --alpha, --samples
+  ConfigOptions settings{PredictionsSettings::schema()};  // --steps, --sequences
   std::string out, out_dir;
   bool json = false;
 };
 
-int predict_command(const PredictOptions& o, const Invocation& invocation) {
+int predict_command(const ExperimentEntry& entry, const PredictOptions& o, const Invocation& invocation) {
   const auto start = std::chrono::steady_clock::now();
+  const PredictionsSettings settings = o.settings.apply(PredictionsSettings::schema(), PredictionsSettings{});
   if (!o.out_dir.empty()) {
-    const SequenceInputs sequences(o.scene, o.sequence.models, o.out_dir);
-    nlohmann::json result = run_prediction_sequences(o.sequence.sequences, o.sequence.steps, sequences.inputs);
+    const SequenceInputs sequences(o.scene, o.models, o.out_dir);
+    nlohmann::json result = entry.run(PredictionsSettings::schema().to_json(settings), sequences.inputs);
     print_pictures_written(result, o.out_dir);
-    result["objects"] = o.scene.objects;
-    result["count"] = o.scene.count;
-    result["seed"] = o.scene.seed;
-    stamp_experiment(result, "predictions", invocation.command_line, start);
+    stamp_experiment(result, entry.name, invocation.command_line, start);
     write_result_json(o.out_dir, result);
     if (o.json) std::cout << result.dump() << std::endl;
     return 0;
   }
-  const SequenceInputs one(o.scene, o.sequence.models, "");
+  const SequenceInputs one(o.scene, o.models, "");
   const auto robot = one.inputs.robots.make(o.scene.seed);
-  const PredictionSequence sequence = predict_sequence(*robot, one.manipulation, one.transition,
-                                                       prediction_sequence_config(o.sequence.steps, one.inputs));
+  const PredictionSequence sequence =
+      predict_sequence(*robot, one.manipulation, one.transition, prediction_sequence_config(settings.steps, one.inputs));
   print_sequence(sequence.to_json());
   if (!o.out.empty()) {
     write_rgb_png(o.out, sequence.picture());
@@ -142,17 +131,18 @@ int generalisation_command(const ExperimentEntry& entry, const GeneralisationOpt
 }  // namespace
 
 void add_predict_command(CLI::App& app, Commands& commands) {
+  const ExperimentEntry& entry = *find_experiment("predictions");
   auto o = std::make_shared<PredictOptions>();
   auto* cmd = app.add_subcommand("predict", "several actions ahead from one image: predicted vs true images");
   o->scene.add_to(*cmd, "mixed", 25);
-  o->sequence.add_to(*cmd);
+  add_settings_options(*cmd, entry.settings, o->settings, {"steps"});
+  o->models.add_to(*cmd);
   cmd->add_option("--out", o->out, "PNG picture of the sequence");
   cmd->add_option("--out-dir", o->out_dir, "instead: --sequences scenes from --seed on, their pictures and result.json here")
       ->excludes("--out");
-  cmd->add_option("--sequences", o->sequence.sequences, "with --out-dir: scenes (seeds seed, seed + 1, ...)")
-      ->check(CLI::Range(1, 1000))->capture_default_str();
+  add_settings_options(*cmd, entry.settings, o->settings, {"sequences"});
   add_json_flag(*cmd, o->json);
-  commands.push_back({cmd, [o](const Invocation& invocation) { return predict_command(*o, invocation); }});
+  commands.push_back({cmd, [&entry, o](const Invocation& invocation) { return predict_command(entry, *o, invocation); }});
 }
 
 void add_generalisation_experiment(CLI::App& experiment, Commands& commands) {

@@ -10,6 +10,15 @@
 
 namespace pickahead {
 
+const ConfigSchema<PredictionsSettings>& PredictionsSettings::schema() {
+  using S = PredictionsSettings;
+  static const auto schema =
+      ConfigSchema<S>()
+          .field("sequences", &S::sequences, 1, 1000, "with --out-dir: scenes (seeds seed, seed + 1, ...)")
+          .field("steps", &S::steps, 1, 100, "actions after the one image");
+  return schema;
+}
+
 const ConfigSchema<GeneralisationSettings>& GeneralisationSettings::schema() {
   using S = GeneralisationSettings;
   static const auto schema =
@@ -85,6 +94,14 @@ nlohmann::json run_prediction_sequences(int sequences, int steps, const Experime
   return {{"sequences", all}, {"by_step", by_step}, {"pictures", pictures}};
 }
 
+nlohmann::json run_predictions(const PredictionsSettings& settings, const ExperimentInputs& inputs) {
+  nlohmann::json result = run_prediction_sequences(settings.sequences, settings.steps, inputs);
+  result["objects"] = inputs.objects;
+  result["count"] = inputs.count;
+  result["seed"] = inputs.seed;
+  return result;
+}
+
 nlohmann::json run_generalisation(const GeneralisationSettings& settings, const ExperimentInputs& inputs) {
   GraspRateConfig config;
   config.episodes = settings.episodes;
@@ -110,6 +127,18 @@ nlohmann::json run_generalisation(const GeneralisationSettings& settings, const 
   result["model"] = inputs.manipulation_path;
   result["transition"] = inputs.transition_path;
   return result;
+}
+
+ExperimentEntry predictions_experiment() {
+  ExperimentEntry entry{"predictions", "Several actions ahead from one image (Fig. 1 and 6)",
+                        "The robot acts on predicted images without a new one; each picture row is one step: the true "
+                        "image, the predicted one, their difference and the predicted uncertainty σ (blue low, red high).",
+                        "Fig. 1, Fig. 6", "predict", {"sequences", "by_step", "pictures", "seed"}, 0, ""};
+  entry.settings = ExperimentSettings::of(PredictionsSettings::schema(), {{"steps", "--steps"}, {"sequences", "--sequences"}});
+  entry.run = [](const nlohmann::json& settings, const ExperimentInputs& inputs) {
+    return run_predictions(PredictionsSettings::schema().from_json(settings, "predictions"), inputs);
+  };
+  return entry;
 }
 
 ExperimentEntry generalisation_experiment() {

@@ -46,10 +46,7 @@ const std::vector<ExperimentEntry>& experiment_registry() {
        "IV-D", "experiment planning", {"greedy", "planned", "planner", "seed", "max_actions"}, 5,
        "--scene row3 --model \"$M/manipulation.pt\" --transition \"$M/transition-bicycle.pt\" --prediction-config "
        "\"$M/prediction.json\" $planning $policy --seed 1000 --out \"$R/planning\""},
-      {"predictions", "Several actions ahead from one image (Fig. 1 and 6)",
-       "The robot acts on predicted images without a new one; each picture row is one step: the true image, the "
-       "predicted one, their difference and the predicted uncertainty σ (blue low, red high).",
-       "Fig. 1, Fig. 6", "predict", {"sequences", "by_step", "pictures", "seed"}, 0, ""},
+      predictions_experiment(),
       generalisation_experiment(),
       {"calibration", "Calibration of the estimated reward and σ",
        "Reliability of ψ and of ψ − α σ_a at each prediction step.", "IV-B", "experiment calibration",

@@ -1,5 +1,5 @@
-// Experiment "generalisation" as one unit and the prediction sequences it shares with `predict
-// --out-dir`: on the scripted robot with tiny untrained M and T.
+// Experiments "predictions" (predict --out-dir) and "generalisation" as units, and the prediction
+// sequences they share: on the scripted robot with tiny untrained M and T.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -61,6 +61,18 @@ TEST(Generalisation, SequencesArePicturedAndAveragedByStep) {
   for (const auto& [file, caption] : result.at("pictures").items()) {
     EXPECT_TRUE(std::filesystem::is_regular_file(models.folder / "out" / file)) << file;
   }
+}
+
+TEST(Predictions, RunIsTheSequencesWithTheScene) {
+  TinyModels models;
+  const nlohmann::json result =
+      find_experiment("predictions")->run(nlohmann::json::parse(R"({"sequences": 1, "steps": 1})"), models.inputs());
+  for (const char* field : {"sequences", "by_step", "pictures", "seed"}) EXPECT_TRUE(result.contains(field)) << field;
+  EXPECT_EQ(result.at("sequences").size(), 1u);
+  EXPECT_EQ(result.at("objects"), "novel");
+  EXPECT_EQ(result.at("count"), 12);
+  EXPECT_EQ(result.at("seed"), 7);
+  EXPECT_THROW(find_experiment("predictions")->run(nlohmann::json::parse(R"({"steps": 0})"), models.inputs()), ConfigError);
 }
 
 TEST(Generalisation, RunMeasuresTheGraspRateThenTheSequences) {

@@ -42,7 +42,7 @@ TEST(ExperimentRegistry, AnExperimentThatIsOneUnitHasAnOptionForEachOfItsSetting
       EXPECT_TRUE(entry.settings.defaults.contains(option.field)) << entry.name << ": " << option.field;
     }
   }
-  EXPECT_GE(units, 2);  // timing, generalisation
+  EXPECT_GE(units, 3);  // predictions, generalisation, timing
 }
 
 TEST(ExperimentRegistry, ReproduceStagesAreOrderedOnceEachWithFig7BeforeTheRowsThatPredict) {

@@ -1,7 +1,7 @@
 #pragma once
-// Experiment "generalisation" (Fig. 8): the single-object policy's grasp rate on objects never seen (the
-// novel set), and prediction sequences on them. The sequences (several actions ahead from one image,
-// predicted against true images) are also `predict --out-dir`'s ("predictions").
+// Experiment "predictions" (Fig. 1 and 6, `predict --out-dir`): prediction sequences, several actions
+// ahead from one image, predicted against true images; and experiment "generalisation" (Fig. 8): the
+// single-object policy's grasp rate on objects never seen (the novel set), and such sequences on them.
 
 #include <nlohmann/json.hpp>
 
@@ -11,6 +11,13 @@
 #include "pickahead/experiments/registry.hpp"
 
 namespace pickahead {
+
+struct PredictionsSettings {
+  int sequences = 3;                             // scenes seed, seed + 1, ...
+  int steps = PredictionSequenceConfig{}.steps;  // actions after the one image
+
+  static const ConfigSchema<PredictionsSettings>& schema();
+};
 
 struct GeneralisationSettings {
   int episodes = GraspRateConfig{}.episodes;   // grasp-rate episodes (seeds seed, seed + 1, ...)
@@ -35,11 +42,15 @@ PredictionSequenceConfig prediction_sequence_config(int steps, const ExperimentI
 // "sequence" ({"seed", "steps"}) as it is done.
 nlohmann::json run_prediction_sequences(int sequences, int steps, const ExperimentInputs& inputs);
 
+// The sequences' result and objects, count, seed.
+nlohmann::json run_predictions(const PredictionsSettings& settings, const ExperimentInputs& inputs);
+
 // Needs the scene, M (its path in inputs.policy) and T. The result: the grasp rate's fields (a part
 // "grasp_rate" when measured), the sequences' and objects, count, grasps, seed, model, transition.
 nlohmann::json run_generalisation(const GeneralisationSettings& settings, const ExperimentInputs& inputs);
 
 // Their registrations (registry.hpp).
+ExperimentEntry predictions_experiment();
 ExperimentEntry generalisation_experiment();
 
 }  // namespace pickahead

@@ -1,6 +1,7 @@
 #include "options.hpp"
 #include "pickahead/core/provenance.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -44,6 +45,26 @@ sim::SimConfig SceneOptions::sim_config(bool sensor_model) const {
 }
 
 RobotFactory SceneOptions::robot_factory() const { return sim::sim_robot_factory(sim_config()); }
+
+ExperimentInputs SceneOptions::experiment_inputs() const {
+  ExperimentInputs inputs;
+  inputs.robots = robot_factory();
+  inputs.objects = objects;
+  inputs.count = count;
+  inputs.seed = seed;
+  inputs.progress_sink = stderr_sink();
+  inputs.progress_redraws = stderr_is_terminal();
+  return inputs;
+}
+
+void add_settings_options(CLI::App& app, const ExperimentSettings& settings, ConfigOptions& options,
+                          const std::vector<std::string>& only) {
+  for (const ExperimentSettings::Option& option : settings.options) {
+    if (only.empty() || std::find(only.begin(), only.end(), option.field) != only.end()) {
+      options.add(app, option.field, option.option);
+    }
+  }
+}
 
 void PolicyOptions::add_to(CLI::App& app, const char* default_name, const ModelOptionSet& set) {
   name = default_name;

@@ -13,6 +13,7 @@
 
 #include "pickahead/agent/policy_registry.hpp"
 #include "config_options.hpp"
+#include "pickahead/experiments/registry.hpp"
 #include "model_options.hpp"
 #include "pickahead/robot/robot.hpp"
 #include "pickahead/sim/sim_config.hpp"
@@ -34,7 +35,16 @@ struct SceneOptions {
   sim::SimConfig sim_config() const { return sim_config(!no_sensor_model); }
   // A fresh simulated scene per seed, with the settings above.
   RobotFactory robot_factory() const;
+  // A registered experiment's inputs with this scene (robots, object set, count, seed) and progress
+  // lines on stderr; the caller adds the models and the folder.
+  ExperimentInputs experiment_inputs() const;
 };
+
+// A registered experiment's settings as options into `options` (made from the settings' schema), from
+// the schema (registry.hpp), in its order: all of them, or those of the fields `only` (so that a command
+// can place them among its other options). options.given() is the JSON its run reads.
+void add_settings_options(CLI::App& app, const ExperimentSettings& settings, ConfigOptions& options,
+                          const std::vector<std::string>& only = {});
 
 // --policy NAME (from policy_names()) and the models and prediction options (model_options.hpp).
 struct PolicyOptions {

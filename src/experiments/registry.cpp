@@ -2,6 +2,9 @@
 
 #include <algorithm>
 
+#include "pickahead/experiments/generalisation.hpp"
+#include "pickahead/experiments/timing.hpp"
+
 namespace pickahead {
 
 nlohmann::json ExperimentEntry::to_json() const {
@@ -43,24 +46,14 @@ const std::vector<ExperimentEntry>& experiment_registry() {
        "IV-D", "experiment planning", {"greedy", "planned", "planner", "seed", "max_actions"}, 5,
        "--scene row3 --model \"$M/manipulation.pt\" --transition \"$M/transition-bicycle.pt\" --prediction-config "
        "\"$M/prediction.json\" $planning $policy --seed 1000 --out \"$R/planning\""},
-      {"predictions", "Several actions ahead from one image (Fig. 1 and 6)",
-       "The robot acts on predicted images without a new one; each picture row is one step: the true image, the "
-       "predicted one, their difference and the predicted uncertainty σ (blue low, red high).",
-       "Fig. 1, Fig. 6", "predict", {"sequences", "by_step", "pictures", "seed"}, 0, ""},
-      {"generalisation", "Objects never seen (Fig. 8)",
-       "The single-object policy's grasp rate on the novel object set (never collected on), and prediction sequences "
-       "on it.",
-       "Fig. 8", "experiment generalisation", {"grasp_rate", "attempts", "successes", "sequences", "by_step", "seed"}, 7,
-       "--model \"$M/manipulation.pt\" --transition \"$M/transition-bicycle.pt\" $generalisation $policy --seed 1000 "
-       "--out \"$R/generalisation\""},
+      predictions_experiment(),
+      generalisation_experiment(),
       {"calibration", "Calibration of the estimated reward and σ",
        "Reliability of ψ and of ψ − α σ_a at each prediction step.", "IV-B", "experiment calibration",
        {"calibration", "sigma_calibration", "steps", "alpha", "seed"}, 6,
        "--model \"$M/manipulation.pt\" --transition \"$M/transition-bicycle.pt\" --objects mixed --count 25 $calibration "
        "$policy --seed 1000 --alpha 1 --no-sigma-forms --out \"$R/calibration\""},
-      {"timing", "Speed", "Wall time of the main computations on this machine.", "IV-B (picks per hour)",
-       "experiment timing", {"rows", "torch_threads", "seed"}, 8,
-       "--model \"$M/manipulation.pt\" --transition \"$M/transition-bicycle.pt\" $timing --seed 1000 --out \"$R/timing\""},
+      timing_experiment(),
       {"physics", "Fidelity of the simulation",
        "Penetrations, the forces the descents stop at, how far grasps disturb the objects left, edge grasps, shifts "
        "that drag and push, release speeds, and row3's need for a shift: each figure beside its bound.",

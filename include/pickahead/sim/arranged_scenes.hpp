@@ -14,9 +14,9 @@ namespace pickahead::sim {
 // the row against the bin's low-x side wall (x = center_x - inner_size_x / 2) and centred along it, so
 // that the fingers reach round the row's ends. Across the row one finger would have to go into the
 // wall (refused); along it the fingers meet the neighbours, so the paper shifts the middle cube first.
-// In this simulation (measured on seeds 1 and 2) grasp_086 along the row over the middle cube lifts all
-// three at once, and a grasp of an outer cube along the row holds it: the finger over the neighbour
-// presses that 10 g cube about 7 mm into the floor (soft contacts) instead of stopping on its top.
+// In this simulation the finger over a neighbour stops on its top (guarded descent), but grasp_086
+// along the row over the middle cube lifts all three at once, and a grasp of an outer cube turned
+// about 16 degrees from the row clears the middle cube and holds (docs/results/simulation.md).
 inline constexpr int row3_cube_count = 3;
 
 // Seeded jitter: yaw uniform within +-row3_max_yaw_rad; gaps (between axis-aligned bounding squares)

@@ -53,7 +53,8 @@ TEST(CollectConfig, TheDatasetsRecordHasTheScheduleAsUsedAndNoLocations) {
   EXPECT_EQ(record.at("alternate_scenes"), config.alternate_scenes_json());
   EXPECT_EQ(record.at("alternate_scenes"), nlohmann::json::parse(R"([{"object_set": "blocks", "object_count": 40}])"));
   EXPECT_EQ(record.at("training"), config.training.to_json());
-  EXPECT_EQ(record.size(), 19u);
+  EXPECT_EQ(record.at("shift_reward_noise_margin"), config.shift_reward_noise_margin);
+  EXPECT_EQ(record.size(), 20u);
 }
 
 }  // namespace

@@ -17,7 +17,7 @@ namespace pickahead {
 
 struct PhysicsCheckConfig {
   std::uint64_t seed = 2000;
-  int episodes = 2;           // per object set (40 blocks, 25 mixed), a fresh pile each
+  int episodes = 6;           // per object set (40 blocks, 25 mixed), a fresh pile each (about 250 actions)
   int actions = 60;           // per episode at most (a bin the heuristic finds empty ends it early)
   double shift_share = 0.25;  // of the pile actions: a shift at the heuristic's grasp point instead
   int edge_trials = 20;       // per finger depth below a cube's top

@@ -3,7 +3,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <iostream>
 #include <memory>
 
 #include "command.hpp"
@@ -44,12 +43,7 @@ int timing_command(const ExperimentEntry& entry, const TimingOptions& o, const I
   inputs.samples = o.models.prediction().samples;
   nlohmann::json result = entry.run(o.settings.given(), inputs);
   print_rows(result);
-  stamp_experiment(result, entry.name, invocation.command_line, start);
-  if (!o.out.empty()) {
-    write_result_json(o.out, result);
-    std::printf("wrote %s/result.json\n", o.out.c_str());
-  }
-  if (o.json) std::cout << result.dump() << std::endl;
+  publish_result(result, entry.name, invocation.command_line, start, o.out, o.json);
   return 0;
 }
 

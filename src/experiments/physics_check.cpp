@@ -251,7 +251,7 @@ PhysicsCheck run_physics_check(const PhysicsCheckConfig& config, const PhysicsPr
     f.push_back(figure("grasps that held", pile.held * 100.0 / std::max(1, pile.grasps), "%"));
     f.push_back(figure("physics steps per grasp, mean", mean(pile.grasp_steps), ""));
     f.push_back(figure("physics steps per shift, mean", mean(pile.shift_steps), ""));
-    check.physics_steps = static_cast<long long>(mean(pile.grasp_steps) * pile.grasps + mean(pile.shift_steps) * pile.shifts);
+    for (const long long steps : pile.steps_by_phase) check.physics_steps += steps;
   }
   nlohmann::json by_phase = nlohmann::json::object();
   for (int p = 0; p < sim::action_phase_count; ++p) {

@@ -69,8 +69,10 @@ Row3Physics check_row3_physics(const Row3PhysicsConfig& config, const Manipulati
                                const LearnedPolicyConfig& policy, const PhysicsProgress& progress) {
   Row3Physics result;
   result.noise_margin = config.shift_reward_noise_margin;
-  const auto best_near = [&](const OrthographicImage& image, const Pose& at) {
-    return best_grasp_reward_near(manipulation, image, at.x, at.y, config.shift_reward_radius_m, policy.maps);
+  // M's maps over a whole image, as shift_reward computes them, and the best grasp near a pose in them.
+  const auto whole_maps = [&](const OrthographicImage& image) { return compute_reward_maps(manipulation, image, policy.maps); };
+  const auto best_near = [&](const RewardMaps& maps, const OrthographicImage& image, const Pose& at) {
+    return best_grasp_reward_near(maps, image, at.x, at.y, config.shift_reward_radius_m);
   };
   LearnedPolicyConfig all = policy;
   all.empty_below_reward = 0.0;
@@ -82,6 +84,7 @@ Row3Physics check_row3_physics(const Row3PhysicsConfig& config, const Manipulati
     sim::SimRobot robot(sim);
     const BinGeometry bin = robot.bin(0);
     const OrthographicImage image = robot.take_image(0);
+    const RewardMaps image_maps = whole_maps(image);
     const std::shared_ptr<const RobotState> start = robot.save_state();
     const RewardMapGeometry geometry = reward_map_geometry(image, manipulation.config(), all.maps);
     const RewardMaps maps = compute_reward_maps(manipulation, image, all.maps, cells_in_bin(geometry, image, bin));
@@ -110,7 +113,8 @@ Row3Physics check_row3_physics(const Row3PhysicsConfig& config, const Manipulati
         moved = std::max(moved, std::hypot(now[i].x - cubes[i].x, now[i].y - cubes[i].y, now[i].z - cubes[i].z));
       }
       if (moved < moved_nothing_m) {
-        result.nothing_change.push_back(best_near(after_nothing, nothing.pose) - best_near(image, nothing.pose));
+        result.nothing_change.push_back(best_near(whole_maps(after_nothing), after_nothing, nothing.pose) -
+                                        best_near(image_maps, image, nothing.pose));
       }
     }
     // The shift the paper's planner finds: the closed fingers on the middle cube's top, away from the
@@ -122,11 +126,12 @@ Row3Physics check_row3_physics(const Row3PhysicsConfig& config, const Manipulati
     Action shift;
     shift.primitive = Primitive::shift_x;
     shift.pose = {m.x, m.y, action_height(before, m.x, m.y, 0.0, Primitive::shift_x), 0.0};
-    result.noise_change.push_back(best_near(before, shift.pose) - best_near(image, shift.pose));
+    const RewardMaps before_maps = whole_maps(before);
+    result.noise_change.push_back(best_near(before_maps, before, shift.pose) - best_near(image_maps, image, shift.pose));
     robot.execute(shift);
     ++result.shifts;
     const OrthographicImage after = robot.take_image(0);
-    const double change = best_near(after, shift.pose) - best_near(before, shift.pose);
+    const double change = best_near(whole_maps(after), after, shift.pose) - best_near(before_maps, before, shift.pose);
     const sim::ObjectState moved = robot.objects().at(middle);
     result.middle_moved_m.push_back(moved.x - m.x);
     // Then across the row, where the wall was in the way: the closing direction along x.

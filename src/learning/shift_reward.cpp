@@ -8,9 +8,8 @@
 
 namespace pickahead {
 
-double best_grasp_reward_near(const ManipulationModelHandle& model, const OrthographicImage& image, double x_m, double y_m,
-                              double radius_m, const RewardMapConfig& maps) {
-  const RewardMaps m = compute_reward_maps(model, image, maps);
+double best_grasp_reward_near(const RewardMaps& m, const OrthographicImage& image, double x_m, double y_m,
+                              double radius_m) {
   double best = 0.0;
   for (int r = 0; r < m.geometry.rotations(); ++r) {
     for (int v = 0; v < m.geometry.rows; ++v) {
@@ -28,7 +27,7 @@ double shift_reward(const ManipulationModelHandle& model, const OrthographicImag
                     const OrthographicImage& after, const Action& shift, double radius_m, const RewardMapConfig& maps,
                     double noise_margin) {
   const auto best_near = [&](const OrthographicImage& image) {
-    return best_grasp_reward_near(model, image, shift.pose.x, shift.pose.y, radius_m, maps);
+    return best_grasp_reward_near(compute_reward_maps(model, image, maps), image, shift.pose.x, shift.pose.y, radius_m);
   };
   return std::clamp(best_near(after) - best_near(before) - noise_margin, 0.0, 1.0);
 }

@@ -62,7 +62,6 @@ Outcome SimRobot::execute(const Action& action) {
     return outcome;
   }
   auto& w = *world_;
-  w.trace.executed = true;
   w.trace.target_z_m = action.pose.z;
   w.tracing = true;
   const long long steps_before = statistics_.physics_steps;
@@ -144,19 +143,22 @@ void SimRobot::descend_guarded(Stepper& stepper, const Pose& pose, double finger
   }
   ActionTrace& trace = w.trace;
   w.phase = ActionPhase::descent;
-  trace.descent_start_z_m = z;
   const int z_act[1] = {w.act_xyz_a[2]};
   const int z_qpos[1] = {w.gripper_qpos[2]};
   const double floor_z[1] = {pose.z};
-  stepper.watch_upward_force(&trace.descent_peak_force_n);
   const GuardedStop stop =
       stepper.move_guarded(z_act, z_qpos, floor_z, 1, physics.descend_speed_m_per_s, ResistingForce::upward, stop_force_n);
   trace.descent_stopped_by_force = stop.by_force;
   trace.descent_stop_force_n = stop.force_n;
+  trace.descent_peak_force_n = stop.peak_n;
   // The arm comes to rest where it stopped before it goes on, as after a reaction of the real arm's; the
   // force it then presses with is the stop's overshoot.
-  if (stop.by_force) stepper.run(stop_pause_s);
-  stepper.watch_upward_force(nullptr);
+  if (stop.by_force) {
+    for (int s = 0; s < static_cast<int>(std::lround(stop_pause_s / w.model->opt.timestep)); ++s) {
+      stepper.once();
+      trace.descent_peak_force_n = std::max(trace.descent_peak_force_n, w.gripper_contact_force()[2]);
+    }
+  }
   trace.descent_stop_z_m = w.gripper_q(2);
 }
 
@@ -294,13 +296,9 @@ Outcome SimRobot::execute_shift(const Action& action) {
   const double c = std::cos(pose.a), s = std::sin(pose.a);
   const double dx = action.primitive == Primitive::shift_x ? c : -s;
   const double dy = action.primitive == Primitive::shift_x ? s : c;
-  const double start[2] = {w.gripper_q(0), w.gripper_q(1)};
   const double end[2] = {pose.x + shift_distance_m * dx, pose.y + shift_distance_m * dy};
-  const GuardedStop side = stepper.move_guarded(xy_act, xy_qpos, end, 2, physics.shift_speed_m_per_s,
-                                                ResistingForce::horizontal, physics.shift_side_stop_force_n);
-  w.trace.side_stopped_by_force = side.by_force;
-  w.trace.side_peak_force_n = side.peak_n;
-  w.trace.side_distance_m = std::hypot(w.gripper_q(0) - start[0], w.gripper_q(1) - start[1]);
+  stepper.move_guarded(xy_act, xy_qpos, end, 2, physics.shift_speed_m_per_s, ResistingForce::horizontal,
+                       physics.shift_side_stop_force_n);
   const int xyz_act[3] = {w.act_xyz_a[0], w.act_xyz_a[1], w.act_xyz_a[2]};
   const int xyz_qpos[3] = {w.gripper_qpos[0], w.gripper_qpos[1], w.gripper_qpos[2]};
   w.phase = ActionPhase::retreat;

@@ -127,14 +127,14 @@ struct SimRobot::World {
   // The deepest penetration among the contacts that do not involve the gripper (object into floor, wall
   // or another object), m; 0 without such contacts.
   double deepest_object_penetration() const;
-  // The highest point of the objects, walls and floor straight below any of the (x, y) points, m above
-  // the floor (rays from above; the gripper and `ignored_objects` are not seen).
   // Objects in contact with the gripper (what it holds), by index.
   std::vector<std::size_t> objects_touching_gripper() const;
   // The lowest point of the objects' geoms (m above the floor; spheres, capsules and cylinders by their
   // bounding boxes, meshes by their bounding spheres) and a grid of (x, y) points over the area they cover.
   std::pair<double, std::vector<std::array<double, 2>>> lowest_point_and_footprint(
       const std::vector<std::size_t>& object_indices) const;
+  // The highest point of the objects, walls and floor straight below any of the (x, y) points, m above
+  // the floor (rays from above; the gripper and `ignored_objects` are not seen).
   double highest_point_below(const std::vector<std::array<double, 2>>& points,
                              const std::vector<std::size_t>& ignored_objects = {}) const;
   // What the current action has done, recorded while `tracing` (SimRobot::last_action_trace).

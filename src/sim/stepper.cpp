@@ -14,7 +14,6 @@ void Stepper::run(double seconds) {
 void Stepper::once() {
   if (!w_.step(physics_)) throw BlowUp{};
   ++steps_;
-  if (upward_force_peak_ != nullptr) *upward_force_peak_ = std::max(*upward_force_peak_, w_.gripper_contact_force()[2]);
   if (w_.tracing) {
     const double penetration = w_.deepest_object_penetration();
     if (penetration > w_.trace.deepest_penetration_m) {

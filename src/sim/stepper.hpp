@@ -34,9 +34,6 @@ class Stepper {
   // A pause this long tells resting objects from ones that just begin to tip over (a 0.01 s pause let
   // one sleep that then fell 4 mm when woken).
   void sleep_resting_objects_in(double seconds);
-  // While set, every step raises *peak to the upward contact force on the gripper if that is larger
-  // (nullptr: no watch).
-  void watch_upward_force(double* peak) { upward_force_peak_ = peak; }
 
   // Moves the position targets of actuators `act` (with joint qpos addresses `qpos`) linearly to `goal`
   // at `speed`, then waits until the joints are within `tolerance` of it, for at most `max_wait_s`
@@ -66,7 +63,6 @@ class Stepper {
   mjData* d_;
   const PhysicsConfig& physics_;
   long long& steps_;
-  double* upward_force_peak_ = nullptr;
   int sleep_countdown_ = 0;  // steps until sleep_resting_objects_in acts; 0 = nothing pending
   std::vector<std::uint8_t> slow_before_;
 };

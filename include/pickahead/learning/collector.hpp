@@ -151,8 +151,9 @@ CollectSummary collect(const std::vector<RobotFactory>& robots, const CollectCon
 double shift_reward(const ManipulationModelHandle& model, const OrthographicImage& before,
                     const OrthographicImage& after, const Action& shift, double radius_m,
                     const RewardMapConfig& maps = {}, double noise_margin = 0.0);
-// M's best grasp reward within the square of side 2 * radius_m around (x, y): what shift_reward compares.
-double best_grasp_reward_near(const ManipulationModelHandle& model, const OrthographicImage& image, double x_m, double y_m,
-                              double radius_m, const RewardMapConfig& maps = {});
+// M's best grasp reward within the square of side 2 * radius_m around (x, y) in `maps` (of `image`):
+// what shift_reward compares.
+double best_grasp_reward_near(const RewardMaps& maps, const OrthographicImage& image, double x_m, double y_m,
+                              double radius_m);
 
 }  // namespace pickahead

@@ -39,17 +39,12 @@ const char* to_string(ActionPhase phase);
 // What the last execute() did, as the simulation measures it: for tests and `experiment physics` only (a
 // real robot knows its forces, not the penetrations). Forces are contact forces on the gripper, N.
 struct ActionTrace {
-  bool executed = false;              // false for a refused action
   double target_z_m = 0.0;            // the computed finger tip height: the descent's floor
-  double descent_start_z_m = 0.0;     // where the slow, guarded descent began
   double descent_stop_z_m = 0.0;      // finger tip height where it ended
   bool descent_stopped_by_force = false;  // else it reached target_z_m
   double descent_stop_force_n = 0.0;  // upward force at the step it stopped
   double descent_peak_force_n = 0.0;  // largest upward force during the descent and the pause after a stop
   double finger_peak_speed_m_per_s = 0.0;  // grasp: fastest finger while closing
-  bool side_stopped_by_force = false; // shift: the sideways motion stopped on the horizontal force
-  double side_peak_force_n = 0.0;     // shift: largest horizontal force while moving sideways
-  double side_distance_m = 0.0;       // shift: how far the finger tips moved sideways
   double release_speed_m_per_s = 0.0; // grasp that held: fastest held object when the fingers opened
   // Of any object into the floor, a wall or another object, at any step of the action (the settle
   // after it included), m.
